@@ -1,0 +1,10 @@
+"""baldwin: evolutionary reinforcement learning in non-stationary robot worlds.
+
+Importing the package registers its Gymnasium environments (`baldwin/ForagingA-v0`).
+"""
+
+__version__ = "0.1.0"
+
+from baldwin.envs import register_envs as _register_envs
+
+_register_envs()

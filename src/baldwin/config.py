@@ -1,0 +1,258 @@
+"""Typed, validated scenario configs: TOML in, one record per concern, clear one-line errors out.
+
+A scenario is named by a built-in id (`a`, `b`) or by a path to a TOML file. A user's TOML may hold
+a whole scenario, or `extends = "a"` plus only the keys it changes (deep-merged onto the built-in).
+Every field carries its unit in its name; derived values are properties, never stored defaults.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import sys
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from baldwin.errors import ConfigError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+BUILTIN_SCENARIOS = ("a", "b")
+
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+PositiveInt = Annotated[int, Field(ge=1)]
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TimeConfig(Section):
+    ticks_per_second: PositiveInt
+    """Simulation ticks per simulated second."""
+    lifetime_ticks: PositiveInt
+    """Length of one lifetime in ticks (MAX_STEPS)."""
+    phase_ticks: PositiveInt
+    """Ticks between environment switches."""
+    phases: list[str] = Field(min_length=1)
+    """Environment name of each phase, in order."""
+
+    @property
+    def tick_s(self) -> float:
+        return 1.0 / self.ticks_per_second
+
+    @model_validator(mode="after")
+    def _phases_cover_lifetime(self) -> TimeConfig:
+        needed = math.ceil(self.lifetime_ticks / self.phase_ticks)
+        if len(self.phases) != needed:
+            raise ValueError(
+                f"time.phases has {len(self.phases)} entries but lifetime_ticks / phase_ticks "
+                f"needs {needed}"
+            )
+        return self
+
+
+class PhysicsConfig(Section):
+    substeps_per_tick: Annotated[int, Field(ge=1, le=1000)]
+    """Physics-engine iterations per tick (ARGoS dynamics2d: 10)."""
+    wheel_base_m: Positive
+    """Distance between the wheels, metres."""
+    body_radius_m: Positive
+    """Robot body radius, metres."""
+
+
+class ArenaConfig(Section):
+    width_m: Positive
+    """Arena extent along x, metres (origin at the centre)."""
+    length_m: Positive
+    """Arena extent along y, metres."""
+
+
+class SensorConfig(Section):
+    range_m: Positive
+    """Range-and-bearing reception range, metres (strictly-less-than test)."""
+    cone_half_angle_deg: Annotated[float, Field(gt=0, lt=90)]
+    """Half-angle of the forward field of view, degrees."""
+
+
+class BatteryConfig(Section):
+    capacity_units: Positive
+    """Battery capacity MAX_BATTERY, energy units."""
+    initial_fraction: Annotated[float, Field(gt=0, le=1)]
+    """Battery at birth as a fraction of capacity."""
+
+
+class MotionConfig(Section):
+    search_wheel_speed_cm_s: Positive
+    """Wheel speed while rotating in SEARCH (left backwards, right forwards), cm/s."""
+    forward_speed_cm_s: Positive
+    """Forward wheel speed during CAPTURE, cm/s."""
+    steering_gain_cm_s_per_rad: NonNegative
+    """Differential wheel-speed term per radian of target bearing during CAPTURE, cm/s/rad."""
+
+
+class ScenarioAActions(Section):
+    search_ticks: PositiveInt
+    """Duration of SEARCH, ticks."""
+    search_cost_per_tick: NonNegative
+    """Energy of one SEARCH tick, units."""
+    wait_max_ticks: PositiveInt
+    """Longest WAIT, ticks."""
+    wait_cost_per_tick: NonNegative
+    """Energy of one WAIT tick, units."""
+    capture_penalty_units: NonNegative
+    """Energy lost by a CAPTURE with no battery in view, units."""
+    capture_timeout_ticks: PositiveInt
+    """Longest CAPTURE approach, ticks."""
+
+
+class EnvironmentA(Section):
+    movement_cost_per_m: NonNegative
+    """Energy per metre driven during CAPTURE, units/m."""
+    reactivation_ticks: PositiveInt
+    """Ticks a captured pack stays inactive."""
+
+
+class PackPlacement(Section):
+    env: str
+    """Environment in which this pack is active."""
+    x_m: float
+    y_m: float
+
+
+class PacksConfig(Section):
+    capture_radius_m: Positive
+    """Centre-to-centre distance at which a CAPTURE takes the pack, metres."""
+    capture_gain_units: NonNegative
+    """Battery restored by one capture (clamped at capacity), units."""
+    position_jitter_m: NonNegative
+    """Per-seed uniform offset of each pack position, per axis, metres."""
+    layout: list[PackPlacement] = Field(min_length=1)
+
+
+class StartConfig(Section):
+    wall_margin_m: NonNegative
+    """Clearance between the start position and every wall, metres."""
+
+
+class RewardConfig(Section):
+    energy_scale_units: Positive
+    """The critic's reward is the battery change over an action divided by this, units."""
+
+
+class ScenarioAConfig(Section):
+    scenario: Literal["a"]
+    time: TimeConfig
+    physics: PhysicsConfig
+    arena: ArenaConfig
+    sensor: SensorConfig
+    battery: BatteryConfig
+    motion: MotionConfig
+    actions: ScenarioAActions
+    envs: dict[str, EnvironmentA]
+    packs: PacksConfig
+    start: StartConfig
+    reward: RewardConfig
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ScenarioAConfig:
+        for i, name in enumerate(self.time.phases):
+            if name not in self.envs:
+                raise ValueError(f"time.phases[{i}] = {name!r} is not one of envs {sorted(self.envs)}")
+        half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
+        for i, pack in enumerate(self.packs.layout):
+            if pack.env not in self.envs:
+                raise ValueError(f"packs.layout[{i}].env = {pack.env!r} is not one of envs {sorted(self.envs)}")
+            if abs(pack.x_m) > half_w or abs(pack.y_m) > half_l:
+                raise ValueError(f"packs.layout[{i}] lies outside the {self.arena.width_m} x {self.arena.length_m} m arena")
+        clearance = self.start.wall_margin_m + self.physics.body_radius_m
+        if 2 * clearance >= min(self.arena.width_m, self.arena.length_m):
+            raise ValueError("start.wall_margin_m leaves no room for the robot in the arena")
+        return self
+
+    @property
+    def env_names(self) -> list[str]:
+        """Environments in first-appearance order; their index is the kernel's env id."""
+        return list(dict.fromkeys(self.time.phases))
+
+
+ScenarioConfig = ScenarioAConfig
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def _builtin_text(scenario_id: str) -> str:
+    return resources.files("baldwin.scenarios").joinpath(f"{scenario_id}.toml").read_text("utf-8")
+
+
+def _deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    merged = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _deep_merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def _format_validation_error(source: str, err: ValidationError) -> str:
+    first = err.errors()[0]
+    loc = ".".join(str(p) for p in first["loc"] if not str(p).startswith("function-after"))
+    value = first.get("input")
+    msg = first["msg"].removeprefix("Value error, ")
+    shown = "" if isinstance(value, dict) or value is None else f" = {value!r}"
+    where = f"{loc}{shown}: " if loc else ""
+    more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
+    return f"{source}: {where}{msg}{more}"
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "config") -> ScenarioConfig:
+    """Validate a scenario mapping; raises ConfigError with one line naming the field."""
+    if "extends" in data:
+        base_id = data["extends"]
+        if base_id not in BUILTIN_SCENARIOS:
+            raise ConfigError(f"{source}: extends = {base_id!r}: must be one of {', '.join(BUILTIN_SCENARIOS)}")
+        override = {k: v for k, v in data.items() if k != "extends"}
+        data = _deep_merge(tomllib.loads(_builtin_text(base_id)), override)
+    kind = data.get("scenario")
+    models = {"a": ScenarioAConfig}
+    if kind not in models:
+        raise ConfigError(f"{source}: scenario = {kind!r}: must be one of {', '.join(sorted(models))}")
+    try:
+        return models[kind].model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format_validation_error(source, err)) from None
+
+
+def load_scenario(spec: str) -> ScenarioConfig:
+    """A built-in scenario id (`a`, `b`) or a path to a scenario TOML file."""
+    if spec in BUILTIN_SCENARIOS:
+        text, source = _builtin_text(spec), f"scenario {spec}"
+    else:
+        path = Path(spec)
+        if not path.suffix == ".toml" or not path.is_file():
+            raise ConfigError(
+                f"unknown scenario {spec!r}: use one of {', '.join(BUILTIN_SCENARIOS)} or a path to a scenario .toml file"
+            )
+        text, source = path.read_text("utf-8"), str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{source}: malformed TOML: {err}") from None
+    return scenario_from_dict(data, source)
+
+
+def config_digest(cfg: BaseModel) -> str:
+    """Stable hash of a resolved config (canonical JSON), for run directories and caches."""
+    canonical = json.dumps(cfg.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()[:16]

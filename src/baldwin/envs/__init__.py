@@ -1,0 +1,8 @@
+"""Gymnasium environments on the same physics code as the kernels."""
+
+
+def register_envs() -> None:
+    import gymnasium as gym
+
+    if "baldwin/ForagingA-v0" not in gym.registry:
+        gym.register(id="baldwin/ForagingA-v0", entry_point="baldwin.envs.foraging_a:ForagingAEnv")

@@ -1,0 +1,1 @@
+"""Genome layout, GA operators and the campaign loop."""

@@ -1,0 +1,63 @@
+"""Tiny networks on fixed-size weight arrays: linear (0 hidden units) or one tanh hidden layer.
+
+A network is three arrays: `linear` (n_out x n_in) used when n_hidden = 0; otherwise rows j < n_hidden
+of `w1` (MAX_HIDDEN x n_in) and columns j < n_hidden of `w2` (n_out x MAX_HIDDEN). The state vector
+carries its own bias input (s0 = 1.0), so the layers have no separate bias weights. The arrays are
+fields of a learner record, which numba accesses without reference counting.
+
+Sums run in index order; the reference implementation follows the same order, so the two agree
+to the last bit where the formulas agree.
+"""
+
+import math
+
+import numba as nb
+
+
+@nb.njit(cache=True, inline="always")
+def net_forward(linear, w1, w2, n_hidden, s, hidden, out):
+    """out = linear s, or w2 tanh(w1 s); fills `hidden` with the tanh activations."""
+    n_in = s.shape[0]
+    if n_hidden == 0:
+        for o in range(out.shape[0]):
+            acc = 0.0
+            for i in range(n_in):
+                acc += linear[o, i] * s[i]
+            out[o] = acc
+        return
+    for j in range(n_hidden):
+        acc = 0.0
+        for i in range(n_in):
+            acc += w1[j, i] * s[i]
+        hidden[j] = math.tanh(acc)
+    for o in range(out.shape[0]):
+        acc = 0.0
+        for j in range(n_hidden):
+            acc += w2[o, j] * hidden[j]
+        out[o] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def net_learn(linear, w1, w2, n_hidden, s, hidden, grad_out, lr_hidden, lr_out):
+    """One gradient step raising out . grad_out, at input s with activations `hidden`.
+
+    Linear: w[o,i] += lr_out g_o s_i (eqs. 1.5 and 3.3 with g = delta or delta (I - P)).
+    Hidden: w2[o,j] += lr_out g_o h_j; w1[j,i] += lr_hidden (sum_o g_o w2[o,j]) (1 - h_j^2) s_i,
+    back-propagated through tanh with the weights before this step (3.1.1).
+    """
+    n_in = s.shape[0]
+    n_out = grad_out.shape[0]
+    if n_hidden == 0:
+        for o in range(n_out):
+            for i in range(n_in):
+                linear[o, i] += lr_out * grad_out[o] * s[i]
+        return
+    for j in range(n_hidden):
+        back = 0.0
+        for o in range(n_out):
+            back += grad_out[o] * w2[o, j]
+        back = back * (1.0 - hidden[j] * hidden[j])
+        for o in range(n_out):
+            w2[o, j] += lr_out * grad_out[o] * hidden[j]
+        for i in range(n_in):
+            w1[j, i] += lr_hidden * back * s[i]

@@ -1,0 +1,53 @@
+"""Softmax action selection with a piecewise-linear inverse temperature (eq. 3.1 and its schedule)."""
+
+import math
+
+import numba as nb
+
+
+@nb.njit(cache=True, inline="always")
+def modulated_beta(x, en1, en2, beta1, beta2, beta3):
+    """beta from beta1 (x = 0) to beta2 (x = en1) to beta3 (x >= en2), linear in between (3.1.1, 3.2).
+
+    x is the normalised energy (Model A) or the performance metric P (Model B). When en2 <= en1 the
+    middle segment is empty and beta jumps to beta3 above en1.
+    """
+    if x <= en1:
+        return beta1 + (beta2 - beta1) * (x / en1)
+    if x <= en2:
+        return beta2 + (beta3 - beta2) * ((x - en1) / (en2 - en1))
+    return beta3
+
+
+@nb.njit(cache=True, inline="always")
+def softmax(logits, beta, probs, start, stop):
+    """probs[start:stop] = exp(beta P_a) / sum_j exp(beta P_j) (eq. 3.1), shifted by the max for stability.
+
+    Returns False when the logits or beta are not finite (the caller ends the lifetime as a failure).
+    """
+    top = -math.inf
+    for a in range(start, stop):
+        z = beta * logits[a]
+        if z > top:
+            top = z
+    total = 0.0
+    for a in range(start, stop):
+        e = math.exp(beta * logits[a] - top)
+        probs[a] = e
+        total += e
+    if not (total >= 1.0 and total < math.inf):  # the max term is exp(0) = 1; NaN fails too
+        return False
+    for a in range(start, stop):
+        probs[a] = probs[a] / total
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def sample(probs, start, stop, u):
+    """Index (from 0) of the first action whose cumulative probability exceeds u in [0, 1)."""
+    cumulative = 0.0
+    for a in range(start, stop - 1):
+        cumulative += probs[a]
+        if u < cumulative:
+            return a - start
+    return stop - 1 - start

@@ -1,0 +1,75 @@
+"""Scenario A lifetime kernel with the Model A learner fused in (Alg. 1), and its population layers.
+
+Three layers (as in STUMPY): `lifetime_a` runs one robot for one life and writes only its own
+outputs; `population_a_parallel` spreads lifetimes over the cores with prange, one per iteration;
+`population_a_serial` is the same loop on one thread. The Python driver in baldwin.simulate
+validates inputs and wraps outputs.
+"""
+
+import numba as nb
+import numpy as np
+
+from baldwin import rng
+from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
+from baldwin.sim.scenario_a import lifetime_over, new_world_a, observe_a, run_action
+
+
+@nb.njit(cache=True)
+def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
+    """One lifetime. Returns (ticks, died, non_finite, energy_sum, decisions).
+
+    Copies the per-phase counts into `counts`; records (start tick, action) of the first
+    len(decision_log) decisions into `decision_log` (pass a (0, 2) array to record none).
+
+    `w` and `m` are records inside the 1-element arrays `worlds` and `learners`; numba frees an array
+    after its last use, so both arrays are read again after the loop to outlive their records.
+    """
+    worlds = new_world_a(p, arena_key)
+    w = worlds[0]
+    learners = new_learner_a(genome, p.max_action_ticks, p.ticks_per_second)
+    m = learners[0]
+    policy = np.empty(1, dtype=np.uint64)
+    policy[0] = policy_key
+    observe_a(w, p, m.s)
+    non_finite = False
+    decisions = 0
+    while True:
+        action = select_action_a(m, rng.next_uniform(policy))  # Alg. 1 l.3-7
+        if action < 0:
+            non_finite = True
+            break
+        if decisions < decision_log.shape[0]:
+            decision_log[decisions, 0] = w.tick
+            decision_log[decisions, 1] = action
+        decisions += 1
+        battery_before = w.battery
+        ticks = run_action(w, p, action)  # Alg. 1 l.8-19
+        if lifetime_over(w, p):  # Alg. 1 l.27: nothing left to learn for
+            break
+        observe_a(w, p, m.s_next)
+        if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks):  # Alg. 1 l.20-24
+            non_finite = True
+            break
+        m.s[:] = m.s_next
+    end = worlds[0]
+    counts[:] = end.counts[: counts.shape[0]]
+    learners[0].s[:] = 0.0  # keeps `learners` alive through the loop
+    return end.tick, end.died, non_finite, end.energy_sum, decisions
+
+
+@nb.njit(cache=True, parallel=True)
+def population_a_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts):
+    no_log = np.empty((0, 2), dtype=np.int64)
+    for i in nb.prange(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], energy_sum[i], _ = lifetime_a(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log
+        )
+
+
+@nb.njit(cache=True)
+def population_a_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts):
+    no_log = np.empty((0, 2), dtype=np.int64)
+    for i in range(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], energy_sum[i], _ = lifetime_a(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log
+        )

@@ -1,0 +1,298 @@
+"""Scenario A world: battery packs, the ENV1/ENV2 schedule and the three durative actions (2.1.1, 2.2).
+
+The world is one numba record (`WORLD_A`: robot, packs, counters) and the constants another
+(`PARAMS_A`); numba reads record fields without reference counting, which keeps the tick loop lean.
+Between actions the world rests at the start of tick `tick`, with the phase switch, pack
+reactivation and sensing of that tick already done, so the observation of the next decision is ready. `run_action` executes one action to
+its end (Alg. 1 phase 2), tick by tick: controller, physics, energy, then the next tick's sensing.
+
+Tick order, each tick t:
+  1. the action's controller step uses the sensing of tick t (Alg. 1 l.2, l.8-18) and pays its cost;
+  2. physics moves the robot (kinematics.footbot_step); a CAPTURE tick pays per metre moved;
+  3. battery <= 0 ends the life (Alg. 1 l.27); the battery reading enters the energy average;
+  4. tick t+1 begins: phase switch, reactivation, sensing.
+"""
+
+from __future__ import annotations
+
+import math
+import numba as nb
+import numpy as np
+
+from baldwin import rng
+from baldwin.config import ScenarioAConfig
+from baldwin.sim.kinematics import footbot_step
+from baldwin.sim.sensing import bearing, visible_d2
+
+SEARCH, WAIT, CAPTURE = 0, 1, 2
+ACTION_NAMES = ("SEARCH", "WAIT", "CAPTURE")
+N_ACTIONS = 3
+
+# Columns of the per-phase counters of a lifetime (rows are phases).
+COUNT_SEARCH, COUNT_WAIT, COUNT_CAPTURE, COUNT_CAPTURED, COUNT_PENALTY = 0, 1, 2, 3, 4
+COUNT_NAMES = ACTION_NAMES + ("CAPTURED", "PENALTY")
+N_COUNTS = 5
+
+# Capacities of the fixed-size record fields (config validation enforces them).
+MAX_PHASES = 64
+MAX_ENVS = 8
+MAX_PACKS = 32
+
+PARAMS_A = np.dtype(
+    [  # Scenario A constants in kernel units: m, m/s, s, ticks, energy units
+        ("tick_s", np.float64),
+        ("ticks_per_second", np.float64),
+        ("lifetime_ticks", np.int64),
+        ("phase_ticks", np.int64),
+        ("n_phases", np.int64),
+        ("phase_env", np.int64, (MAX_PHASES,)),  # env index of each phase
+        ("substep_s", np.float64),  # h: one physics substep
+        ("late_substeps_s", np.float64),  # (n - 1) h
+        ("wheel_base_m", np.float64),
+        ("x_min_m", np.float64),  # bounds of the body centre
+        ("x_max_m", np.float64),
+        ("y_min_m", np.float64),
+        ("y_max_m", np.float64),
+        ("range_m", np.float64),
+        ("range_sq", np.float64),
+        ("cone_cos_sq", np.float64),
+        ("capacity", np.float64),
+        ("initial_battery", np.float64),
+        ("search_speed_m_s", np.float64),
+        ("forward_speed_m_s", np.float64),
+        ("steering_gain_m_s_per_rad", np.float64),
+        ("search_ticks", np.int64),
+        ("search_cost", np.float64),
+        ("wait_max_ticks", np.int64),
+        ("wait_cost", np.float64),
+        ("capture_penalty", np.float64),
+        ("capture_timeout_ticks", np.int64),
+        ("max_action_ticks", np.int64),
+        ("movement_cost_per_m", np.float64, (MAX_ENVS,)),
+        ("reactivation_ticks", np.int64, (MAX_ENVS,)),
+        ("capture_radius_sq", np.float64),
+        ("capture_gain", np.float64),
+        ("n_packs", np.int64),
+        ("pack_env", np.int64, (MAX_PACKS,)),
+        ("pack_x0", np.float64, (MAX_PACKS,)),
+        ("pack_y0", np.float64, (MAX_PACKS,)),
+        ("pack_jitter_m", np.float64),
+        ("pack_half_width_m", np.float64),
+        ("pack_half_length_m", np.float64),
+        ("start_x_min_m", np.float64),
+        ("start_x_max_m", np.float64),
+        ("start_y_min_m", np.float64),
+        ("start_y_max_m", np.float64),
+        ("reward_scale", np.float64),
+    ],
+    align=True,
+)
+
+WORLD_A = np.dtype(
+    [
+        ("tick", np.int64),  # the tick about to run
+        ("phase", np.int64),
+        ("env", np.int64),
+        ("x", np.float64),  # robot pose (m, rad) and last tick's body velocity (kinematics.py)
+        ("y", np.float64),
+        ("heading", np.float64),
+        ("cos_h", np.float64),
+        ("sin_h", np.float64),
+        ("prev_vx", np.float64),
+        ("prev_vy", np.float64),
+        ("prev_w", np.float64),
+        ("battery", np.float64),
+        ("energy_sum", np.float64),  # sum over lived ticks of battery / capacity
+        ("died", np.bool_),
+        ("nearest", np.int64),  # nearest visible pack at this tick, -1 if none
+        ("nearest_d2", np.float64),
+        ("pack_x", np.float64, (MAX_PACKS,)),
+        ("pack_y", np.float64, (MAX_PACKS,)),
+        ("pack_active", np.uint8, (MAX_PACKS,)),  # 1 = active (numba records hold no bool arrays)
+        ("pack_ready_tick", np.int64, (MAX_PACKS,)),  # an inactive pack of the env reactivates then
+        ("counts", np.int64, (MAX_PHASES, N_COUNTS)),
+    ],
+    align=True,
+)
+
+
+def params_a(cfg: ScenarioAConfig) -> np.ndarray:
+    """Flatten a validated Scenario A config into a 1-element PARAMS_A array of kernel constants."""
+    envs = cfg.env_names
+    t = cfg.time
+    if len(t.phases) > MAX_PHASES or len(envs) > MAX_ENVS or len(cfg.packs.layout) > MAX_PACKS:
+        raise ValueError(f"at most {MAX_PHASES} phases, {MAX_ENVS} environments and {MAX_PACKS} packs")
+    substep = t.tick_s / cfg.physics.substeps_per_tick
+    half_w, half_l = cfg.arena.width_m / 2, cfg.arena.length_m / 2
+    r = cfg.physics.body_radius_m
+    margin = r + cfg.start.wall_margin_m
+    a = cfg.actions
+    params = np.zeros(1, dtype=PARAMS_A)
+    p = params[0]
+    p["tick_s"] = t.tick_s
+    p["ticks_per_second"] = t.ticks_per_second
+    p["lifetime_ticks"] = t.lifetime_ticks
+    p["phase_ticks"] = t.phase_ticks
+    p["n_phases"] = len(t.phases)
+    p["phase_env"][: len(t.phases)] = [envs.index(name) for name in t.phases]
+    p["substep_s"] = substep
+    p["late_substeps_s"] = (cfg.physics.substeps_per_tick - 1) * substep
+    p["wheel_base_m"] = float(np.float32(cfg.physics.wheel_base_m))  # ARGoS stores it as a float32
+    p["x_min_m"], p["x_max_m"] = -half_w + r, half_w - r
+    p["y_min_m"], p["y_max_m"] = -half_l + r, half_l - r
+    p["range_m"] = cfg.sensor.range_m
+    p["range_sq"] = cfg.sensor.range_m**2
+    p["cone_cos_sq"] = math.cos(math.radians(cfg.sensor.cone_half_angle_deg)) ** 2
+    p["capacity"] = cfg.battery.capacity_units
+    p["initial_battery"] = cfg.battery.initial_fraction * cfg.battery.capacity_units
+    p["search_speed_m_s"] = cfg.motion.search_wheel_speed_cm_s / 100.0
+    p["forward_speed_m_s"] = cfg.motion.forward_speed_cm_s / 100.0
+    p["steering_gain_m_s_per_rad"] = cfg.motion.steering_gain_cm_s_per_rad / 100.0
+    p["search_ticks"] = a.search_ticks
+    p["search_cost"] = a.search_cost_per_tick
+    p["wait_max_ticks"] = a.wait_max_ticks
+    p["wait_cost"] = a.wait_cost_per_tick
+    p["capture_penalty"] = a.capture_penalty_units
+    p["capture_timeout_ticks"] = a.capture_timeout_ticks
+    p["max_action_ticks"] = max(a.search_ticks, a.wait_max_ticks, a.capture_timeout_ticks)
+    p["movement_cost_per_m"][: len(envs)] = [cfg.envs[e].movement_cost_per_m for e in envs]
+    p["reactivation_ticks"][: len(envs)] = [cfg.envs[e].reactivation_ticks for e in envs]
+    p["capture_radius_sq"] = cfg.packs.capture_radius_m**2
+    p["capture_gain"] = cfg.packs.capture_gain_units
+    n = len(cfg.packs.layout)
+    p["n_packs"] = n
+    p["pack_env"][:n] = [envs.index(k.env) if k.env in envs else -1 for k in cfg.packs.layout]
+    p["pack_x0"][:n] = [k.x_m for k in cfg.packs.layout]
+    p["pack_y0"][:n] = [k.y_m for k in cfg.packs.layout]
+    p["pack_jitter_m"] = cfg.packs.position_jitter_m
+    p["pack_half_width_m"], p["pack_half_length_m"] = half_w, half_l
+    p["start_x_min_m"], p["start_x_max_m"] = -half_w + margin, half_w - margin
+    p["start_y_min_m"], p["start_y_max_m"] = -half_l + margin, half_l - margin
+    p["reward_scale"] = cfg.reward.energy_scale_units
+    return params
+
+
+@nb.njit(cache=True)
+def new_world_a(p, arena_key):
+    """A 1-element WORLD_A array at the start of tick 0: jittered packs, random start pose.
+
+    Draw order on the arena stream: (dx, dy) per pack in layout order, then x, y, heading.
+    """
+    state = np.empty(1, dtype=np.uint64)
+    state[0] = arena_key
+    worlds = np.zeros(1, dtype=WORLD_A)
+    w = worlds[0]
+    for k in range(p.n_packs):
+        dx = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
+        dy = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
+        w.pack_x[k] = min(max(p.pack_x0[k] + dx, -p.pack_half_width_m), p.pack_half_width_m)
+        w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
+    w.x = p.start_x_min_m + rng.next_uniform(state) * (p.start_x_max_m - p.start_x_min_m)
+    w.y = p.start_y_min_m + rng.next_uniform(state) * (p.start_y_max_m - p.start_y_min_m)
+    w.heading = (2.0 * rng.next_uniform(state) - 1.0) * math.pi
+    w.cos_h = math.cos(w.heading)
+    w.sin_h = math.sin(w.heading)
+    w.battery = p.initial_battery
+    w.phase = -1
+    begin_tick(w, p)
+    return worlds  # the caller keeps `worlds` alive while it uses the record
+
+
+@nb.njit(cache=True, inline="always")
+def begin_tick(w, p):
+    """Phase switch, pack reactivation and sensing at the start of tick w.tick."""
+    t = w.tick
+    phase = t // p.phase_ticks
+    if phase != w.phase:  # a new environment: its packs all start active, timers cleared
+        w.phase = phase
+        w.env = p.phase_env[phase]
+        for k in range(p.n_packs):
+            w.pack_active[k] = 1 if p.pack_env[k] == w.env else 0
+            w.pack_ready_tick[k] = 0
+    nearest = -1
+    nearest_d2 = math.inf
+    for k in range(p.n_packs):
+        if w.pack_active[k] == 0:
+            if p.pack_env[k] != w.env or w.pack_ready_tick[k] > t:
+                continue
+            w.pack_active[k] = 1  # reactivation delay over
+        d2 = visible_d2(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.cos_h, w.sin_h, p.range_sq, p.cone_cos_sq)
+        if d2 >= 0.0 and d2 < nearest_d2:
+            nearest = k
+            nearest_d2 = d2
+    w.nearest = nearest
+    w.nearest_d2 = nearest_d2
+
+
+@nb.njit(cache=True, inline="always")
+def observe_a(w, p, s):
+    """Model A state (3.1): bias, battery / MAX, distance to the nearest visible pack / range (1 if none)."""
+    s[0] = 1.0
+    s[1] = w.battery / p.capacity
+    s[2] = math.sqrt(w.nearest_d2) / p.range_m if w.nearest >= 0 else 1.0
+
+
+@nb.njit(cache=True, inline="always")
+def lifetime_over(w, p):
+    return w.died or w.tick >= p.lifetime_ticks
+
+
+@nb.njit(cache=True, inline="always")
+def run_action(w, p, action):
+    """Execute `action` from the current tick to its end (or the end of the life); returns its ticks.
+
+    `w.counts[phase, column]` accumulates selections per action, captures and penalties.
+    """
+    w.counts[w.phase, action] += 1
+    ticks_done = 0
+    while True:
+        t = w.tick
+        env = w.env
+        v_left = 0.0
+        v_right = 0.0
+        ended = False
+        ticks_done += 1
+        if action == SEARCH:  # rotate on the spot (Alg. 1 l.12-14)
+            v_left = -p.search_speed_m_s
+            v_right = p.search_speed_m_s
+            w.battery -= p.search_cost
+            ended = ticks_done >= p.search_ticks
+        elif action == WAIT:  # motors stopped; a battery in view ends it early (Alg. 1 l.15-17)
+            w.battery -= p.wait_cost
+            ended = w.nearest >= 0 or ticks_done >= p.wait_max_ticks
+        else:  # CAPTURE (Alg. 1 l.9-11)
+            k = w.nearest
+            if k < 0:  # nothing in view: a penalty if it was so from the start, else the target is lost
+                if ticks_done == 1:
+                    w.battery -= p.capture_penalty
+                    w.counts[w.phase, COUNT_PENALTY] += 1
+                ended = True
+            elif w.nearest_d2 <= p.capture_radius_sq:
+                w.battery = min(p.capacity, w.battery + p.capture_gain)
+                w.pack_active[k] = 0
+                w.pack_ready_tick[k] = t + p.reactivation_ticks[env]
+                w.counts[w.phase, COUNT_CAPTURED] += 1
+                ended = True
+            else:  # differential steering towards the nearest visible pack
+                turn = p.steering_gain_m_s_per_rad * bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
+                v_left = p.forward_speed_m_s - turn
+                v_right = p.forward_speed_m_s + turn
+                ended = ticks_done >= p.capture_timeout_ticks
+        x0 = w.x
+        y0 = w.y
+        footbot_step(w, v_left, v_right, p)
+        if action == CAPTURE:  # movement cost per metre actually driven in this tick
+            dx = w.x - x0
+            dy = w.y - y0
+            w.battery -= p.movement_cost_per_m[env] * math.sqrt(dx * dx + dy * dy)
+        w.tick = t + 1
+        if w.battery <= 0.0:  # Alg. 1 l.27
+            w.battery = 0.0
+            w.died = True
+            return ticks_done
+        w.energy_sum += w.battery / p.capacity
+        if w.tick >= p.lifetime_ticks:
+            return ticks_done
+        begin_tick(w, p)
+        if ended:
+            return ticks_done
