@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 
 from baldwin import rng
@@ -83,7 +84,9 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     energy_sum = np.zeros(n)
     counts = np.zeros((n, len(cfg.time.phases), scenario_a.N_COUNTS), dtype=np.int64)
     kernel = lifetime_a.population_a_parallel if parallel else lifetime_a.population_a_serial
-    kernel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts)
+    # lifetimes differ in length (early deaths): small chunks, handed out dynamically, balance the cores
+    with numba.parallel_chunksize(max(1, n // (8 * numba.get_num_threads()))):
+        kernel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts)
     mean_energy = energy_sum / np.maximum(ticks, 1)
     lifetime_ticks = cfg.time.lifetime_ticks
     survived = ~died & ~non_finite & (ticks >= lifetime_ticks)

@@ -296,3 +296,9 @@ def run_action(w, p, action):
         begin_tick(w, p)
         if ended:
             return ticks_done
+
+
+@nb.njit(cache=True)
+def step_world_a(worlds, params, action):
+    """run_action on a world held by Python (the Gymnasium environment); returns the action's ticks."""
+    return run_action(worlds[0], params[0], action)

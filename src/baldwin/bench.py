@@ -1,0 +1,79 @@
+"""Kernel throughput in robot-ticks per second, side by side with the plain-Python reference.
+
+Ratios measured in one run hold on a noisy machine; absolute figures do not. Compile time is
+measured separately (the first call) and excluded from every rate.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import numba
+import numpy as np
+
+from baldwin import rng
+from baldwin.config import ScenarioConfig
+from baldwin.reference import scenario_a as reference_a
+from baldwin.simulate import layout_for, run_population
+
+
+@dataclass
+class BenchResult:
+    scenario: str
+    threads: int
+    population: int
+    kernel_ticks_per_s: float
+    kernel_1thread_ticks_per_s: float
+    reference_ticks_per_s: float
+    speedup_vs_reference: float
+    parallel_speedup: float
+    compile_s: float
+    kernel_ticks: int
+    reference_ticks: int
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _timed(fn):
+    start = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - start
+
+
+def run_bench(cfg: ScenarioConfig, population: int = 200, reference_lifetimes: int = 4,
+              reference_ticks: int = 3000, seed: int = 0) -> BenchResult:
+    """Random genomes (Table 4.5 ranges), each on its own simulation seed, full lifetimes."""
+    layout = layout_for(cfg)
+    genomes = layout.random(rng.derive_key("bench", seed), population)
+    seeds = np.arange(seed, seed + population)
+
+    _, compile_s = _timed(lambda: (run_population(cfg, genomes[:2], seeds[:2], parallel=True),
+                                   run_population(cfg, genomes[:2], seeds[:2], parallel=False)))
+    parallel, t_par = _timed(lambda: run_population(cfg, genomes, seeds, parallel=True))
+    serial, t_ser = _timed(lambda: run_population(cfg, genomes, seeds, parallel=False))
+    if not np.array_equal(parallel.fitness, serial.fitness):
+        raise RuntimeError("parallel and serial kernels disagree: please report this bug")
+
+    ref_ticks = 0
+    start = time.perf_counter()
+    for i in range(reference_lifetimes):
+        ref_ticks += reference_a.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
+    t_ref = time.perf_counter() - start
+
+    kernel_ticks = int(parallel.ticks.sum())
+    k_rate, s_rate, r_rate = kernel_ticks / t_par, kernel_ticks / t_ser, ref_ticks / t_ref
+    return BenchResult(
+        scenario=cfg.scenario,
+        threads=numba.get_num_threads(),
+        population=population,
+        kernel_ticks_per_s=k_rate,
+        kernel_1thread_ticks_per_s=s_rate,
+        reference_ticks_per_s=r_rate,
+        speedup_vs_reference=k_rate / r_rate,
+        parallel_speedup=k_rate / s_rate,
+        compile_s=compile_s,
+        kernel_ticks=kernel_ticks,
+        reference_ticks=ref_ticks,
+    )

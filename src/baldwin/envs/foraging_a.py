@@ -1,0 +1,106 @@
+"""`baldwin/ForagingA-v0`: Scenario A as a decision-level Gymnasium environment."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from baldwin import rng
+from baldwin.config import ScenarioAConfig, load_scenario
+from baldwin.sim import scenario_a
+from baldwin.simulate import MAX_SEED
+
+
+class ForagingAEnv(gym.Env):
+    """Energy-survival foraging (thesis 2.1.1) on the same physics code as the evolution kernels.
+
+    One `step` is one durative action, run to its end tick by tick exactly as in a kernel lifetime.
+
+    ## Action space
+    `Discrete(3)`: 0 SEARCH (rotate about 10 degrees over 2 ticks), 1 WAIT (stop up to 20 ticks, ends
+    when a battery comes into view), 2 CAPTURE (drive to the nearest visible pack; a penalty if none).
+
+    ## Observation space
+    `Box(0, 1, (3,), float64)`: the Model A state (3.1) — bias (always 1.0), battery / capacity,
+    distance to the nearest battery in the +-15 degree cone / sensor range (1.0 when none).
+
+    ## Rewards
+    The battery change over the action divided by `reward.energy_scale_units` — the same signal the
+    evolved learner's critic receives (docs/assumptions.md, A-reward).
+
+    ## Episode end
+    `terminated` when the battery is empty; `truncated` at `time.lifetime_ticks` (43,200 ticks =
+    6 h), where a TD learner should still bootstrap.
+
+    ## Info
+    `duration_s` and `ticks` of the action, `tick` (ticks elapsed), `battery` (units), `phase`
+    (index), `env` (ENV1 / ENV2), `captured` and `penalty` (this action), `energy_sum` (sum of
+    battery / capacity over the ticks lived, for eq. 2.1/2.2).
+
+    ## Arguments
+    `scenario`: a built-in id or a TOML path (default "a"), or a `ScenarioAConfig`.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, scenario: str | ScenarioAConfig = "a"):
+        self.cfg = load_scenario(scenario) if isinstance(scenario, str) else scenario
+        if self.cfg.scenario != "a":
+            raise ValueError("ForagingAEnv needs a Scenario A config")
+        self._params = scenario_a.params_a(self.cfg)
+        self.action_space = spaces.Discrete(scenario_a.N_ACTIONS)
+        self.observation_space = spaces.Box(
+            low=np.zeros(3), high=np.ones(3), dtype=np.float64
+        )
+        self._worlds: np.ndarray | None = None
+
+    def _observation(self) -> np.ndarray:
+        s = np.empty(3)
+        scenario_a.observe_a(self._worlds[0], self._params[0], s)
+        return s
+
+    def _info(self, ticks: int = 0, captured: int = 0, penalty: int = 0) -> dict[str, Any]:
+        w = self._worlds[0]
+        return {
+            "duration_s": ticks * self.cfg.time.tick_s,
+            "ticks": ticks,
+            "tick": int(w["tick"]),
+            "battery": float(w["battery"]),
+            "phase": int(w["phase"]),
+            "env": self.cfg.time.phases[int(w["phase"])],
+            "captured": captured,
+            "penalty": penalty,
+            "energy_sum": float(w["energy_sum"]),
+        }
+
+    def _totals(self) -> tuple[int, int]:
+        counts = self._worlds[0]["counts"]
+        return int(counts[:, scenario_a.COUNT_CAPTURED].sum()), int(counts[:, scenario_a.COUNT_PENALTY].sum())
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
+        key = rng.stream_key(sim_seed, rng.STREAM_ARENA)
+        self._worlds = scenario_a.new_world_a(self._params[0], np.uint64(key))
+        return self._observation(), self._info()
+
+    def step(self, action):
+        if self._worlds is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be 0, 1 or 2 (SEARCH, WAIT, CAPTURE), got {action!r}")
+        w = self._worlds[0]
+        if w["died"] or w["tick"] >= self.cfg.time.lifetime_ticks:
+            raise RuntimeError("the episode is over: call reset()")
+        before = float(w["battery"])
+        captured_before, penalties_before = self._totals()
+        ticks = scenario_a.step_world_a(self._worlds, self._params, int(action))
+        captured, penalties = self._totals()
+        w = self._worlds[0]
+        reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
+        terminated = bool(w["died"])
+        truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
+        return self._observation(), reward, terminated, truncated, self._info(ticks, captured - captured_before, penalties - penalties_before)
