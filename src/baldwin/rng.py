@@ -89,7 +89,7 @@ _S31 = np.uint64(31)
 _S11 = np.uint64(11)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def next_uniform(state):
     """Advance `state[0]` and return a float in [0, 1) (53 random bits)."""
     z = state[0] + _GAMMA_U64

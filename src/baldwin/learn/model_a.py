@@ -39,6 +39,7 @@ LEARNER_A = np.dtype(
         ("beta2", np.float64),
         ("beta3", np.float64),
         ("discount", np.float64, (MAX_ACTION_TICKS + 1,)),  # gamma^(k tick_s), eq. 1.4
+        ("rng", np.uint64, (1,)),  # action-sampling stream (SplitMix64 state)
         ("s", np.float64, (N_STATE_A,)),  # state at the current decision
         ("s_next", np.float64, (N_STATE_A,)),
         ("hidden", np.float64, (H,)),  # actor activations at s
@@ -59,11 +60,12 @@ _CRITIC_W1 = g.LAYOUT_A.slices["critic_w1"]
 _CRITIC_W2 = g.LAYOUT_A.slices["critic_w2"]
 
 
-@nb.njit(cache=True)
-def new_learner_a(genome, max_action_ticks, ticks_per_second):
-    """A learner born from `genome` (layout of evolve/genome.py, LAYOUT_A)."""
+@nb.njit(cache=True, error_model="numpy")
+def new_learner_a(genome, max_action_ticks, ticks_per_second, policy_key):
+    """A learner born from `genome` (layout of evolve/genome.py, LAYOUT_A), sampling from `policy_key`."""
     learners = np.zeros(1, dtype=LEARNER_A)
     m = learners[0]
+    m.rng[0] = policy_key
     m.actor_linear[:] = genome[_ACTOR_LINEAR.start : _ACTOR_LINEAR.stop].reshape(N_ACTIONS_A, N_STATE_A)
     m.actor_w1[:] = genome[_ACTOR_W1.start : _ACTOR_W1.stop].reshape(H, N_STATE_A)
     m.actor_w2[:] = genome[_ACTOR_W2.start : _ACTOR_W2.stop].reshape(N_ACTIONS_A, H)
@@ -86,7 +88,7 @@ def new_learner_a(genome, max_action_ticks, ticks_per_second):
     return learners
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def select_action_a(m, u):
     """Sample an action at state m.s with uniform u (eq. 3.1, beta modulated by s[1] = energy_norm).
 
@@ -100,7 +102,7 @@ def select_action_a(m, u):
     return sample(m.probs, 0, N_ACTIONS_A, u)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def learn_a(m, action, reward, ticks):
     """TD update after `action`, begun in m.s, ended in m.s_next after `ticks` ticks (3.1.1).
 

@@ -7,6 +7,9 @@ fields of a learner record, which numba accesses without reference counting.
 
 Sums run in index order; the reference implementation follows the same order, so the two agree
 to the last bit where the formulas agree.
+
+The activation is tanh written as 1 - 2 / (exp(2x) + 1): one exp instead of libm's tanh (which
+calls expm1 and costs about twice as much); accurate to ~1e-16 absolute, exact at +-inf.
 """
 
 import math
@@ -14,7 +17,13 @@ import math
 import numba as nb
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def tanh(x):
+    """Hyperbolic tangent (3.1 hidden units) by one exp; see the module docstring."""
+    return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def net_forward(linear, w1, w2, n_hidden, s, hidden, out):
     """out = linear s, or w2 tanh(w1 s); fills `hidden` with the tanh activations."""
     n_in = s.shape[0]
@@ -29,7 +38,7 @@ def net_forward(linear, w1, w2, n_hidden, s, hidden, out):
         acc = 0.0
         for i in range(n_in):
             acc += w1[j, i] * s[i]
-        hidden[j] = math.tanh(acc)
+        hidden[j] = tanh(acc)
     for o in range(out.shape[0]):
         acc = 0.0
         for j in range(n_hidden):
@@ -37,7 +46,7 @@ def net_forward(linear, w1, w2, n_hidden, s, hidden, out):
         out[o] = acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def net_learn(linear, w1, w2, n_hidden, s, hidden, grad_out, lr_hidden, lr_out):
     """One gradient step raising out . grad_out, at input s with activations `hidden`.
 

@@ -5,7 +5,7 @@ import math
 import numba as nb
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def modulated_beta(x, en1, en2, beta1, beta2, beta3):
     """beta from beta1 (x = 0) to beta2 (x = en1) to beta3 (x >= en2), linear in between (3.1.1, 3.2).
 
@@ -19,7 +19,7 @@ def modulated_beta(x, en1, en2, beta1, beta2, beta3):
     return beta3
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def softmax(logits, beta, probs, start, stop):
     """probs[start:stop] = exp(beta P_a) / sum_j exp(beta P_j) (eq. 3.1), shifted by the max for stability.
 
@@ -32,7 +32,8 @@ def softmax(logits, beta, probs, start, stop):
             top = z
     total = 0.0
     for a in range(start, stop):
-        e = math.exp(beta * logits[a] - top)
+        z = beta * logits[a] - top
+        e = 1.0 if z == 0.0 else math.exp(z)  # exp(0) is exactly 1: skip the call for the top action
         probs[a] = e
         total += e
     if not (total >= 1.0 and total < math.inf):  # the max term is exp(0) = 1; NaN fails too
@@ -42,7 +43,7 @@ def softmax(logits, beta, probs, start, stop):
     return True
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def sample(probs, start, stop, u):
     """Index (from 0) of the first action whose cumulative probability exceeds u in [0, 1)."""
     cumulative = 0.0

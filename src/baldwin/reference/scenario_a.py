@@ -230,7 +230,7 @@ class TanhNet:
         """(outputs, hidden activations)."""
         if self.n_hidden == 0:
             return [dot(row, s) for row in self.linear], []
-        hidden = [math.tanh(dot(self.w1[j], s)) for j in range(self.n_hidden)]
+        hidden = [tanh(dot(self.w1[j], s)) for j in range(self.n_hidden)]
         return [dot(row[: self.n_hidden], hidden) for row in self.w2], hidden
 
     def learn(self, s, hidden, grads, lr_hidden: float, lr_out: float) -> None:
@@ -248,6 +248,14 @@ class TanhNet:
                 self.w2[o][j] += lr_out * g * hidden[j]
             for i in range(len(s)):
                 self.w1[j][i] += lr_hidden * back * s[i]
+
+
+def tanh(x: float) -> float:
+    """The project's tanh (learn/network.py): 1 - 2 / (exp(2x) + 1)."""
+    try:
+        return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
+    except OverflowError:  # exp(2x) > max float: the kernel gets 2 / inf = 0
+        return 1.0
 
 
 def dot(a, b) -> float:

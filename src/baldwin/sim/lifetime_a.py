@@ -14,7 +14,7 @@ from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
 from baldwin.sim.scenario_a import lifetime_over, new_world_a, observe_a, run_action
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     """One lifetime. Returns (ticks, died, non_finite, energy_sum, decisions).
 
@@ -26,15 +26,13 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     """
     worlds = new_world_a(p, arena_key)
     w = worlds[0]
-    learners = new_learner_a(genome, p.max_action_ticks, p.ticks_per_second)
+    learners = new_learner_a(genome, p.max_action_ticks, p.ticks_per_second, policy_key)
     m = learners[0]
-    policy = np.empty(1, dtype=np.uint64)
-    policy[0] = policy_key
     observe_a(w, p, m.s)
     non_finite = False
     decisions = 0
     while True:
-        action = select_action_a(m, rng.next_uniform(policy))  # Alg. 1 l.3-7
+        action = select_action_a(m, rng.next_uniform(m.rng))  # Alg. 1 l.3-7
         if action < 0:
             non_finite = True
             break
@@ -50,14 +48,15 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
         if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks):  # Alg. 1 l.20-24
             non_finite = True
             break
-        m.s[:] = m.s_next
+        for i in range(m.s.shape[0]):  # an explicit loop: slice assignment costs more than the copy
+            m.s[i] = m.s_next[i]
     end = worlds[0]
     counts[:] = end.counts[: counts.shape[0]]
     learners[0].s[:] = 0.0  # keeps `learners` alive through the loop
     return end.tick, end.died, non_finite, end.energy_sum, decisions
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, error_model="numpy", parallel=True)
 def population_a_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts):
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in nb.prange(genomes.shape[0]):
@@ -66,7 +65,7 @@ def population_a_parallel(params, genomes, arena_keys, policy_keys, ticks, died,
         )
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def population_a_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts):
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in range(genomes.shape[0]):

@@ -21,7 +21,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
-from baldwin.sim.kinematics import footbot_step
+from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
@@ -74,6 +74,8 @@ PARAMS_A = np.dtype(
         ("capture_gain", np.float64),
         ("n_packs", np.int64),
         ("pack_env", np.int64, (MAX_PACKS,)),
+        ("env_pack_count", np.int64, (MAX_ENVS,)),  # packs of each env ...
+        ("env_packs", np.int64, (MAX_ENVS, MAX_PACKS)),  # ... and their indices, in layout order
         ("pack_x0", np.float64, (MAX_PACKS,)),
         ("pack_y0", np.float64, (MAX_PACKS,)),
         ("pack_jitter_m", np.float64),
@@ -92,12 +94,14 @@ WORLD_A = np.dtype(
     [
         ("tick", np.int64),  # the tick about to run
         ("phase", np.int64),
+        ("next_phase_tick", np.int64),  # first tick of the next phase
         ("env", np.int64),
         ("x", np.float64),  # robot pose (m, rad) and last tick's body velocity (kinematics.py)
         ("y", np.float64),
         ("heading", np.float64),
         ("cos_h", np.float64),
         ("sin_h", np.float64),
+        ("trig_stale", np.bool_),  # cos_h, sin_h lag the heading (kinematics.ensure_trig)
         ("prev_vx", np.float64),
         ("prev_vy", np.float64),
         ("prev_w", np.float64),
@@ -162,6 +166,10 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     n = len(cfg.packs.layout)
     p["n_packs"] = n
     p["pack_env"][:n] = [envs.index(k.env) if k.env in envs else -1 for k in cfg.packs.layout]
+    for e, name in enumerate(envs):
+        members = [i for i, k in enumerate(cfg.packs.layout) if k.env == name]
+        p["env_pack_count"][e] = len(members)
+        p["env_packs"][e, : len(members)] = members
     p["pack_x0"][:n] = [k.x_m for k in cfg.packs.layout]
     p["pack_y0"][:n] = [k.y_m for k in cfg.packs.layout]
     p["pack_jitter_m"] = cfg.packs.position_jitter_m
@@ -172,7 +180,7 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     return params
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def new_world_a(p, arena_key):
     """A 1-element WORLD_A array at the start of tick 0: jittered packs, random start pose.
 
@@ -193,27 +201,38 @@ def new_world_a(p, arena_key):
     w.cos_h = math.cos(w.heading)
     w.sin_h = math.sin(w.heading)
     w.battery = p.initial_battery
-    w.phase = -1
-    begin_tick(w, p)
+    enter_tick(w, p)
+    sense(w, p)
     return worlds  # the caller keeps `worlds` alive while it uses the record
 
 
-@nb.njit(cache=True, inline="always")
-def begin_tick(w, p):
-    """Phase switch, pack reactivation and sensing at the start of tick w.tick."""
-    t = w.tick
-    phase = t // p.phase_ticks
-    if phase != w.phase:  # a new environment: its packs all start active, timers cleared
-        w.phase = phase
-        w.env = p.phase_env[phase]
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def enter_tick(w, p):
+    """Phase switch at the start of tick w.tick: the new environment's packs all start active."""
+    if w.tick >= w.next_phase_tick:  # compare, not divide: an integer division costs ~10 ns a tick
+        w.phase = w.tick // p.phase_ticks
+        w.next_phase_tick = (w.phase + 1) * p.phase_ticks
+        w.env = p.phase_env[w.phase]
         for k in range(p.n_packs):
             w.pack_active[k] = 1 if p.pack_env[k] == w.env else 0
             w.pack_ready_tick[k] = 0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def sense(w, p):
+    """Pack reactivation and the nearest visible pack at the start of tick w.tick.
+
+    Only ticks that read the sensors call it; a reactivation it finds due is the same whether it is
+    applied at the due tick or later, because nothing reads a pack's state in between.
+    """
+    t = w.tick
+    ensure_trig(w)
     nearest = -1
     nearest_d2 = math.inf
-    for k in range(p.n_packs):
+    for j in range(p.env_pack_count[w.env]):  # other environments' packs are all inactive
+        k = p.env_packs[w.env, j]
         if w.pack_active[k] == 0:
-            if p.pack_env[k] != w.env or w.pack_ready_tick[k] > t:
+            if w.pack_ready_tick[k] > t:
                 continue
             w.pack_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.cos_h, w.sin_h, p.range_sq, p.cone_cos_sq)
@@ -224,7 +243,7 @@ def begin_tick(w, p):
     w.nearest_d2 = nearest_d2
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def observe_a(w, p, s):
     """Model A state (3.1): bias, battery / MAX, distance to the nearest visible pack / range (1 if none)."""
     s[0] = 1.0
@@ -232,12 +251,12 @@ def observe_a(w, p, s):
     s[2] = math.sqrt(w.nearest_d2) / p.range_m if w.nearest >= 0 else 1.0
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def lifetime_over(w, p):
     return w.died or w.tick >= p.lifetime_ticks
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def run_action(w, p, action):
     """Execute `action` from the current tick to its end (or the end of the life); returns its ticks.
 
@@ -293,12 +312,14 @@ def run_action(w, p, action):
         w.energy_sum += w.battery / p.capacity
         if w.tick >= p.lifetime_ticks:
             return ticks_done
-        begin_tick(w, p)
+        enter_tick(w, p)
+        if ended or action != SEARCH:  # a SEARCH under way reads no sensor
+            sense(w, p)
         if ended:
             return ticks_done
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def step_world_a(worlds, params, action):
     """run_action on a world held by Python (the Gymnasium environment); returns the action's ticks."""
     return run_action(worlds[0], params[0], action)

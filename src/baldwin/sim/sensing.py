@@ -11,19 +11,17 @@ import math
 import numba as nb
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def visible_d2(dx, dy, cos_h, sin_h, range_sq, cone_cos_sq):
     """Squared distance to a target at offset (dx, dy) if it is received and in the cone, else -1."""
     d2 = dx * dx + dy * dy
-    if d2 >= range_sq:
-        return -1.0
     ahead = dx * cos_h + dy * sin_h
-    if ahead <= 0.0 or ahead * ahead < cone_cos_sq * d2:
-        return -1.0
-    return d2
+    # all three tests, then one branch: the outcome is hard to predict, a mispredicted branch costs more
+    visible = (d2 < range_sq) & (ahead > 0.0) & (ahead * ahead >= cone_cos_sq * d2)
+    return d2 if visible else -1.0
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def wrap_angle(a):
     """Angle in (-pi, pi], by whole turns (inputs here are within a turn or two of the range)."""
     while a > math.pi:
@@ -33,7 +31,7 @@ def wrap_angle(a):
     return a
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def bearing(dx, dy, heading):
     """Bearing of offset (dx, dy) in the robot frame, counter-clockwise positive, in (-pi, pi].
 
