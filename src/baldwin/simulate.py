@@ -101,3 +101,23 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
         fitness=fitness_a(survived, ticks, lifetime_ticks, mean_energy),
         counts=counts,
     )
+
+
+def decision_log(cfg: ScenarioConfig, genome: np.ndarray, seed: int, max_decisions: int = 1_000_000) -> dict[str, Any]:
+    """One lifetime with its (start tick, action) sequence: the kernel's view for equivalence tests."""
+    genome = layout_for(cfg).check(genome)
+    arena_keys, policy_keys = seed_keys(np.array([check_seed(seed)], dtype=object))
+    params = scenario_a.params_a(cfg)
+    counts = np.zeros((len(cfg.time.phases), scenario_a.N_COUNTS), dtype=np.int64)
+    log = np.zeros((max_decisions, 2), dtype=np.int64)
+    ticks, died, non_finite, energy_sum, n = lifetime_a.lifetime_a(
+        params[0], genome, arena_keys[0], policy_keys[0], counts, log
+    )
+    return {
+        "ticks": int(ticks),
+        "died": bool(died),
+        "non_finite": bool(non_finite),
+        "energy_sum": float(energy_sum),
+        "counts": counts,
+        "decisions": log[: min(n, max_decisions)],
+    }

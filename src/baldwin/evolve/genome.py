@@ -132,7 +132,7 @@ class GenomeLayout:
                 i = int(np.argmax(bad))
                 kind = "an integer in" if block.integer else "a number in"
                 where = block.name if block.size == 1 else f"{block.name}[{i}]"
-                raise BaldwinError(f"{source}: gene {where} = {values[i]!r} must be {kind} [{block.low}, {block.high}]")
+                raise BaldwinError(f"{source}: gene {where} = {float(values[i])!r} must be {kind} [{block.low}, {block.high}]")
         return genome
 
     def to_dict(self, genome: np.ndarray) -> dict[str, Any]:

@@ -1,0 +1,68 @@
+"""The compiled Scenario A kernel against the independent plain-Python reference, whole lifetimes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baldwin import rng
+from baldwin.evolve import genome as g
+from baldwin.evolve.genome import LAYOUT_A
+from baldwin.reference.scenario_a import run_lifetime
+from baldwin.sim.scenario_a import COUNT_NAMES
+from baldwin.simulate import decision_log
+from conftest import scenario_with
+
+
+def assert_same_lifetime(cfg, genome, seed):
+    kernel = decision_log(cfg, genome, seed)
+    ref = run_lifetime(cfg, genome, seed)
+    assert kernel["decisions"].tolist() == [list(d) for d in ref.decisions]
+    assert (kernel["ticks"], kernel["died"], kernel["non_finite"]) == (ref.ticks, ref.died, ref.non_finite)
+    assert abs(kernel["energy_sum"] - ref.energy_sum) <= 1e-9 * max(1.0, ref.energy_sum)
+    for column, name in enumerate(COUNT_NAMES):
+        assert kernel["counts"][:, column].tolist() == ref.counts[name], name
+    return kernel
+
+
+RANDOM = LAYOUT_A.random(rng.derive_key("equivalence", 1), 10)
+
+
+@pytest.mark.parametrize("i", range(len(RANDOM)))
+def test_random_genomes_whole_lifetimes(cfg_a, i):
+    assert_same_lifetime(cfg_a, RANDOM[i], seed=1000 + i)
+
+
+SHORT = scenario_with(**{"time.lifetime_ticks": 2400, "time.phase_ticks": 600})
+MANY = LAYOUT_A.random(rng.derive_key("equivalence", 2), 40)
+
+
+def test_many_seeds_short_lifetimes():
+    """Four phases of 600 ticks: every rule fires quickly, across 40 genomes and seeds."""
+    for i, genome in enumerate(MANY):
+        assert_same_lifetime(SHORT, genome, seed=i)
+
+
+def corner(hidden: int, rate: float, beta: float, beta3: float) -> np.ndarray:
+    genome = LAYOUT_A.random(rng.derive_key("corner", hidden, int(rate * 10), int(beta)), 1)[0]
+    genome[[g.ALPHA1, g.ALPHA2, g.P1, g.P2]] = rate
+    genome[[g.BETA1, g.BETA2]] = beta
+    genome[g.BETA3] = beta3
+    genome[[g.ACTOR_HIDDEN, g.CRITIC_HIDDEN]] = hidden
+    return LAYOUT_A.check(genome)
+
+
+CORNERS = [(5, 1.0, 10.0, 15.0), (0, 1.0, 10.0, 15.0), (5, 0.0, 1.0, 1.0), (3, 0.5, 1.0, 15.0)]
+
+
+@pytest.mark.parametrize("hidden, rate, beta, beta3", CORNERS)
+def test_table_4_5_corners(hidden, rate, beta, beta3):
+    cfg = scenario_with(**{"time.lifetime_ticks": 8000, "time.phase_ticks": 2000})
+    assert_same_lifetime(cfg, corner(hidden, rate, beta, beta3), seed=7)
+
+
+def test_non_finite_learning_is_flagged_alike():
+    """Rewards of 1e300 overflow the weights: both implementations stop at the same decision."""
+    cfg = scenario_with(**{"reward.energy_scale_units": 1e-300})
+    kernel = assert_same_lifetime(cfg, corner(5, 1.0, 10.0, 15.0), seed=3)
+    assert kernel["non_finite"] and not kernel["died"]
