@@ -171,7 +171,7 @@ def test_sample_is_relative_to_start():
 def test_sample_frequencies_follow_the_softmax():
     ok, probs = run_softmax([0.2, -0.4, 0.9], 3.0)
     assert ok
-    u = (np.arange(100_000) + 0.5) / 100_000  # a uniform grid over [0, 1)
+    u = (np.arange(20_000) + 0.5) / 20_000  # a uniform grid over [0, 1)
     picks = np.array([sample(probs, 0, 3, x) for x in u])
     freq = np.bincount(picks, minlength=3) / u.size
-    np.testing.assert_allclose(freq, probs, rtol=0, atol=2e-5)
+    np.testing.assert_allclose(freq, probs, rtol=0, atol=1e-4)

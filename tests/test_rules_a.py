@@ -555,20 +555,11 @@ def test_lifetime_end_cuts_the_action():
 # --- config limits ------------------------------------------------------------------------------
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: config accepts action durations above learn/model_a.MAX_ACTION_TICKS (256); "
-    "new_learner_a then writes past LEARNER_A.discount",
-)
 def test_action_durations_beyond_the_discount_table_are_rejected():
     with pytest.raises(ConfigError):
         scenario_from_dict({"extends": "a", "actions": {"capture_timeout_ticks": 300}})
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: new_learner_a(max_action_ticks=257) overwrites the rng field after discount[256]",
-)
 def test_learner_rng_survives_the_longest_allowed_action():
     from baldwin.evolve.genome import LAYOUT_A
     from baldwin.learn.model_a import new_learner_a

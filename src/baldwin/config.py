@@ -27,6 +27,12 @@ else:  # pragma: no cover
 
 BUILTIN_SCENARIOS = ("a", "b")
 
+# Capacities of the kernels' fixed-size records (sim/scenario_a.py, learn/model_a.py).
+MAX_PHASES = 64
+MAX_ENVS = 8
+MAX_PACKS = 32
+MAX_ACTION_TICKS = 256
+
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
 PositiveInt = Annotated[int, Field(ge=1)]
@@ -43,7 +49,7 @@ class TimeConfig(Section):
     """Length of one lifetime in ticks (MAX_STEPS)."""
     phase_ticks: PositiveInt
     """Ticks between environment switches."""
-    phases: list[str] = Field(min_length=1)
+    phases: list[str] = Field(min_length=1, max_length=MAX_PHASES)
     """Environment name of each phase, in order."""
 
     @property
@@ -100,18 +106,21 @@ class MotionConfig(Section):
     """Differential wheel-speed term per radian of target bearing during CAPTURE, cm/s/rad."""
 
 
+ActionTicks = Annotated[int, Field(ge=1, le=MAX_ACTION_TICKS)]
+
+
 class ScenarioAActions(Section):
-    search_ticks: PositiveInt
+    search_ticks: ActionTicks
     """Duration of SEARCH, ticks."""
     search_cost_per_tick: NonNegative
     """Energy of one SEARCH tick, units."""
-    wait_max_ticks: PositiveInt
+    wait_max_ticks: ActionTicks
     """Longest WAIT, ticks."""
     wait_cost_per_tick: NonNegative
     """Energy of one WAIT tick, units."""
     capture_penalty_units: NonNegative
     """Energy lost by a CAPTURE with no battery in view, units."""
-    capture_timeout_ticks: PositiveInt
+    capture_timeout_ticks: ActionTicks
     """Longest CAPTURE approach, ticks."""
 
 
@@ -136,7 +145,7 @@ class PacksConfig(Section):
     """Battery restored by one capture (clamped at capacity), units."""
     position_jitter_m: NonNegative
     """Per-seed uniform offset of each pack position, per axis, metres."""
-    layout: list[PackPlacement] = Field(min_length=1)
+    layout: list[PackPlacement] = Field(min_length=1, max_length=MAX_PACKS)
 
 
 class StartConfig(Section):
@@ -158,7 +167,7 @@ class ScenarioAConfig(Section):
     battery: BatteryConfig
     motion: MotionConfig
     actions: ScenarioAActions
-    envs: dict[str, EnvironmentA]
+    envs: dict[str, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
     packs: PacksConfig
     start: StartConfig
     reward: RewardConfig

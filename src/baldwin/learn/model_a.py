@@ -9,15 +9,13 @@ import math
 import numba as nb
 import numpy as np
 
+from baldwin.config import MAX_ACTION_TICKS
 from baldwin.evolve import genome as g
 from baldwin.learn.network import net_forward, net_learn
 from baldwin.learn.policy import modulated_beta, sample, softmax
 
 N_STATE_A = 3
 N_ACTIONS_A = 3
-MAX_ACTION_TICKS = 256
-"""Longest action the TD discount table covers (config validation enforces it)."""
-
 H = g.MAX_HIDDEN
 LEARNER_A = np.dtype(
     [
@@ -83,7 +81,7 @@ def new_learner_a(genome, max_action_ticks, ticks_per_second, policy_key):
     m.beta1 = genome[g.BETA1]
     m.beta2 = genome[g.BETA2]
     m.beta3 = genome[g.BETA3]
-    for k in range(max_action_ticks + 1):
+    for k in range(min(max_action_ticks, MAX_ACTION_TICKS) + 1):  # config validation keeps actions shorter
         m.discount[k] = math.pow(genome[g.GAMMA], k / ticks_per_second)  # dt in seconds
     return learners
 

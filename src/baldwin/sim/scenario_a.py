@@ -20,7 +20,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.config import ScenarioAConfig
+from baldwin.config import MAX_ENVS, MAX_PACKS, MAX_PHASES, ScenarioAConfig
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2
 
@@ -32,11 +32,6 @@ N_ACTIONS = 3
 COUNT_SEARCH, COUNT_WAIT, COUNT_CAPTURE, COUNT_CAPTURED, COUNT_PENALTY = 0, 1, 2, 3, 4
 COUNT_NAMES = ACTION_NAMES + ("CAPTURED", "PENALTY")
 N_COUNTS = 5
-
-# Capacities of the fixed-size record fields (config validation enforces them).
-MAX_PHASES = 64
-MAX_ENVS = 8
-MAX_PACKS = 32
 
 PARAMS_A = np.dtype(
     [  # Scenario A constants in kernel units: m, m/s, s, ticks, energy units
@@ -124,8 +119,6 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     """Flatten a validated Scenario A config into a 1-element PARAMS_A array of kernel constants."""
     envs = cfg.env_names
     t = cfg.time
-    if len(t.phases) > MAX_PHASES or len(envs) > MAX_ENVS or len(cfg.packs.layout) > MAX_PACKS:
-        raise ValueError(f"at most {MAX_PHASES} phases, {MAX_ENVS} environments and {MAX_PACKS} packs")
     substep = t.tick_s / cfg.physics.substeps_per_tick
     half_w, half_l = cfg.arena.width_m / 2, cfg.arena.length_m / 2
     r = cfg.physics.body_radius_m
