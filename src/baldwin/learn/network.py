@@ -8,8 +8,9 @@ fields of a learner record, which numba accesses without reference counting.
 Sums run in index order; the reference implementation follows the same order, so the two agree
 to the last bit where the formulas agree.
 
-The activation is tanh written as 1 - 2 / (exp(2x) + 1): one exp instead of libm's tanh (which
-calls expm1 and costs about twice as much); accurate to ~1e-16 absolute, exact at +-inf.
+The activation is tanh computed as Cephes does: x + x z P(z)/Q(z) with z = x^2 for |x| < 0.625,
+else 1 - 2 / (exp(2x) + 1). It is within 6e-16 relative of libm's tanh and about three times
+cheaper than it (libm calls expm1); the reference implementation uses the same formula.
 """
 
 import math
@@ -17,9 +18,17 @@ import math
 import numba as nb
 
 
+# Cephes tanh: a rational function below |x| = 0.625, where 1 - 2 / (exp(2x) + 1) would cancel
+_P0, _P1, _P2 = -9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3
+_Q0, _Q1, _Q2 = 1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3
+
+
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def tanh(x):
-    """Hyperbolic tangent (3.1 hidden units) by one exp; see the module docstring."""
+    """Hyperbolic tangent (3.1 hidden units); see the module docstring."""
+    if -0.625 < x < 0.625:
+        z = x * x
+        return x + x * z * ((_P0 * z + _P1) * z + _P2) / (((z + _Q0) * z + _Q1) * z + _Q2)
     return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
 
 

@@ -250,8 +250,16 @@ class TanhNet:
                 self.w1[j][i] += lr_hidden * back * s[i]
 
 
+TANH_P = (-9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3)
+TANH_Q = (1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3)
+
+
 def tanh(x: float) -> float:
-    """The project's tanh (learn/network.py): 1 - 2 / (exp(2x) + 1)."""
+    """The project's tanh (learn/network.py): Cephes' rational form near 0, else via one exp."""
+    if -0.625 < x < 0.625:
+        z = x * x
+        p, q = TANH_P, TANH_Q
+        return x + x * z * ((p[0] * z + p[1]) * z + p[2]) / (((z + q[0]) * z + q[1]) * z + q[2])
     try:
         return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
     except OverflowError:  # exp(2x) > max float: the kernel gets 2 / inf = 0

@@ -218,17 +218,19 @@ def sense(w, p):
     Only ticks that read the sensors call it; a reactivation it finds due is the same whether it is
     applied at the due tick or later, because nothing reads a pack's state in between.
     """
-    t = w.tick
     ensure_trig(w)
+    # locals: the compiler cannot tell that the pack writes below leave these fields alone
+    t, env, x, y, cos_h, sin_h = w.tick, w.env, w.x, w.y, w.cos_h, w.sin_h
+    range_sq, cone_cos_sq = p.range_sq, p.cone_cos_sq
     nearest = -1
     nearest_d2 = math.inf
-    for j in range(p.env_pack_count[w.env]):  # other environments' packs are all inactive
-        k = p.env_packs[w.env, j]
+    for j in range(p.env_pack_count[env]):  # other environments' packs are all inactive
+        k = p.env_packs[env, j]
         if w.pack_active[k] == 0:
             if w.pack_ready_tick[k] > t:
                 continue
             w.pack_active[k] = 1  # reactivation delay over
-        d2 = visible_d2(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.cos_h, w.sin_h, p.range_sq, p.cone_cos_sq)
+        d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
         if d2 >= 0.0 and d2 < nearest_d2:
             nearest = k
             nearest_d2 = d2
