@@ -81,7 +81,7 @@ def test_reward_info_and_durations():
         assert info["tick"] == tick + info["ticks"]
         assert reward == pytest.approx((info["battery"] - battery) / 16.5, abs=1e-12)
         assert obs[1] == info["battery"] / 21600.0
-        assert info["energy_sum"] >= energy
+        assert info["battery_sum"] >= energy
         if a == 0:
             assert info["ticks"] == 2 and reward == pytest.approx(-1.5 / 16.5, abs=1e-15)
         if a == 1:
@@ -91,7 +91,7 @@ def test_reward_info_and_durations():
         if info["captured"]:
             assert reward > 0
         assert not terminated and not truncated
-        battery, tick, energy = info["battery"], info["tick"], info["energy_sum"]
+        battery, tick, energy = info["battery"], info["tick"], info["battery_sum"]
 
 
 def test_phase_and_env_in_info():

@@ -19,7 +19,7 @@ def assert_same_lifetime(cfg, genome, seed):
     ref = run_lifetime(cfg, genome, seed)
     assert kernel["decisions"].tolist() == [list(d) for d in ref.decisions]
     assert (kernel["ticks"], kernel["died"], kernel["non_finite"]) == (ref.ticks, ref.died, ref.non_finite)
-    assert abs(kernel["energy_sum"] - ref.energy_sum) <= 1e-9 * max(1.0, ref.energy_sum)
+    assert abs(kernel["battery_sum"] - ref.battery_sum) <= 1e-9 * max(1.0, ref.battery_sum)
     for column, name in enumerate(COUNT_NAMES):
         assert kernel["counts"][:, column].tolist() == ref.counts[name], name
     return kernel

@@ -272,10 +272,10 @@ def test_wait_ends_on_the_tick_a_reactivated_pack_is_in_view():
 def test_energy_average_accumulates_battery_after_each_tick():
     worlds, params = make_world(battery=1000.0)
     w = worlds[0]
-    e0 = float(w["energy_sum"])
+    e0 = float(w["battery_sum"])
     step(worlds, params, WAIT)
-    expected = e0 + sum((1000.0 - 0.5 * i) / CAPACITY for i in range(1, 21))
-    assert w["energy_sum"] == pytest.approx(expected, abs=1e-12)
+    expected = e0 + sum(1000.0 - 0.5 * i for i in range(1, 21))
+    assert w["battery_sum"] == pytest.approx(expected, abs=1e-9)
 
 
 # --- CAPTURE ------------------------------------------------------------------------------------
@@ -519,12 +519,12 @@ def test_battery_reaching_exactly_zero_kills_and_ends_the_wait():
     worlds, params = make_world(battery=1.0)
     w = worlds[0]
     t0 = int(w["tick"])
-    e0 = float(w["energy_sum"])
+    e0 = float(w["battery_sum"])
     assert step(worlds, params, WAIT) == 2  # 1.0 -> 0.5 -> 0.0 (not the 20 ticks of a WAIT)
     assert w["died"]
     assert w["battery"] == 0.0
     assert w["tick"] == t0 + 2
-    assert w["energy_sum"] == pytest.approx(e0 + 0.5 / CAPACITY, abs=1e-15)  # the death tick adds nothing
+    assert w["battery_sum"] == pytest.approx(e0 + 0.5, abs=1e-12)  # the death tick adds nothing
     assert _over(worlds, params)
 
 

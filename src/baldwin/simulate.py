@@ -81,13 +81,13 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     ticks = np.zeros(n, dtype=np.int64)
     died = np.zeros(n, dtype=np.bool_)
     non_finite = np.zeros(n, dtype=np.bool_)
-    energy_sum = np.zeros(n)
+    battery_sum = np.zeros(n)
     counts = np.zeros((n, len(cfg.time.phases), scenario_a.N_COUNTS), dtype=np.int64)
     kernel = lifetime_a.population_a_parallel if parallel else lifetime_a.population_a_serial
     # lifetimes differ in length (early deaths): small chunks, handed out dynamically, balance the cores
     with numba.parallel_chunksize(max(1, n // (8 * numba.get_num_threads()))):
-        kernel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts)
-    mean_energy = energy_sum / np.maximum(ticks, 1)
+        kernel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts)
+    mean_energy = battery_sum / (np.maximum(ticks, 1) * cfg.battery.capacity_units)
     lifetime_ticks = cfg.time.lifetime_ticks
     survived = ~died & ~non_finite & (ticks >= lifetime_ticks)
     return PopulationResult(
@@ -110,14 +110,14 @@ def decision_log(cfg: ScenarioConfig, genome: np.ndarray, seed: int, max_decisio
     params = scenario_a.params_a(cfg)
     counts = np.zeros((len(cfg.time.phases), scenario_a.N_COUNTS), dtype=np.int64)
     log = np.zeros((max_decisions, 2), dtype=np.int64)
-    ticks, died, non_finite, energy_sum, n = lifetime_a.lifetime_a(
+    ticks, died, non_finite, battery_sum, n = lifetime_a.lifetime_a(
         params[0], genome, arena_keys[0], policy_keys[0], counts, log
     )
     return {
         "ticks": int(ticks),
         "died": bool(died),
         "non_finite": bool(non_finite),
-        "energy_sum": float(energy_sum),
+        "battery_sum": float(battery_sum),
         "counts": counts,
         "decisions": log[: min(n, max_decisions)],
     }

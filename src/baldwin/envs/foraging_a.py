@@ -37,8 +37,8 @@ class ForagingAEnv(gym.Env):
 
     ## Info
     `duration_s` and `ticks` of the action, `tick` (ticks elapsed), `battery` (units), `phase`
-    (index), `env` (ENV1 / ENV2), `captured` and `penalty` (this action), `energy_sum` (sum of
-    battery / capacity over the ticks lived, for eq. 2.1/2.2).
+    (index), `env` (ENV1 / ENV2), `captured` and `penalty` (this action), `battery_sum` (sum of
+    the battery over the ticks lived, units: eq. 2.1/2.2's mean is battery_sum / (tick * capacity)).
 
     ## Arguments
     `scenario`: a built-in id or a TOML path (default "a"), or a `ScenarioAConfig`.
@@ -73,7 +73,7 @@ class ForagingAEnv(gym.Env):
             "env": self.cfg.time.phases[int(w["phase"])],
             "captured": captured,
             "penalty": penalty,
-            "energy_sum": float(w["energy_sum"]),
+            "battery_sum": float(w["battery_sum"]),
         }
 
     def _totals(self) -> tuple[int, int]:

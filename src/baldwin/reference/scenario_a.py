@@ -89,7 +89,7 @@ class World:
         self.phase = -1
         self.env = ""
         self.died = False
-        self.energy_sum = 0.0
+        self.battery_sum = 0.0
         n_phases = len(cfg.time.phases)
         self.counts = {name: [0] * n_phases for name in ("SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY")}
         self.start_tick()
@@ -205,7 +205,7 @@ class World:
                 self.battery = 0.0
                 self.died = True
                 return ticks
-            self.energy_sum += self.battery / cfg.battery.capacity_units
+            self.battery_sum += self.battery
             if self.tick >= cfg.time.lifetime_ticks:
                 return ticks
             self.start_tick()
@@ -333,7 +333,7 @@ class ReferenceResult:
     ticks: int
     died: bool
     non_finite: bool
-    energy_sum: float
+    battery_sum: float
     battery: float
     counts: dict[str, list[int]]
     decisions: list[tuple[int, int]]  # (start tick, action)
@@ -373,4 +373,4 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
             non_finite = True
             break
         s = s_next
-    return ReferenceResult(world.tick, world.died, non_finite, world.energy_sum, world.battery, world.counts, decisions)
+    return ReferenceResult(world.tick, world.died, non_finite, world.battery_sum, world.battery, world.counts, decisions)

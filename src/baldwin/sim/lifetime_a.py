@@ -16,7 +16,7 @@ from baldwin.sim.scenario_a import lifetime_over, new_world_a, observe_a, run_ac
 
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
-    """One lifetime. Returns (ticks, died, non_finite, energy_sum, decisions).
+    """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
 
     Copies the per-phase counts into `counts`; records (start tick, action) of the first
     len(decision_log) decisions into `decision_log` (pass a (0, 2) array to record none).
@@ -53,22 +53,22 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     end = worlds[0]
     counts[:] = end.counts[: counts.shape[0]]
     learners[0].s[:] = 0.0  # keeps `learners` alive through the loop
-    return end.tick, end.died, non_finite, end.energy_sum, decisions
+    return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
-def population_a_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts):
+def population_a_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in nb.prange(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], energy_sum[i], _ = lifetime_a(
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a(
             params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log
         )
 
 
 @nb.njit(cache=True, error_model="numpy")
-def population_a_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, energy_sum, counts):
+def population_a_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], energy_sum[i], _ = lifetime_a(
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a(
             params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log
         )

@@ -101,7 +101,7 @@ WORLD_A = np.dtype(
         ("prev_vy", np.float64),
         ("prev_w", np.float64),
         ("battery", np.float64),
-        ("energy_sum", np.float64),  # sum over lived ticks of battery / capacity
+        ("battery_sum", np.float64),  # sum over lived ticks of the battery after the tick, units
         ("died", np.bool_),
         ("nearest", np.int64),  # nearest visible pack at this tick, -1 if none
         ("nearest_d2", np.float64),
@@ -304,7 +304,7 @@ def run_action(w, p, action):
             w.battery = 0.0
             w.died = True
             return ticks_done
-        w.energy_sum += w.battery / p.capacity
+        w.battery_sum += w.battery  # divided once at the end (eq. 2.1 / 2.2 mean)
         if w.tick >= p.lifetime_ticks:
             return ticks_done
         enter_tick(w, p)
