@@ -36,31 +36,38 @@ class BenchResult:
         return asdict(self)
 
 
-def _timed(fn):
-    start = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - start
+def _best_time(fn, repeats: int):
+    """(result, shortest wall time of `repeats` runs): the least-disturbed run, as timeit reports."""
+    best, out = float("inf"), None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - start)
+    return out, best
 
 
 def run_bench(cfg: ScenarioConfig, population: int = 200, reference_lifetimes: int = 4,
-              reference_ticks: int = 3000, seed: int = 0) -> BenchResult:
+              reference_ticks: int = 3000, repeats: int = 5, seed: int = 0) -> BenchResult:
     """Random genomes (Table 4.5 ranges), each on its own simulation seed, full lifetimes."""
     layout = layout_for(cfg)
     genomes = layout.random(rng.derive_key("bench", seed), population)
     seeds = np.arange(seed, seed + population)
 
-    _, compile_s = _timed(lambda: (run_population(cfg, genomes[:2], seeds[:2], parallel=True),
-                                   run_population(cfg, genomes[:2], seeds[:2], parallel=False)))
-    parallel, t_par = _timed(lambda: run_population(cfg, genomes, seeds, parallel=True))
-    serial, t_ser = _timed(lambda: run_population(cfg, genomes, seeds, parallel=False))
+    start = time.perf_counter()
+    run_population(cfg, genomes[:2], seeds[:2], parallel=True)
+    run_population(cfg, genomes[:2], seeds[:2], parallel=False)
+    compile_s = time.perf_counter() - start
+
+    parallel, t_par = _best_time(lambda: run_population(cfg, genomes, seeds, parallel=True), repeats)
+    serial, t_ser = _best_time(lambda: run_population(cfg, genomes, seeds, parallel=False), repeats)
     if not np.array_equal(parallel.fitness, serial.fitness):
         raise RuntimeError("parallel and serial kernels disagree: please report this bug")
 
-    ref_ticks = 0
-    start = time.perf_counter()
-    for i in range(reference_lifetimes):
-        ref_ticks += reference_a.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
-    t_ref = time.perf_counter() - start
+    def reference_run():
+        return sum(reference_a.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
+                   for i in range(min(reference_lifetimes, population)))
+
+    ref_ticks, t_ref = _best_time(reference_run, max(1, repeats // 2))
 
     kernel_ticks = int(parallel.ticks.sum())
     k_rate, s_rate, r_rate = kernel_ticks / t_par, kernel_ticks / t_ser, ref_ticks / t_ref

@@ -84,8 +84,9 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     battery_sum = np.zeros(n)
     counts = np.zeros((n, len(cfg.time.phases), scenario_a.N_COUNTS), dtype=np.int64)
     kernel = lifetime_a.population_a_parallel if parallel else lifetime_a.population_a_serial
-    # lifetimes differ in length (early deaths): small chunks, handed out dynamically, balance the cores
-    with numba.parallel_chunksize(max(1, n // (8 * numba.get_num_threads()))):
+    # lifetimes differ in length (early deaths): hand them out one at a time to whichever core is
+    # free (a lifetime takes milliseconds, the hand-out microseconds)
+    with numba.parallel_chunksize(1):
         kernel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts)
     mean_energy = battery_sum / (np.maximum(ticks, 1) * cfg.battery.capacity_units)
     lifetime_ticks = cfg.time.lifetime_ticks

@@ -22,7 +22,7 @@ import numpy as np
 from baldwin import rng
 from baldwin.config import MAX_ENVS, MAX_PACKS, MAX_PHASES, ScenarioAConfig
 from baldwin.sim.kinematics import ensure_trig, footbot_step
-from baldwin.sim.sensing import bearing, visible_d2
+from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
 ACTION_NAMES = ("SEARCH", "WAIT", "CAPTURE")
@@ -259,6 +259,8 @@ def run_action(w, p, action):
     """
     w.counts[w.phase, action] += 1
     ticks_done = 0
+    ahead_pack = -1  # the pack whose world-frame direction `ahead_angle` was computed last tick
+    ahead_angle = 0.0
     while True:
         t = w.tick
         env = w.env
@@ -288,7 +290,10 @@ def run_action(w, p, action):
                 w.counts[w.phase, COUNT_CAPTURED] += 1
                 ended = True
             else:  # differential steering towards the nearest visible pack
-                turn = p.steering_gain_m_s_per_rad * bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
+                if k == ahead_pack:
+                    turn = p.steering_gain_m_s_per_rad * wrap_angle(ahead_angle - w.heading)
+                else:
+                    turn = p.steering_gain_m_s_per_rad * bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
                 v_left = p.forward_speed_m_s - turn
                 v_right = p.forward_speed_m_s + turn
                 ended = ticks_done >= p.capture_timeout_ticks
@@ -299,6 +304,9 @@ def run_action(w, p, action):
             dx = w.x - x0
             dy = w.y - y0
             w.battery -= p.movement_cost_per_m[env] * math.sqrt(dx * dx + dy * dy)
+            if not ended:  # the next tick most likely steers to the same pack: start its atan2 now,
+                ahead_pack = w.nearest  # where it overlaps the sensing instead of waiting for it
+                ahead_angle = math.atan2(w.pack_y[ahead_pack] - w.y, w.pack_x[ahead_pack] - w.x)
         w.tick = t + 1
         if w.battery <= 0.0:  # Alg. 1 l.27
             w.battery = 0.0
