@@ -44,8 +44,10 @@ LEARNER_A = np.dtype(
         ("logits", np.float64, (N_ACTIONS_A,)),
         ("probs", np.float64, (N_ACTIONS_A,)),  # P(a|s) of the current decision
         ("grad", np.float64, (N_ACTIONS_A,)),
-        ("critic_hidden", np.float64, (H,)),
-        ("value", np.float64, (1,)),
+        ("critic_hidden", np.float64, (H,)),  # critic activations at s
+        ("value", np.float64, (1,)),  # V(s), then delta
+        ("critic_hidden_next", np.float64, (H,)),
+        ("value_next", np.float64, (1,)),
     ],
     align=True,
 )
@@ -90,11 +92,14 @@ def new_learner_a(genome, max_action_ticks, ticks_per_second, policy_key):
 def select_action_a(m, u):
     """Sample an action at state m.s with uniform u (eq. 3.1, beta modulated by s[1] = energy_norm).
 
-    Returns -1 when the logits are not finite. Leaves the actor's activations and P(a|s) in the
-    record for `learn_a`.
+    Returns -1 when the logits are not finite. Leaves the actor's activations, P(a|s), the
+    critic's activations and V(s) in the record for `learn_a`.
     """
     beta = modulated_beta(m.s[1], m.en1, m.en2, m.beta1, m.beta2, m.beta3)
     net_forward(m.actor_linear, m.actor_w1, m.actor_w2, m.actor_hidden_units, m.s, m.hidden, m.logits)
+    # V(s) for eq. 1.4: the weights stay as they are until the action ends, so it can be had now,
+    # off the critical path of the update
+    net_forward(m.critic_linear, m.critic_w1, m.critic_w2, m.critic_hidden_units, m.s, m.critic_hidden, m.value)
     if not softmax(m.logits, beta, m.probs, 0, N_ACTIONS_A):
         return -1
     return sample(m.probs, 0, N_ACTIONS_A, u)
@@ -110,10 +115,8 @@ def learn_a(m, action, reward, ticks):
     Returns False if delta is not finite.
     """
     c_lin, c_w1, c_w2, c_h = m.critic_linear, m.critic_w1, m.critic_w2, m.critic_hidden_units
-    net_forward(c_lin, c_w1, c_w2, c_h, m.s_next, m.critic_hidden, m.value)
-    v_next = m.value[0]
-    net_forward(c_lin, c_w1, c_w2, c_h, m.s, m.critic_hidden, m.value)
-    delta = reward + m.discount[ticks] * v_next - m.value[0]  # eq. 1.4
+    net_forward(c_lin, c_w1, c_w2, c_h, m.s_next, m.critic_hidden_next, m.value_next)
+    delta = reward + m.discount[ticks] * m.value_next[0] - m.value[0]  # eq. 1.4
     if not math.isfinite(delta):
         return False
     m.value[0] = delta
