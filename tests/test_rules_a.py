@@ -14,6 +14,7 @@ import pytest
 
 from baldwin.config import load_scenario, scenario_from_dict
 from baldwin.errors import ConfigError
+from baldwin.sim.common import lifetime_over
 from baldwin.sim.scenario_a import (
     CAPTURE,
     COUNT_CAPTURE,
@@ -24,7 +25,7 @@ from baldwin.sim.scenario_a import (
     SEARCH,
     WAIT,
     enter_tick,
-    lifetime_over,
+
     new_world_a,
     params_a,
     sense,

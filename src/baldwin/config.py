@@ -31,7 +31,9 @@ BUILTIN_SCENARIOS = ("a", "b")
 MAX_PHASES = 64
 MAX_ENVS = 8
 MAX_PACKS = 32
+MAX_BOTS = 32
 MAX_ACTION_TICKS = 256
+COLOURS = ("YELLOW", "RED", "GREEN")
 
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
@@ -194,7 +196,107 @@ class ScenarioAConfig(Section):
         return list(dict.fromkeys(self.time.phases))
 
 
-ScenarioConfig = ScenarioAConfig
+class ScenarioBActions(Section):
+    search_cost_units: NonNegative
+    """Energy of one SEARCH selection (whatever its length), units."""
+    search_timeout_ticks: ActionTicks
+    """Longest SEARCH rotation without the prioritised colour in view, ticks."""
+    capture_penalty_units: NonNegative
+    """Energy lost by a CAPTURE with no ColorBot, or one of another colour, nearest in view, units."""
+    capture_timeout_ticks: ActionTicks
+    """Longest CAPTURE approach, ticks."""
+    movement_cost_per_m: NonNegative
+    """Energy per metre driven during CAPTURE, units/m."""
+
+
+class EnvironmentB(Section):
+    rewarded_colour: Literal["YELLOW", "RED", "GREEN"]
+    """The colour whose capture is rewarded in this environment."""
+
+
+class CaptureRewardsB(Section):
+    correct_units: float
+    """Battery change of capturing the rewarded colour, units."""
+    wrong_units: float
+    """Battery change of capturing another colour, units."""
+
+
+class BotPlacement(Section):
+    colour: Literal["YELLOW", "RED", "GREEN"]
+    x_m: float
+    y_m: float
+
+
+class BotsConfig(Section):
+    capture_radius_m: Positive
+    """Centre-to-centre distance at which a CAPTURE takes the ColorBot, metres."""
+    reactivation_ticks: PositiveInt
+    """Ticks a captured ColorBot stays inactive (LEDs off; it stays in place as an obstacle)."""
+    position_jitter_m: NonNegative
+    """Per-seed uniform offset of each ColorBot position, per axis, metres."""
+    layout: list[BotPlacement] = Field(min_length=1, max_length=MAX_BOTS)
+
+
+class StartRegionConfig(Section):
+    half_extent_m: Positive
+    """The start position is uniform in the centred square of this half-side, metres."""
+
+
+class ScenarioBReward(RewardConfig):
+    average_rate: Annotated[float, Field(gt=0, le=1)]
+    """Running average of the reward (state s1, performance metric): avg += rate (r - avg)."""
+
+
+class LearnerBConfig(Section):
+    beta_input: Literal["performance", "energy"]
+    """What drives the beta schedule: the performance metric P of eq. 3.2 (the thesis, literally)
+    or the normalised battery (as in Model A)."""
+
+
+class FitnessBConfig(Section):
+    no_capture_score: Annotated[float, Field(ge=-1, le=1)]
+    """S_total_norm of a lifetime without any capture."""
+
+
+class ScenarioBConfig(Section):
+    scenario: Literal["b"]
+    time: TimeConfig
+    physics: PhysicsConfig
+    arena: ArenaConfig
+    sensor: SensorConfig
+    battery: BatteryConfig
+    motion: MotionConfig
+    actions: ScenarioBActions
+    captures: CaptureRewardsB
+    envs: dict[str, EnvironmentB] = Field(min_length=1, max_length=MAX_ENVS)
+    bots: BotsConfig
+    start: StartRegionConfig
+    reward: ScenarioBReward
+    learner: LearnerBConfig
+    fitness: FitnessBConfig
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ScenarioBConfig:
+        for i, name in enumerate(self.time.phases):
+            if name not in self.envs:
+                raise ValueError(f"time.phases[{i}] = {name!r} is not one of envs {sorted(self.envs)}")
+        half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
+        for i, bot in enumerate(self.bots.layout):
+            if abs(bot.x_m) > half_w or abs(bot.y_m) > half_l:
+                raise ValueError(f"bots.layout[{i}] lies outside the {self.arena.width_m} x {self.arena.length_m} m arena")
+        if self.start.half_extent_m + self.physics.body_radius_m >= min(half_w, half_l):
+            raise ValueError("start.half_extent_m reaches the walls")
+        if self.bots.capture_radius_m <= 2 * self.physics.body_radius_m:
+            raise ValueError("bots.capture_radius_m must exceed two body radii: ColorBots are solid robots")
+        return self
+
+    @property
+    def env_names(self) -> list[str]:
+        """Environments in first-appearance order; their index is the kernel's env id."""
+        return list(dict.fromkeys(self.time.phases))
+
+
+ScenarioConfig = ScenarioAConfig | ScenarioBConfig
 
 
 # ---------------------------------------------------------------------------------------------
@@ -234,7 +336,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "config") -> Scenario
         override = {k: v for k, v in data.items() if k != "extends"}
         data = _deep_merge(tomllib.loads(_builtin_text(base_id)), override)
     kind = data.get("scenario")
-    models = {"a": ScenarioAConfig}
+    models = {"a": ScenarioAConfig, "b": ScenarioBConfig}
     if kind not in models:
         raise ConfigError(f"{source}: scenario = {kind!r}: must be one of {', '.join(sorted(models))}")
     try:

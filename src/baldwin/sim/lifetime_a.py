@@ -11,7 +11,8 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
-from baldwin.sim.scenario_a import lifetime_over, new_world_a, observe_a, run_action
+from baldwin.sim.common import lifetime_over
+from baldwin.sim.scenario_a import new_world_a, observe_a, run_action
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -1,10 +1,10 @@
 """Scenario A world: battery packs, the ENV1/ENV2 schedule and the three durative actions (2.1.1, 2.2).
 
 The world is one numba record (`WORLD_A`: robot, packs, counters) and the constants another
-(`PARAMS_A`); numba reads record fields without reference counting, which keeps the tick loop lean.
-Between actions the world rests at the start of tick `tick`, with the phase switch, pack
-reactivation and sensing of that tick already done, so the observation of the next decision is ready. `run_action` executes one action to
-its end (Alg. 1 phase 2), tick by tick: controller, physics, energy, then the next tick's sensing.
+(`PARAMS_A`), both built on sim/common.py. Between actions the world rests at the start of tick
+`tick`, with the phase switch, pack reactivation and sensing of that tick already done, so the
+observation of the next decision is ready. `run_action` executes one action to its end (Alg. 1
+phase 2), tick by tick: controller, physics, energy, then the next tick's sensing.
 
 Tick order, each tick t:
   1. the action's controller step uses the sensing of tick t (Alg. 1 l.2, l.8-18) and pays its cost;
@@ -21,6 +21,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import MAX_ENVS, MAX_PACKS, MAX_PHASES, ScenarioAConfig
+from baldwin.sim.common import COMMON_PARAM_FIELDS, ROBOT_FIELDS, close_tick, fill_common_params, place_robot
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
 
@@ -34,28 +35,8 @@ COUNT_NAMES = ACTION_NAMES + ("CAPTURED", "PENALTY")
 N_COUNTS = 5
 
 PARAMS_A = np.dtype(
-    [  # Scenario A constants in kernel units: m, m/s, s, ticks, energy units
-        ("tick_s", np.float64),
-        ("ticks_per_second", np.float64),
-        ("lifetime_ticks", np.int64),
-        ("phase_ticks", np.int64),
-        ("n_phases", np.int64),
-        ("phase_env", np.int64, (MAX_PHASES,)),  # env index of each phase
-        ("substep_s", np.float64),  # h: one physics substep
-        ("late_substeps_s", np.float64),  # (n - 1) h
-        ("wheel_base_m", np.float64),
-        ("x_min_m", np.float64),  # bounds of the body centre
-        ("x_max_m", np.float64),
-        ("y_min_m", np.float64),
-        ("y_max_m", np.float64),
-        ("range_m", np.float64),
-        ("range_sq", np.float64),
-        ("cone_cos_sq", np.float64),
-        ("capacity", np.float64),
-        ("initial_battery", np.float64),
-        ("search_speed_m_s", np.float64),
-        ("forward_speed_m_s", np.float64),
-        ("steering_gain_m_s_per_rad", np.float64),
+    COMMON_PARAM_FIELDS
+    + [
         ("search_ticks", np.int64),
         ("search_cost", np.float64),
         ("wait_max_ticks", np.int64),
@@ -76,35 +57,13 @@ PARAMS_A = np.dtype(
         ("pack_jitter_m", np.float64),
         ("pack_half_width_m", np.float64),
         ("pack_half_length_m", np.float64),
-        ("start_x_min_m", np.float64),
-        ("start_x_max_m", np.float64),
-        ("start_y_min_m", np.float64),
-        ("start_y_max_m", np.float64),
-        ("reward_scale", np.float64),
     ],
     align=True,
 )
 
 WORLD_A = np.dtype(
-    [
-        ("tick", np.int64),  # the tick about to run
-        ("phase", np.int64),
-        ("next_phase_tick", np.int64),  # first tick of the next phase
-        ("env", np.int64),
-        ("x", np.float64),  # robot pose (m, rad) and last tick's body velocity (kinematics.py)
-        ("y", np.float64),
-        ("heading", np.float64),
-        ("cos_h", np.float64),
-        ("sin_h", np.float64),
-        ("trig_stale", np.bool_),  # cos_h, sin_h lag the heading (kinematics.ensure_trig)
-        ("prev_vx", np.float64),
-        ("prev_vy", np.float64),
-        ("prev_w", np.float64),
-        ("battery", np.float64),
-        ("battery_sum", np.float64),  # sum over lived ticks of the battery after the tick, units
-        ("died", np.bool_),
-        ("nearest", np.int64),  # nearest visible pack at this tick, -1 if none
-        ("nearest_d2", np.float64),
+    ROBOT_FIELDS
+    + [
         ("pack_x", np.float64, (MAX_PACKS,)),
         ("pack_y", np.float64, (MAX_PACKS,)),
         ("pack_active", np.uint8, (MAX_PACKS,)),  # 1 = active (numba records hold no bool arrays)
@@ -118,33 +77,12 @@ WORLD_A = np.dtype(
 def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     """Flatten a validated Scenario A config into a 1-element PARAMS_A array of kernel constants."""
     envs = cfg.env_names
-    t = cfg.time
-    substep = t.tick_s / cfg.physics.substeps_per_tick
     half_w, half_l = cfg.arena.width_m / 2, cfg.arena.length_m / 2
-    r = cfg.physics.body_radius_m
-    margin = r + cfg.start.wall_margin_m
+    margin = cfg.physics.body_radius_m + cfg.start.wall_margin_m
     a = cfg.actions
     params = np.zeros(1, dtype=PARAMS_A)
     p = params[0]
-    p["tick_s"] = t.tick_s
-    p["ticks_per_second"] = t.ticks_per_second
-    p["lifetime_ticks"] = t.lifetime_ticks
-    p["phase_ticks"] = t.phase_ticks
-    p["n_phases"] = len(t.phases)
-    p["phase_env"][: len(t.phases)] = [envs.index(name) for name in t.phases]
-    p["substep_s"] = substep
-    p["late_substeps_s"] = (cfg.physics.substeps_per_tick - 1) * substep
-    p["wheel_base_m"] = float(np.float32(cfg.physics.wheel_base_m))  # ARGoS stores it as a float32
-    p["x_min_m"], p["x_max_m"] = -half_w + r, half_w - r
-    p["y_min_m"], p["y_max_m"] = -half_l + r, half_l - r
-    p["range_m"] = cfg.sensor.range_m
-    p["range_sq"] = cfg.sensor.range_m**2
-    p["cone_cos_sq"] = math.cos(math.radians(cfg.sensor.cone_half_angle_deg)) ** 2
-    p["capacity"] = cfg.battery.capacity_units
-    p["initial_battery"] = cfg.battery.initial_fraction * cfg.battery.capacity_units
-    p["search_speed_m_s"] = cfg.motion.search_wheel_speed_cm_s / 100.0
-    p["forward_speed_m_s"] = cfg.motion.forward_speed_cm_s / 100.0
-    p["steering_gain_m_s_per_rad"] = cfg.motion.steering_gain_cm_s_per_rad / 100.0
+    fill_common_params(p, cfg, half_w - margin, half_l - margin)
     p["search_ticks"] = a.search_ticks
     p["search_cost"] = a.search_cost_per_tick
     p["wait_max_ticks"] = a.wait_max_ticks
@@ -167,9 +105,6 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     p["pack_y0"][:n] = [k.y_m for k in cfg.packs.layout]
     p["pack_jitter_m"] = cfg.packs.position_jitter_m
     p["pack_half_width_m"], p["pack_half_length_m"] = half_w, half_l
-    p["start_x_min_m"], p["start_x_max_m"] = -half_w + margin, half_w - margin
-    p["start_y_min_m"], p["start_y_max_m"] = -half_l + margin, half_l - margin
-    p["reward_scale"] = cfg.reward.energy_scale_units
     return params
 
 
@@ -188,12 +123,7 @@ def new_world_a(p, arena_key):
         dy = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
         w.pack_x[k] = min(max(p.pack_x0[k] + dx, -p.pack_half_width_m), p.pack_half_width_m)
         w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
-    w.x = p.start_x_min_m + rng.next_uniform(state) * (p.start_x_max_m - p.start_x_min_m)
-    w.y = p.start_y_min_m + rng.next_uniform(state) * (p.start_y_max_m - p.start_y_min_m)
-    w.heading = (2.0 * rng.next_uniform(state) - 1.0) * math.pi
-    w.cos_h = math.cos(w.heading)
-    w.sin_h = math.sin(w.heading)
-    w.battery = p.initial_battery
+    place_robot(w, p, state)
     enter_tick(w, p)
     sense(w, p)
     return worlds  # the caller keeps `worlds` alive while it uses the record
@@ -244,11 +174,6 @@ def observe_a(w, p, s):
     s[0] = 1.0
     s[1] = w.battery / p.capacity
     s[2] = math.sqrt(w.nearest_d2) / p.range_m if w.nearest >= 0 else 1.0
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def lifetime_over(w, p):
-    return w.died or w.tick >= p.lifetime_ticks
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -307,13 +232,7 @@ def run_action(w, p, action):
             if not ended:  # the next tick most likely steers to the same pack: start its atan2 now,
                 ahead_pack = w.nearest  # where it overlaps the sensing instead of waiting for it
                 ahead_angle = math.atan2(w.pack_y[ahead_pack] - w.y, w.pack_x[ahead_pack] - w.x)
-        w.tick = t + 1
-        if w.battery <= 0.0:  # Alg. 1 l.27
-            w.battery = 0.0
-            w.died = True
-            return ticks_done
-        w.battery_sum += w.battery  # divided once at the end (eq. 2.1 / 2.2 mean)
-        if w.tick >= p.lifetime_ticks:
+        if close_tick(w, p):  # Alg. 1 l.27
             return ticks_done
         enter_tick(w, p)
         if ended or action != SEARCH:  # a SEARCH under way reads no sensor
