@@ -10,6 +10,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
+from baldwin.learn.learner import advance_state
 from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
 from baldwin.sim.common import lifetime_over
 from baldwin.sim.scenario_a import new_world_a, observe_a, run_action
@@ -49,8 +50,7 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
         if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks):  # Alg. 1 l.20-24
             non_finite = True
             break
-        for i in range(m.s.shape[0]):  # an explicit loop: slice assignment costs more than the copy
-            m.s[i] = m.s_next[i]
+        advance_state(m)
     end = worlds[0]
     counts[:] = end.counts[: counts.shape[0]]
     learners[0].s[:] = 0.0  # keeps `learners` alive through the loop

@@ -1,0 +1,252 @@
+"""Scenario B world: ColorBots, the TYPE1/TYPE2/TYPE3 reward schedule and Algorithm 2's two actions.
+
+The world is one numba record (`WORLD_B`: robot, ColorBots, counters) and the constants another
+(`PARAMS_B`), both built on sim/common.py. Between actions the world rests at the start of tick
+`tick` with that tick's phase switch, reactivation and sensing done. `run_action_b` executes one
+(action, target colour) decision to its end (Alg. 2 phase 2), tick by tick:
+
+  1. the controller step uses the sensing of tick t and pays: SEARCH its fixed cost on its first
+     tick; CAPTURE its penalty, movement cost or capture reward;
+  2. physics moves the robot (kinematics.footbot_step), then the ColorBots push it back out:
+     they are robots, the learner cannot drive through them;
+  3. battery <= 0 ends the life (Alg. 2 l.32); the battery reading enters the phase's average;
+  4. tick t+1 begins: phase switch, reactivation, sensing.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from baldwin import rng
+from baldwin.config import COLOURS, MAX_BOTS, MAX_ENVS, MAX_PHASES, ScenarioBConfig
+from baldwin.sim.common import COMMON_PARAM_FIELDS, ROBOT_FIELDS, close_tick, fill_common_params, place_robot
+from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.sensing import bearing, visible_d2
+
+SEARCH, CAPTURE = 0, 1
+ACTION_NAMES = ("SEARCH", "CAPTURE")
+YELLOW, RED, GREEN = 0, 1, 2
+N_COLOURS = 3
+
+# Columns of the per-phase counters (rows are phases): selections per action, target-head choices,
+# captures per colour, penalties.
+COUNT_SEARCH, COUNT_CAPTURE = 0, 1
+COUNT_TARGET = 2  # + colour
+COUNT_CAPTURED = 5  # + colour
+COUNT_PENALTY = 8
+COUNT_NAMES = ACTION_NAMES + tuple(f"TARGET_{c}" for c in COLOURS) + tuple(f"CAPTURED_{c}" for c in COLOURS) + ("PENALTY",)
+N_COUNTS = len(COUNT_NAMES)
+
+PARAMS_B = np.dtype(
+    COMMON_PARAM_FIELDS
+    + [
+        ("search_cost", np.float64),
+        ("search_timeout_ticks", np.int64),
+        ("capture_penalty", np.float64),
+        ("capture_timeout_ticks", np.int64),
+        ("movement_cost_per_m", np.float64),
+        ("max_action_ticks", np.int64),
+        ("correct_units", np.float64),
+        ("wrong_units", np.float64),
+        ("env_colour", np.int64, (MAX_ENVS,)),  # rewarded colour of each env
+        ("capture_radius_sq", np.float64),
+        ("reactivation_ticks", np.int64),
+        ("contact_m", np.float64),  # centre distance of two touching bodies
+        ("n_bots", np.int64),
+        ("bot_colour", np.int64, (MAX_BOTS,)),
+        ("bot_x0", np.float64, (MAX_BOTS,)),
+        ("bot_y0", np.float64, (MAX_BOTS,)),
+        ("bot_jitter_m", np.float64),
+        ("average_rate", np.float64),
+        ("beta_from_energy", np.bool_),  # the alternative to eq. 3.2's performance metric
+    ],
+    align=True,
+)
+
+WORLD_B = np.dtype(
+    ROBOT_FIELDS
+    + [
+        ("bot_x", np.float64, (MAX_BOTS,)),
+        ("bot_y", np.float64, (MAX_BOTS,)),
+        ("bot_active", np.uint8, (MAX_BOTS,)),  # 1 = LEDs on (numba records hold no bool arrays)
+        ("bot_ready_tick", np.int64, (MAX_BOTS,)),
+        ("colour_d2", np.float64, (N_COLOURS,)),  # nearest visible ColorBot of each colour, inf if none
+        ("counts", np.int64, (MAX_PHASES, N_COUNTS)),
+        ("phase_battery_sum", np.float64, (MAX_PHASES,)),  # battery summed over each phase's ticks
+    ],
+    align=True,
+)
+
+
+def params_b(cfg: ScenarioBConfig) -> np.ndarray:
+    """Flatten a validated Scenario B config into a 1-element PARAMS_B array of kernel constants."""
+    envs = cfg.env_names
+    a = cfg.actions
+    params = np.zeros(1, dtype=PARAMS_B)
+    p = params[0]
+    fill_common_params(p, cfg, cfg.start.half_extent_m, cfg.start.half_extent_m)
+    p["search_cost"] = a.search_cost_units
+    p["search_timeout_ticks"] = a.search_timeout_ticks
+    p["capture_penalty"] = a.capture_penalty_units
+    p["capture_timeout_ticks"] = a.capture_timeout_ticks
+    p["movement_cost_per_m"] = a.movement_cost_per_m
+    p["max_action_ticks"] = max(a.search_timeout_ticks, a.capture_timeout_ticks)
+    p["correct_units"] = cfg.captures.correct_units
+    p["wrong_units"] = cfg.captures.wrong_units
+    p["env_colour"][: len(envs)] = [COLOURS.index(cfg.envs[e].rewarded_colour) for e in envs]
+    p["capture_radius_sq"] = cfg.bots.capture_radius_m**2
+    p["reactivation_ticks"] = cfg.bots.reactivation_ticks
+    p["contact_m"] = 2.0 * cfg.physics.body_radius_m
+    n = len(cfg.bots.layout)
+    p["n_bots"] = n
+    p["bot_colour"][:n] = [COLOURS.index(b.colour) for b in cfg.bots.layout]
+    p["bot_x0"][:n] = [b.x_m for b in cfg.bots.layout]
+    p["bot_y0"][:n] = [b.y_m for b in cfg.bots.layout]
+    p["bot_jitter_m"] = cfg.bots.position_jitter_m
+    p["average_rate"] = cfg.reward.average_rate
+    p["beta_from_energy"] = cfg.learner.beta_input == "energy"
+    return params
+
+
+@nb.njit(cache=True, error_model="numpy")
+def new_world_b(p, arena_key):
+    """A 1-element WORLD_B array at the start of tick 0: jittered ColorBots, random start pose.
+
+    Draw order on the arena stream: (dx, dy) per ColorBot in layout order, then x, y, heading.
+    """
+    state = np.empty(1, dtype=np.uint64)
+    state[0] = arena_key
+    worlds = np.zeros(1, dtype=WORLD_B)
+    w = worlds[0]
+    for k in range(p.n_bots):
+        w.bot_x[k] = p.bot_x0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
+        w.bot_y[k] = p.bot_y0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
+        w.bot_active[k] = 1
+    place_robot(w, p, state)
+    enter_tick(w, p)
+    sense(w, p)
+    return worlds  # the caller keeps `worlds` alive while it uses the record
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def enter_tick(w, p):
+    """Phase switch at the start of tick w.tick: only the rewarded colour changes."""
+    if w.tick >= w.next_phase_tick:
+        w.phase = w.tick // p.phase_ticks
+        w.next_phase_tick = (w.phase + 1) * p.phase_ticks
+        w.env = p.phase_env[w.phase]
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def sense(w, p):
+    """Reactivation, the nearest visible ColorBot, and the nearest of each colour, at tick w.tick."""
+    ensure_trig(w)
+    t, x, y, cos_h, sin_h = w.tick, w.x, w.y, w.cos_h, w.sin_h
+    nearest = -1
+    nearest_d2 = math.inf
+    for c in range(N_COLOURS):
+        w.colour_d2[c] = math.inf
+    for k in range(p.n_bots):
+        if w.bot_active[k] == 0:
+            if w.bot_ready_tick[k] > t:
+                continue
+            w.bot_active[k] = 1  # reactivation delay over
+        d2 = visible_d2(w.bot_x[k] - x, w.bot_y[k] - y, cos_h, sin_h, p.range_sq, p.cone_cos_sq)
+        if d2 >= 0.0:
+            c = p.bot_colour[k]
+            if d2 < w.colour_d2[c]:
+                w.colour_d2[c] = d2
+            if d2 < nearest_d2:
+                nearest = k
+                nearest_d2 = d2
+    w.nearest = nearest
+    w.nearest_d2 = nearest_d2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def observe_b(w, p, average_reward, s):
+    """Model B state (3.2): bias, running average reward, 1 - d/range of the nearest visible ColorBot
+    of each colour (0 when none of that colour is in the cone)."""
+    s[0] = 1.0
+    s[1] = average_reward
+    for c in range(N_COLOURS):
+        s[2 + c] = 1.0 - math.sqrt(w.colour_d2[c]) / p.range_m if w.colour_d2[c] < math.inf else 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def push_out_of_bots(w, p):
+    """ColorBots are solid: a body overlapping one is moved back along the centre line to contact."""
+    for k in range(p.n_bots):
+        dx = w.x - w.bot_x[k]
+        dy = w.y - w.bot_y[k]
+        d2 = dx * dx + dy * dy
+        if d2 < p.contact_m * p.contact_m and d2 > 0.0:
+            d = math.sqrt(d2)
+            w.x = w.bot_x[k] + dx / d * p.contact_m
+            w.y = w.bot_y[k] + dy / d * p.contact_m
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def run_action_b(w, p, action, target):
+    """Execute (`action`, `target` colour) from the current tick to its end; returns its ticks."""
+    w.counts[w.phase, action] += 1
+    w.counts[w.phase, COUNT_TARGET + target] += 1
+    ticks_done = 0
+    while True:
+        t = w.tick
+        v_left = 0.0
+        v_right = 0.0
+        ended = False
+        ticks_done += 1
+        if action == SEARCH:  # rotate until the prioritised colour is in view (Alg. 2 l.10-12)
+            if ticks_done == 1:
+                w.battery -= p.search_cost
+            if w.colour_d2[target] < math.inf:
+                ended = True
+            else:
+                v_left = -p.search_speed_m_s
+                v_right = p.search_speed_m_s
+                ended = ticks_done >= p.search_timeout_ticks
+        else:  # CAPTURE (Alg. 2 l.13-20)
+            k = w.nearest
+            if k < 0 or p.bot_colour[k] != target:  # no ColorBot, or the wrong one, nearest in view
+                w.battery -= p.capture_penalty
+                w.counts[w.phase, COUNT_PENALTY] += 1
+                ended = True
+            elif w.nearest_d2 <= p.capture_radius_sq:
+                rewarded = p.env_colour[w.env] == target
+                w.battery = min(p.capacity, w.battery + (p.correct_units if rewarded else p.wrong_units))
+                w.bot_active[k] = 0
+                w.bot_ready_tick[k] = t + p.reactivation_ticks
+                w.counts[w.phase, COUNT_CAPTURED + target] += 1
+                ended = True
+            else:  # differential steering towards it
+                turn = p.steering_gain_m_s_per_rad * bearing(w.bot_x[k] - w.x, w.bot_y[k] - w.y, w.heading)
+                v_left = p.forward_speed_m_s - turn
+                v_right = p.forward_speed_m_s + turn
+                ended = ticks_done >= p.capture_timeout_ticks
+        x0 = w.x
+        y0 = w.y
+        footbot_step(w, v_left, v_right, p)
+        push_out_of_bots(w, p)
+        if action == CAPTURE:  # movement cost per metre actually driven in this tick
+            dx = w.x - x0
+            dy = w.y - y0
+            w.battery -= p.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+        if w.battery > 0.0:
+            w.phase_battery_sum[w.phase] += w.battery
+        if close_tick(w, p):  # Alg. 2 l.32
+            return ticks_done
+        enter_tick(w, p)
+        sense(w, p)
+        if ended:
+            return ticks_done
+
+
+@nb.njit(cache=True)
+def step_world_b(worlds, params, action, target):
+    """run_action_b on a world held by Python (the Gymnasium environment); returns its ticks."""
+    return run_action_b(worlds[0], params[0], action, target)
