@@ -9,7 +9,7 @@ import numba
 import numpy as np
 import pytest
 
-from baldwin.reference.scenario_a import World, wrap_angle
+from baldwin.reference.common import Robot, wrap_angle
 from baldwin.sim import scenario_a
 from baldwin.sim.kinematics import footbot_step
 from baldwin.sim.sensing import bearing, visible_d2
@@ -61,12 +61,11 @@ def test_kernel_kinematics_match_argos(trace):
 @pytest.mark.parametrize("trace", TRACES, ids=lambda p: p.stem)
 def test_reference_kinematics_match_argos(trace):
     wheels, want = read_trace(trace)
-    world = World(scenario_with(**OPEN_ARENA), seed=1)
-    world.robot.x = world.robot.y = world.robot.heading = 0.0
+    cfg, robot = scenario_with(**OPEN_ARENA), Robot(0.0, 0.0, 0.0)
     got = []
     for v_left, v_right in wheels:
-        got.append((world.robot.x, world.robot.y, world.robot.heading))
-        world.drive(v_left, v_right)
+        got.append((robot.x, robot.y, robot.heading))
+        robot.drive(cfg, v_left, v_right)
     assert_poses_match(np.array(got), want)
 
 
@@ -91,9 +90,7 @@ def test_rab_readings(row):
     d2 = visible_d2(dx, dy, math.cos(facing), math.sin(facing), 3.0**2, 0.0)
     assert (d2 >= 0.0) == received
     # reference: the RAB reading itself, receiver at the origin with yaw 0
-    world = World(scenario_with(), seed=1)
-    world.robot.x = world.robot.y = world.robot.heading = 0.0
-    reading = world.rab_reading(type("Emitter", (), {"x": dx, "y": dy})())
+    reading = Robot(0.0, 0.0, 0.0).rab_reading(dx, dy, 3.0)
     assert (reading is not None) == received
     if received:
         assert abs(reading[0] * 100.0 - float(row["range_cm"])) < 1e-9

@@ -65,11 +65,16 @@ def simulate(
     verdict = "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
     out.print(f"Scenario {cfg.scenario}, seed {seed}: {verdict} after {result['ticks']:,} ticks; "
               f"fitness {result['fitness']:.4f}, mean energy {result['mean_energy']:.3f} of capacity")
-    table = Table("phase", *result["actions"], "captures", "penalties")
+    captures = result["captures"]
+    if isinstance(captures, list):  # Scenario A: captures per phase
+        captures = {"captures": captures}
+    columns = {**result["actions"], **captures, "penalties": result["penalties"]}
+    table = Table("phase", *columns)
     for i, phase in enumerate(result["phases"]):
-        table.add_row(f"{i + 1} {phase}", *(str(v[i]) for v in result["actions"].values()),
-                      str(result["captures"][i]), str(result["penalties"][i]))
+        table.add_row(f"{i + 1} {phase}", *(str(v[i]) for v in columns.values()))
     out.print(table)
+    if "score" in result:
+        out.print(f"capture score S_total_norm {result['score']:+.3f}")
 
 
 @app.command()

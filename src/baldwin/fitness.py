@@ -1,4 +1,4 @@
-"""Fitness functions of 2.3.3: eqs. 2.1 and 2.2 (Scenario A). Vectorised over a population."""
+"""Fitness functions of 2.3.3: eqs. 2.1-2.2 (Scenario A) and 2.3-2.4 (Scenario B), vectorised."""
 
 import numpy as np
 
@@ -7,3 +7,34 @@ def fitness_a(survived: np.ndarray, ticks: np.ndarray, lifetime_ticks: int, mean
     """Survivors 1 + mean battery / MAX (eq. 2.1, in [1, 2]); failures 0.5 T_norm + 0.49 E_avg_norm (eq. 2.2)."""
     t_norm = np.asarray(ticks, dtype=np.float64) / lifetime_ticks
     return np.where(survived, 1.0 + mean_energy, 0.5 * t_norm + 0.49 * mean_energy)
+
+
+def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_ticks: int, capacity: float) -> np.ndarray:
+    """Mean battery / capacity over the ticks lived in each phase, 0 for a phase never reached.
+
+    phase_battery: (n, phases) battery summed over each phase's lived ticks; ticks: (n,) ticks lived.
+    """
+    n_phases = phase_battery.shape[1]
+    starts = np.arange(n_phases) * phase_ticks
+    lived = np.clip(np.asarray(ticks)[:, None] - starts[None, :], 0, phase_ticks)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = phase_battery / (lived * capacity)
+    return np.where(lived > 0, mean, 0.0)
+
+
+def capture_score(correct: np.ndarray, wrong: np.ndarray, no_capture_score: float) -> np.ndarray:
+    """S_total_norm: (correct - wrong) / (correct + wrong) in [-1, 1]; `no_capture_score` without captures."""
+    total = correct + wrong
+    with np.errstate(invalid="ignore", divide="ignore"):
+        score = (correct - wrong) / total
+    return np.where(total > 0, score, no_capture_score)
+
+
+def fitness_b(survived: np.ndarray, ticks: np.ndarray, lifetime_ticks: int, e_avg_norm: np.ndarray,
+              score: np.ndarray) -> np.ndarray:
+    """Survivors 3 + E_avg_norm + (S if S >= 0 else -0.1) (eq. 2.3, in [2.9, 5]); failures
+    0.5 T_norm + 0.5 E_avg_norm + (S + 1 if S >= 0 else 0) (eq. 2.4, in [0, 3])."""
+    t_norm = np.asarray(ticks, dtype=np.float64) / lifetime_ticks
+    survivor = 3.0 + e_avg_norm + np.where(score >= 0, score, -0.1)
+    failure = 0.5 * t_norm + 0.5 * e_avg_norm + np.where(score >= 0, score + 1.0, 0.0)
+    return np.where(survived, survivor, failure)

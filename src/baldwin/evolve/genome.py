@@ -184,3 +184,5 @@ class GenomeLayout:
 
 
 LAYOUT_A = GenomeLayout("a", n_state=3, n_actor_out=3)
+LAYOUT_B = GenomeLayout("b", n_state=5, n_actor_out=5)  # logits: SEARCH CAPTURE | YELLOW RED GREEN
+LAYOUTS = {"a": LAYOUT_A, "b": LAYOUT_B}

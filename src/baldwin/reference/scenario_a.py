@@ -9,35 +9,14 @@ Where both evaluate the same formula they do so in the same order, so whole life
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-
-import numpy as np
+from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
-from baldwin.evolve.genome import LAYOUT_A, MAX_HIDDEN
+from baldwin.evolve.genome import LAYOUT_A
+from baldwin.reference.common import ActorCritic, SplitMix64, sample, softmax, start_pose
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
-
-
-class SplitMix64:
-    """The stream of rng.py, one draw at a time."""
-
-    def __init__(self, key: int):
-        self.state = key
-
-    def uniform(self) -> float:
-        self.state = (self.state + rng.GOLDEN_GAMMA) & rng.MASK64
-        return (rng.mix64(self.state) >> 11) * rng.UNIT_53
-
-
-def wrap_angle(a: float) -> float:
-    """Angle in (-pi, pi], as ARGoS reports yaw and bearing."""
-    while a > math.pi:
-        a -= 2.0 * math.pi
-    while a <= -math.pi:
-        a += 2.0 * math.pi
-    return a
 
 
 @dataclass
@@ -47,14 +26,6 @@ class Pack:
     env: str
     active: bool = False
     ready_tick: int = 0
-
-
-@dataclass
-class Robot:
-    x: float
-    y: float
-    heading: float
-    last_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)  # vx, vy, w of the previous tick
 
 
 @dataclass
@@ -78,12 +49,7 @@ class World:
             y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
             self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.env))
         margin = cfg.physics.body_radius_m + cfg.start.wall_margin_m
-        x_lo, x_hi = -half_w + margin, half_w - margin
-        y_lo, y_hi = -half_l + margin, half_l - margin
-        x = x_lo + arena.uniform() * (x_hi - x_lo)
-        y = y_lo + arena.uniform() * (y_hi - y_lo)
-        heading = (2.0 * arena.uniform() - 1.0) * math.pi
-        self.robot = Robot(x, y, heading)
+        self.robot = start_pose(arena, half_w - margin, half_l - margin)
         self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
         self.tick = 0
         self.phase = -1
@@ -97,23 +63,14 @@ class World:
     # --- sensing ---------------------------------------------------------------------------
 
     def rab_reading(self, pack: Pack) -> tuple[float, float] | None:
-        """(range, bearing) as ARGoS's RAB sensor reports an active emitter, or None out of range."""
-        dx, dy = pack.x - self.robot.x, pack.y - self.robot.y
-        distance = math.sqrt(dx * dx + dy * dy)
-        if distance >= self.cfg.sensor.range_m:
-            return None
-        return distance, wrap_angle(math.atan2(dy, dx) - self.robot.heading)
+        """(range, bearing) as ARGoS's RAB sensor reports an active pack, or None out of range."""
+        return self.robot.rab_reading(pack.x, pack.y, self.cfg.sensor.range_m)
 
     def nearest_visible(self) -> Sighting | None:
-        cone = math.radians(self.cfg.sensor.cone_half_angle_deg)
         best = None
         for pack in self.packs:
-            if not pack.active:
-                continue
-            reading = self.rab_reading(pack)
-            if reading is None or abs(reading[1]) > cone:
-                continue
-            if best is None or reading[0] < best.distance:
+            reading = self.robot.sees(pack.x, pack.y, self.cfg) if pack.active else None
+            if reading is not None and (best is None or reading[0] < best.distance):
                 best = Sighting(pack, *reading)
         return best
 
@@ -134,31 +91,6 @@ class World:
     def observation(self) -> list[float]:
         distance = 1.0 if self.sighting is None else self.sighting.distance / self.cfg.sensor.range_m
         return [1.0, self.battery / self.cfg.battery.capacity_units, distance]
-
-    # --- motion ----------------------------------------------------------------------------
-
-    def drive(self, v_left: float, v_right: float) -> float:
-        """One tick of the golden ARGoS update; returns the distance the body moved."""
-        cfg = self.cfg
-        h = cfg.time.tick_s / cfg.physics.substeps_per_tick
-        late = (cfg.physics.substeps_per_tick - 1) * h
-        wheel_base = float(np.float32(cfg.physics.wheel_base_m))  # ARGoS keeps it as a float32
-        r = self.robot
-        v = (v_right + v_left) * 0.5
-        w = (v_right - v_left) / wheel_base
-        vx, vy = v * math.cos(r.heading), v * math.sin(r.heading)
-        pvx, pvy, pw = r.last_velocity
-        x = r.x + h * pvx + late * vx
-        y = r.y + h * pvy + late * vy
-        if pw != 0.0 or w != 0.0:
-            r.heading = wrap_angle(r.heading + h * pw + late * w)
-        r.last_velocity = (vx, vy, w)
-        half_w = cfg.arena.width_m / 2 - cfg.physics.body_radius_m
-        half_l = cfg.arena.length_m / 2 - cfg.physics.body_radius_m
-        x, y = min(max(x, -half_w), half_w), min(max(y, -half_l), half_l)
-        moved = math.sqrt((x - r.x) * (x - r.x) + (y - r.y) * (y - r.y))
-        r.x, r.y = x, y
-        return moved
 
     # --- actions (Alg. 1 phase 2) ----------------------------------------------------------
 
@@ -197,7 +129,7 @@ class World:
                     forward = cfg.motion.forward_speed_cm_s / 100.0
                     v_left, v_right = forward - turn, forward + turn
                     ended = ticks >= a.capture_timeout_ticks
-            moved = self.drive(v_left, v_right)
+            moved = self.robot.drive(cfg, v_left, v_right)
             if action == CAPTURE:
                 self.battery -= env.movement_cost_per_m * moved
             self.tick += 1
@@ -217,109 +149,21 @@ class World:
         return self.died or self.tick >= self.cfg.time.lifetime_ticks
 
 
-class TanhNet:
-    """Linear map, or one tanh hidden layer (3.1); weights as nested lists."""
-
-    def __init__(self, linear, w1, w2, n_hidden: int):
-        self.n_hidden = n_hidden
-        self.linear = [list(row) for row in linear]
-        self.w1 = [list(row) for row in w1]
-        self.w2 = [list(row) for row in w2]
-
-    def forward(self, s: list[float]) -> tuple[list[float], list[float]]:
-        """(outputs, hidden activations)."""
-        if self.n_hidden == 0:
-            return [dot(row, s) for row in self.linear], []
-        hidden = [tanh(dot(self.w1[j], s)) for j in range(self.n_hidden)]
-        return [dot(row[: self.n_hidden], hidden) for row in self.w2], hidden
-
-    def learn(self, s, hidden, grads, lr_hidden: float, lr_out: float) -> None:
-        if self.n_hidden == 0:
-            for row, g in zip(self.linear, grads):
-                for i in range(len(s)):
-                    row[i] += lr_out * g * s[i]
-            return
-        for j in range(self.n_hidden):
-            back = 0.0
-            for o, g in enumerate(grads):
-                back += g * self.w2[o][j]
-            back = back * (1.0 - hidden[j] * hidden[j])
-            for o, g in enumerate(grads):
-                self.w2[o][j] += lr_out * g * hidden[j]
-            for i in range(len(s)):
-                self.w1[j][i] += lr_hidden * back * s[i]
-
-
-TANH_P = (-9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3)
-TANH_Q = (1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3)
-
-
-def tanh(x: float) -> float:
-    """The project's tanh (learn/network.py): Cephes' rational form near 0, else via one exp."""
-    if -0.625 < x < 0.625:
-        z = x * x
-        p, q = TANH_P, TANH_Q
-        return x + x * z * ((p[0] * z + p[1]) * z + p[2]) / (((z + q[0]) * z + q[1]) * z + q[2])
-    try:
-        return 1.0 - 2.0 / (math.exp(2.0 * x) + 1.0)
-    except OverflowError:  # exp(2x) > max float: the kernel gets 2 / inf = 0
-        return 1.0
-
-
-def dot(a, b) -> float:
-    total = 0.0
-    for x, y in zip(a, b):
-        total += x * y
-    return total
-
-
-@dataclass
-class ActorCriticA:
+class ActorCriticA(ActorCritic):
     """Model A (3.1) built from a genome row."""
 
-    genome: list[float]
-    actor: TanhNet = field(init=False)
-    critic: TanhNet = field(init=False)
-
-    def __post_init__(self):
-        blocks = {b.name: self.genome[LAYOUT_A.slices[b.name]] for b in LAYOUT_A.blocks}
-        n_s, n_a, h = LAYOUT_A.n_state, LAYOUT_A.n_actor_out, MAX_HIDDEN
-        rows = lambda v, n: [list(v[i * n : (i + 1) * n]) for i in range(len(v) // n)]  # noqa: E731
-        self.meta = {b.name: float(blocks[b.name][0]) for b in LAYOUT_A.blocks[:12]}
-        self.actor = TanhNet(rows(blocks["actor_linear"], n_s), rows(blocks["actor_w1"], n_s), rows(blocks["actor_w2"], h), int(self.meta["actor_hidden"]))
-        self.critic = TanhNet([list(blocks["critic_linear"])], rows(blocks["critic_w1"], n_s), [list(blocks["critic_w2"])], int(self.meta["critic_hidden"]))
-        assert n_a == 3
-
-    def beta(self, energy: float) -> float:
-        m = self.meta
-        if energy <= m["en1"]:
-            return m["beta1"] + (m["beta2"] - m["beta1"]) * (energy / m["en1"])
-        if energy <= m["en2"]:
-            return m["beta2"] + (m["beta3"] - m["beta2"]) * ((energy - m["en1"]) / (m["en2"] - m["en1"]))
-        return m["beta3"]
+    def __init__(self, genome):
+        super().__init__(LAYOUT_A, genome)
 
     def policy(self, s: list[float]) -> tuple[list[float], list[float]] | None:
-        """(P(a|s), actor hidden activations), or None if not finite (eq. 3.1)."""
+        """(P(a|s), actor hidden activations), or None if not finite (eq. 3.1, beta from energy)."""
         logits, hidden = self.actor.forward(s)
-        beta = self.beta(s[1])
-        scaled = [beta * p for p in logits]
-        top = -math.inf
-        for z in scaled:
-            if z > top:
-                top = z
-        exps = [math.exp(z - top) for z in scaled]
-        total = 0.0
-        for e in exps:
-            total += e
-        if not (total >= 1.0 and total < math.inf):
-            return None
-        return [e / total for e in exps], hidden
+        probs = softmax(logits, self.beta(s[1]))
+        return None if probs is None else (probs, hidden)
 
     def learn(self, s, action, probs, hidden, reward, duration_s, s_next) -> bool:
         m = self.meta
-        v_next = self.critic.forward(s_next)[0][0]
-        (v,), critic_hidden = self.critic.forward(s)
-        delta = reward + math.pow(m["gamma"], duration_s) * v_next - v  # eq. 1.4
+        delta, critic_hidden = self.td_error(s, reward, duration_s, s_next)  # eq. 1.4
         if not math.isfinite(delta):
             return False
         self.critic.learn(s, critic_hidden, [delta], m["p1"], m["p2"])  # eq. 1.5
@@ -344,7 +188,7 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
     if max_ticks is not None:
         cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
     world = World(cfg, seed)
-    agent = ActorCriticA([float(v) for v in genome])
+    agent = ActorCriticA(genome)
     policy_rng = SplitMix64(rng.stream_key(seed, rng.STREAM_POLICY))
     s = world.observation()
     decisions = []
@@ -356,12 +200,7 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
             non_finite = True
             break
         probs, hidden = chosen
-        action, cumulative = 2, 0.0
-        for a in range(2):
-            cumulative += probs[a]
-            if u < cumulative:
-                action = a
-                break
+        action = sample(probs, u)
         decisions.append((world.tick, action))
         before = world.battery
         ticks = world.run_action(action)

@@ -1,0 +1,78 @@
+"""Scenario B lifetime kernel with the Model B learner fused in (Alg. 2), and its population layers.
+
+The same three layers as sim/lifetime_a.py: one lifetime, prange over lifetimes, a serial loop.
+"""
+
+import numba as nb
+import numpy as np
+
+from baldwin import rng
+from baldwin.learn.learner import advance_state
+from baldwin.learn.model_b import learn_b, new_learner_b, performance_metric, select_b
+from baldwin.sim.common import lifetime_over
+from baldwin.sim.scenario_b import new_world_b, observe_b, run_action_b
+
+
+@nb.njit(cache=True, error_model="numpy")
+def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
+    """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
+
+    Copies the per-phase counts and battery sums; records (start tick, action, target) of the first
+    len(decision_log) decisions into `decision_log` (pass a (0, 3) array to record none).
+    `w` and `m` are records inside `worlds` and `learners`, read again after the loop so that numba
+    keeps both arrays alive while the records are in use.
+    """
+    worlds = new_world_b(p, arena_key)
+    w = worlds[0]
+    learners = new_learner_b(genome, p.max_action_ticks, p.ticks_per_second, policy_key)
+    m = learners[0]
+    observe_b(w, p, m.average_reward, m.s)
+    non_finite = False
+    decisions = 0
+    while True:
+        beta_input = w.battery / p.capacity if p.beta_from_energy else performance_metric(m.average_reward)
+        u_action = rng.next_uniform(m.rng)
+        u_target = rng.next_uniform(m.rng)
+        action, target = select_b(m, beta_input, u_action, u_target)  # Alg. 2 l.3-8
+        if action < 0:
+            non_finite = True
+            break
+        if decisions < decision_log.shape[0]:
+            decision_log[decisions, 0] = w.tick
+            decision_log[decisions, 1] = action
+            decision_log[decisions, 2] = target
+        decisions += 1
+        battery_before = w.battery
+        ticks = run_action_b(w, p, action, target)  # Alg. 2 l.9-22
+        if lifetime_over(w, p):  # Alg. 2 l.32
+            break
+        reward = (w.battery - battery_before) / p.reward_scale  # Alg. 2 l.26
+        m.average_reward += p.average_rate * (reward - m.average_reward)
+        observe_b(w, p, m.average_reward, m.s_next)
+        if not learn_b(m, action, target, reward, ticks):  # Alg. 2 l.27-28
+            non_finite = True
+            break
+        advance_state(m)
+    end = worlds[0]
+    counts[:] = end.counts[: counts.shape[0]]
+    phase_battery[:] = end.phase_battery_sum[: phase_battery.shape[0]]
+    learners[0].s[:] = 0.0  # keeps `learners` alive through the loop
+    return end.tick, end.died, non_finite, end.battery_sum, decisions
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def population_b_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
+    no_log = np.empty((0, 3), dtype=np.int64)
+    for i in nb.prange(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log
+        )
+
+
+@nb.njit(cache=True, error_model="numpy")
+def population_b_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
+    no_log = np.empty((0, 3), dtype=np.int64)
+    for i in range(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log
+        )
