@@ -38,3 +38,9 @@ def test_uniforms_in_unit_interval_and_normals_moments():
     assert u.min() >= 0.0 and u.max() < 1.0 and abs(u.mean() - 0.5) < 0.01
     z = rng.normals(99, 100_000)
     assert abs(z.mean()) < 0.02 and abs(z.std() - 1.0) < 0.02
+
+
+def test_vectorised_stream_keys_match_derive_key():
+    seeds = np.array([0, 1, 1000, 2**40 + 7, 2**63 - 1], dtype=np.uint64)
+    for stream in (rng.STREAM_ARENA, rng.STREAM_POLICY):
+        assert rng.stream_keys(seeds, stream).tolist() == [rng.stream_key(int(s), stream) for s in seeds]

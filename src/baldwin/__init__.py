@@ -1,6 +1,6 @@
 """baldwin: evolutionary reinforcement learning in non-stationary robot worlds.
 
-Importing the package registers its Gymnasium environments (`baldwin/ForagingA-v0`).
+Importing the package registers its Gymnasium environments (`baldwin/ForagingA-v0`, `baldwin/ColorsB-v0`).
 """
 
 __version__ = "0.1.0"

@@ -15,6 +15,7 @@ import numpy as np
 from baldwin import rng
 from baldwin.config import ScenarioConfig
 from baldwin.reference import scenario_a as reference_a
+from baldwin.reference import scenario_b as reference_b
 from baldwin.simulate import layout_for, run_population
 
 
@@ -46,9 +47,14 @@ def _best_time(fn, repeats: int):
     return out, best
 
 
-def run_bench(cfg: ScenarioConfig, population: int = 200, reference_lifetimes: int = 4,
+DEFAULT_POPULATION = {"a": 200, "b": 2000}
+"""Random Scenario B learners die within a few thousand ticks: more of them give a measurable run."""
+
+
+def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_lifetimes: int = 4,
               reference_ticks: int = 3000, repeats: int = 5, seed: int = 0) -> BenchResult:
     """Random genomes (Table 4.5 ranges), each on its own simulation seed, full lifetimes."""
+    population = population or DEFAULT_POPULATION[cfg.scenario]
     layout = layout_for(cfg)
     genomes = layout.random(rng.derive_key("bench", seed), population)
     seeds = np.arange(seed, seed + population)
@@ -64,7 +70,8 @@ def run_bench(cfg: ScenarioConfig, population: int = 200, reference_lifetimes: i
         raise RuntimeError("parallel and serial kernels disagree: please report this bug")
 
     def reference_run():
-        return sum(reference_a.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
+        reference = reference_a if cfg.scenario == "a" else reference_b
+        return sum(reference.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
                    for i in range(min(reference_lifetimes, population)))
 
     ref_ticks, t_ref = _best_time(reference_run, max(1, repeats // 2))

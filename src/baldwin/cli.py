@@ -6,6 +6,7 @@ import contextlib
 import json
 import sys
 from pathlib import Path
+from typing import Optional
 import typer
 from rich.console import Console
 from rich.table import Table
@@ -80,7 +81,7 @@ def simulate(
 @app.command()
 def bench(
     scenario: str = typer.Option("a", "--scenario", help=SCENARIO_HELP),
-    population: int = typer.Option(200, "--population", min=2, help="Random genomes, one full lifetime each."),
+    population: Optional[int] = typer.Option(None, "--population", min=2, help="Random genomes, one full lifetime each (default: 200 in A, 2,000 in B)."),
     reference_ticks: int = typer.Option(3000, "--reference-ticks", min=100, help="Length of each reference lifetime."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ):
@@ -94,7 +95,7 @@ def bench(
     if as_json:
         print(json.dumps(result.to_dict()))
         return
-    table = Table("measure", "robot-ticks/s", "ratio", title=f"Scenario {cfg.scenario}: {population} random genomes")
+    table = Table("measure", "robot-ticks/s", "ratio", title=f"Scenario {cfg.scenario}: {result.population} random genomes")
     table.add_row(f"kernel, {result.threads} threads", f"{result.kernel_ticks_per_s:,.0f}", f"{result.speedup_vs_reference:,.0f}x reference")
     table.add_row("kernel, 1 thread", f"{result.kernel_1thread_ticks_per_s:,.0f}", f"{result.parallel_speedup:.2f}x from threads")
     table.add_row(f"reference ({reference_ticks} ticks each)", f"{result.reference_ticks_per_s:,.0f}", "1x")

@@ -55,6 +55,21 @@ def stream_key(seed: int, stream: int) -> int:
     return derive_key(seed, stream)
 
 
+def _mix64_array(z: np.ndarray) -> np.ndarray:
+    with np.errstate(over="ignore"):
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(_MIX1)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(_MIX2)
+    return z ^ (z >> np.uint64(31))
+
+
+def stream_keys(seeds: np.ndarray, stream: int) -> np.ndarray:
+    """`stream_key` of many seeds below 2**64 at once (the same values, vectorised)."""
+    gamma = np.uint64(GOLDEN_GAMMA)
+    with np.errstate(over="ignore"):
+        key = _mix64_array(np.asarray(seeds, dtype=np.uint64) + gamma)  # derive_key's first part
+        return _mix64_array(key + gamma + np.uint64(stream))
+
+
 def uniforms(key: int, n: int, start: int = 0) -> np.ndarray:
     """Draws start..start+n-1 of the SplitMix64 stream with initial state `key`, as floats in [0, 1).
 

@@ -75,9 +75,8 @@ def check_seed(seed: int, name: str = "seed") -> int:
 
 def seed_keys(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Arena and policy stream keys of each simulation seed."""
-    arena = np.array([rng.stream_key(int(s), rng.STREAM_ARENA) for s in seeds], dtype=np.uint64)
-    policy = np.array([rng.stream_key(int(s), rng.STREAM_POLICY) for s in seeds], dtype=np.uint64)
-    return arena, policy
+    seeds = np.asarray(seeds, dtype=np.uint64)
+    return rng.stream_keys(seeds, rng.STREAM_ARENA), rng.stream_keys(seeds, rng.STREAM_POLICY)
 
 
 def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -85,9 +84,10 @@ def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds) -> tuple[np.ndarra
     genomes = np.ascontiguousarray(np.atleast_2d(genomes), dtype=np.float64)
     if genomes.ndim != 2 or genomes.shape[1] != layout.size:
         raise BaldwinError(f"genomes must have {layout.size} genes per row for scenario {cfg.scenario}, got shape {genomes.shape}")
-    seeds = np.broadcast_to(np.asarray(seeds, dtype=object), (genomes.shape[0],))
-    for s in seeds:
-        check_seed(s)
+    seeds = np.broadcast_to(np.asarray(seeds), (genomes.shape[0],))
+    if seeds.dtype.kind not in "iu" or (seeds.size and (int(seeds.min()) < 0 or int(seeds.max()) > MAX_SEED)):
+        bad = next((s for s in seeds.tolist() if not isinstance(s, int) or not 0 <= s <= MAX_SEED), seeds)
+        check_seed(bad)
     return (genomes, *seed_keys(seeds))
 
 

@@ -6,3 +6,5 @@ def register_envs() -> None:
 
     if "baldwin/ForagingA-v0" not in gym.registry:
         gym.register(id="baldwin/ForagingA-v0", entry_point="baldwin.envs.foraging_a:ForagingAEnv")
+    if "baldwin/ColorsB-v0" not in gym.registry:
+        gym.register(id="baldwin/ColorsB-v0", entry_point="baldwin.envs.colors_b:ColorsBEnv")

@@ -38,8 +38,9 @@ def softmax(logits, beta, probs, start, stop):
         total += e
     if not (total >= 1.0 and total < math.inf):  # the max term is exp(0) = 1; NaN fails too
         return False
+    inverse = 1.0 / total  # one division, then products (the reference normalises the same way)
     for a in range(start, stop):
-        probs[a] = probs[a] / total
+        probs[a] = probs[a] * inverse
     return True
 
 

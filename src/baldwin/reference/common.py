@@ -185,7 +185,8 @@ def softmax(logits: list[float], beta: float) -> list[float] | None:
         total += e
     if not (total >= 1.0 and total < math.inf):
         return None
-    return [e / total for e in exps]
+    inverse = 1.0 / total
+    return [e * inverse for e in exps]
 
 
 def sample(probs: list[float], u: float) -> int:

@@ -74,6 +74,11 @@ WORLD_B = np.dtype(
         ("bot_active", np.uint8, (MAX_BOTS,)),  # 1 = LEDs on (numba records hold no bool arrays)
         ("bot_ready_tick", np.int64, (MAX_BOTS,)),
         ("colour_d2", np.float64, (N_COLOURS,)),  # nearest visible ColorBot of each colour, inf if none
+        ("sensed_x", np.float64),  # the pose of the last full sensing ...
+        ("sensed_y", np.float64),
+        ("sensed_heading", np.float64),
+        ("bots_changed", np.bool_),  # ... and whether a capture happened since
+        ("next_ready_tick", np.int64),  # earliest reactivation among inactive ColorBots
         ("counts", np.int64, (MAX_PHASES, N_COUNTS)),
         ("phase_battery_sum", np.float64, (MAX_PHASES,)),  # battery summed over each phase's ticks
     ],
@@ -126,6 +131,7 @@ def new_world_b(p, arena_key):
         w.bot_y[k] = p.bot_y0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
         w.bot_active[k] = 1
     place_robot(w, p, state)
+    w.bots_changed = True  # nothing sensed yet
     enter_tick(w, p)
     sense(w, p)
     return worlds  # the caller keeps `worlds` alive while it uses the record
@@ -142,9 +148,20 @@ def enter_tick(w, p):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def sense(w, p):
-    """Reactivation, the nearest visible ColorBot, and the nearest of each colour, at tick w.tick."""
+    """Reactivation, the nearest visible ColorBot, and the nearest of each colour, at tick w.tick.
+
+    The readings depend only on the pose and on which ColorBots are active, so while the robot
+    stands still (a CAPTURE penalty, a stop) and no ColorBot changes, the last readings still hold.
+    """
+    t, x, y = w.tick, w.x, w.y
+    if (x == w.sensed_x and y == w.sensed_y and w.heading == w.sensed_heading
+            and not w.bots_changed and t < w.next_ready_tick):
+        return
     ensure_trig(w)
-    t, x, y, cos_h, sin_h = w.tick, w.x, w.y, w.cos_h, w.sin_h
+    cos_h, sin_h = w.cos_h, w.sin_h
+    w.sensed_x, w.sensed_y, w.sensed_heading = x, y, w.heading
+    w.bots_changed = False
+    next_ready = np.int64(2**62)
     nearest = -1
     nearest_d2 = math.inf
     for c in range(N_COLOURS):
@@ -152,6 +169,7 @@ def sense(w, p):
     for k in range(p.n_bots):
         if w.bot_active[k] == 0:
             if w.bot_ready_tick[k] > t:
+                next_ready = min(next_ready, w.bot_ready_tick[k])
                 continue
             w.bot_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.bot_x[k] - x, w.bot_y[k] - y, cos_h, sin_h, p.range_sq, p.cone_cos_sq)
@@ -164,6 +182,7 @@ def sense(w, p):
                 nearest_d2 = d2
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
+    w.next_ready_tick = next_ready
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -221,6 +240,7 @@ def run_action_b(w, p, action, target):
                 w.battery = min(p.capacity, w.battery + (p.correct_units if rewarded else p.wrong_units))
                 w.bot_active[k] = 0
                 w.bot_ready_tick[k] = t + p.reactivation_ticks
+                w.bots_changed = True
                 w.counts[w.phase, COUNT_CAPTURED + target] += 1
                 ended = True
             else:  # differential steering towards it
@@ -231,7 +251,8 @@ def run_action_b(w, p, action, target):
         x0 = w.x
         y0 = w.y
         footbot_step(w, v_left, v_right, p)
-        push_out_of_bots(w, p)
+        if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
+            push_out_of_bots(w, p)
         if action == CAPTURE:  # movement cost per metre actually driven in this tick
             dx = w.x - x0
             dy = w.y - y0

@@ -1,0 +1,121 @@
+"""`baldwin/ColorsB-v0`: Scenario B as a decision-level Gymnasium environment."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from baldwin import rng
+from baldwin.config import COLOURS, ScenarioBConfig, load_scenario
+from baldwin.sim import scenario_b
+from baldwin.simulate import MAX_SEED
+
+
+class ColorsBEnv(gym.Env):
+    """Multi-colour contextual task (thesis 2.1.2) on the same physics code as the evolution kernels.
+
+    One `step` is one (action, target colour) decision of Algorithm 2, run to its end tick by tick
+    exactly as in a kernel lifetime.
+
+    ## Action space
+    `MultiDiscrete([2, 3])`: the action head (0 SEARCH: rotate until the target colour is in view,
+    1 CAPTURE: drive to the nearest ColorBot in view if it has the target colour, else a penalty)
+    and the target head (0 YELLOW, 1 RED, 2 GREEN).
+
+    ## Observation space
+    `Box(5,) float64`: the Model B state (3.2) — bias 1.0, the running average of the rewards,
+    and for each colour 1 - distance / range of the nearest ColorBot of that colour in the ±15°
+    cone (0 when none).
+
+    ## Rewards
+    The battery change over the decision divided by `reward.energy_scale_units`, the signal the
+    evolved learner's critic receives; the running average in the observation uses
+    `reward.average_rate` (docs/assumptions.md, B-reward and B-average).
+
+    ## Episode end
+    `terminated` when the battery is empty; `truncated` at `time.lifetime_ticks` (43,200 ticks).
+
+    ## Info
+    `duration_s`, `ticks`, `tick`, `battery` (units), `phase`, `env` (TYPE1-3), `rewarded_colour`,
+    `captured` (colour name or None), `correct` (bool, when captured), `penalty` (bool).
+
+    ## Arguments
+    `scenario`: a built-in id or a TOML path (default "b"), or a `ScenarioBConfig`.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, scenario: str | ScenarioBConfig = "b"):
+        self.cfg = load_scenario(scenario) if isinstance(scenario, str) else scenario
+        if self.cfg.scenario != "b":
+            raise ValueError("ColorsBEnv needs a Scenario B config")
+        self._params = scenario_b.params_b(self.cfg)
+        self.action_space = spaces.MultiDiscrete([len(scenario_b.ACTION_NAMES), len(COLOURS)])
+        bound = self._reward_bound()
+        low = np.array([0.0, -bound, 0.0, 0.0, 0.0])
+        high = np.array([1.0, bound, 1.0, 1.0, 1.0])
+        self.observation_space = spaces.Box(low=low, high=high, dtype=np.float64)
+        self._worlds: np.ndarray | None = None
+        self._average = 0.0
+
+    def _reward_bound(self) -> float:
+        """A bound on |reward| of one decision, hence on its running average."""
+        cfg, a = self.cfg, self.cfg.actions
+        longest_drive_m = a.capture_timeout_ticks * cfg.time.tick_s * cfg.motion.forward_speed_cm_s / 100.0 * 1.5
+        energy = (a.search_cost_units + a.capture_penalty_units + abs(cfg.captures.correct_units)
+                  + abs(cfg.captures.wrong_units) + a.movement_cost_per_m * longest_drive_m)
+        return energy / cfg.reward.energy_scale_units
+
+    def _observation(self) -> np.ndarray:
+        s = np.empty(5)
+        scenario_b.observe_b(self._worlds[0], self._params[0], self._average, s)
+        return s
+
+    def _info(self, ticks: int = 0, captured: int | None = None, penalty: bool = False) -> dict[str, Any]:
+        w = self._worlds[0]
+        env = self.cfg.time.phases[int(w["phase"])]
+        rewarded = self.cfg.envs[env].rewarded_colour
+        return {
+            "duration_s": ticks * self.cfg.time.tick_s,
+            "ticks": ticks,
+            "tick": int(w["tick"]),
+            "battery": float(w["battery"]),
+            "phase": int(w["phase"]),
+            "env": env,
+            "rewarded_colour": rewarded,
+            "captured": None if captured is None else COLOURS[captured],
+            "correct": None if captured is None else COLOURS[captured] == rewarded,
+            "penalty": penalty,
+        }
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
+        self._worlds = scenario_b.new_world_b(self._params[0], np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))
+        self._average = 0.0
+        return self._observation(), self._info()
+
+    def step(self, action):
+        if self._worlds is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(np.asarray(action, dtype=np.int64)):
+            raise ValueError(f"action must be [action 0-1, target 0-2], got {action!r}")
+        act, target = (int(a) for a in action)
+        w = self._worlds[0]
+        if w["died"] or w["tick"] >= self.cfg.time.lifetime_ticks:
+            raise RuntimeError("the episode is over: call reset()")
+        before = float(w["battery"])
+        counts_before = w["counts"].sum(axis=0).copy()
+        ticks = scenario_b.step_world_b(self._worlds, self._params, act, target)
+        w = self._worlds[0]
+        gained = w["counts"].sum(axis=0) - counts_before
+        captured = next((c for c in range(len(COLOURS)) if gained[scenario_b.COUNT_CAPTURED + c]), None)
+        reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
+        self._average += self.cfg.reward.average_rate * (reward - self._average)
+        terminated = bool(w["died"])
+        truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
+        info = self._info(ticks, captured, bool(gained[scenario_b.COUNT_PENALTY]))
+        return self._observation(), reward, terminated, truncated, info

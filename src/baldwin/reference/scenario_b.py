@@ -1,0 +1,243 @@
+"""Reference Scenario B lifetime: plain Python, one object per thing, written for reading.
+
+Same semantics as the compiled kernel (sim/scenario_b.py, sim/lifetime_b.py, learn/model_b.py),
+written independently: ColorBots are sensed as RAB emitters and filtered to the cone by bearing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from baldwin import rng
+from baldwin.config import COLOURS, ScenarioBConfig
+from baldwin.evolve.genome import LAYOUT_B
+from baldwin.reference.common import ActorCritic, SplitMix64, sample, softmax, start_pose
+
+SEARCH, CAPTURE = 0, 1
+
+
+@dataclass
+class ColorBot:
+    x: float
+    y: float
+    colour: int  # index into COLOURS
+    active: bool = True
+    ready_tick: int = 0
+
+
+@dataclass
+class Sighting:
+    bot: ColorBot
+    distance: float
+    bearing: float
+
+
+class World:
+    """The arena, the ColorBots, the robot and the reward schedule of one simulation seed."""
+
+    def __init__(self, cfg: ScenarioBConfig, seed: int):
+        self.cfg = cfg
+        arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
+        jitter = cfg.bots.position_jitter_m
+        self.bots = []
+        for spot in cfg.bots.layout:
+            x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
+            y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
+            self.bots.append(ColorBot(x, y, COLOURS.index(spot.colour)))
+        self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
+        self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
+        self.tick = 0
+        self.died = False
+        self.battery_sum = 0.0
+        n = len(cfg.time.phases)
+        self.phase_battery = [0.0] * n
+        names = ["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS] + ["PENALTY"]
+        self.counts = {name: [0] * n for name in names}
+        self.start_tick()
+
+    @property
+    def phase(self) -> int:
+        return self.tick // self.cfg.time.phase_ticks
+
+    @property
+    def rewarded_colour(self) -> int:
+        return COLOURS.index(self.cfg.envs[self.cfg.time.phases[self.phase]].rewarded_colour)
+
+    def start_tick(self) -> None:
+        """Reactivation and sensing at the start of self.tick."""
+        for bot in self.bots:
+            if not bot.active and bot.ready_tick <= self.tick:
+                bot.active = True
+        self.nearest = None
+        self.nearest_of = [None, None, None]
+        for bot in self.bots:
+            reading = self.robot.sees(bot.x, bot.y, self.cfg) if bot.active else None
+            if reading is None:
+                continue
+            seen = Sighting(bot, *reading)
+            if self.nearest is None or seen.distance < self.nearest.distance:
+                self.nearest = seen
+            best = self.nearest_of[bot.colour]
+            if best is None or seen.distance < best.distance:
+                self.nearest_of[bot.colour] = seen
+
+    def observation(self, average_reward: float) -> list[float]:
+        """bias, running average reward, 1 - d/range per colour (0 when none is in view) (3.2)."""
+        return [1.0, average_reward] + [
+            0.0 if seen is None else 1.0 - seen.distance / self.cfg.sensor.range_m for seen in self.nearest_of
+        ]
+
+    def collide(self) -> None:
+        """ColorBots are solid: push the robot out of any one it overlaps."""
+        contact = 2.0 * self.cfg.physics.body_radius_m
+        r = self.robot
+        for bot in self.bots:
+            dx, dy = r.x - bot.x, r.y - bot.y
+            d2 = dx * dx + dy * dy
+            if 0.0 < d2 < contact * contact:
+                d = math.sqrt(d2)
+                r.x, r.y = bot.x + dx / d * contact, bot.y + dy / d * contact
+
+    def run_action(self, action: int, target: int) -> int:
+        """Run one (action, target colour) decision to its end (Alg. 2 l.9-22); returns its ticks."""
+        cfg, a = self.cfg, self.cfg.actions
+        phase = self.phase
+        self.counts[("SEARCH", "CAPTURE")[action]][phase] += 1
+        self.counts[f"TARGET_{COLOURS[target]}"][phase] += 1
+        ticks = 0
+        while True:
+            ticks += 1
+            phase = self.phase
+            v_left = v_right = 0.0
+            x0, y0 = self.robot.x, self.robot.y
+            if action == SEARCH:
+                if ticks == 1:
+                    self.battery -= a.search_cost_units
+                if self.nearest_of[target] is not None:
+                    ended = True
+                else:
+                    speed = cfg.motion.search_wheel_speed_cm_s / 100.0
+                    v_left, v_right = -speed, speed
+                    ended = ticks >= a.search_timeout_ticks
+            else:
+                seen = self.nearest
+                if seen is None or seen.bot.colour != target:
+                    self.battery -= a.capture_penalty_units
+                    self.counts["PENALTY"][phase] += 1
+                    ended = True
+                elif seen.distance <= cfg.bots.capture_radius_m:
+                    gain = cfg.captures.correct_units if target == self.rewarded_colour else cfg.captures.wrong_units
+                    self.battery = min(cfg.battery.capacity_units, self.battery + gain)
+                    seen.bot.active = False
+                    seen.bot.ready_tick = self.tick + cfg.bots.reactivation_ticks
+                    self.counts[f"CAPTURED_{COLOURS[target]}"][phase] += 1
+                    ended = True
+                else:
+                    turn = cfg.motion.steering_gain_cm_s_per_rad / 100.0 * seen.bearing
+                    forward = cfg.motion.forward_speed_cm_s / 100.0
+                    v_left, v_right = forward - turn, forward + turn
+                    ended = ticks >= a.capture_timeout_ticks
+            self.robot.drive(cfg, v_left, v_right)
+            if (self.robot.x, self.robot.y) != (x0, y0):  # only a moving body can run into a ColorBot
+                self.collide()
+            if action == CAPTURE:
+                dx, dy = self.robot.x - x0, self.robot.y - y0
+                self.battery -= a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+            self.tick += 1
+            if self.battery <= 0.0:
+                self.battery = 0.0
+                self.died = True
+                return ticks
+            self.phase_battery[phase] += self.battery
+            self.battery_sum += self.battery
+            if self.tick >= cfg.time.lifetime_ticks:
+                return ticks
+            self.start_tick()
+            if ended:
+                return ticks
+
+    @property
+    def over(self) -> bool:
+        return self.died or self.tick >= self.cfg.time.lifetime_ticks
+
+
+class ActorCriticB(ActorCritic):
+    """Model B (3.2): one actor with an action head (logits 0-1) and a target head (logits 2-4)."""
+
+    def __init__(self, genome):
+        super().__init__(LAYOUT_B, genome)
+
+    def policy(self, s: list[float], beta: float):
+        """(P(action), P(target), actor hidden activations), or None if not finite."""
+        logits, hidden = self.actor.forward(s)
+        p_action, p_target = softmax(logits[:2], beta), softmax(logits[2:], beta)
+        if p_action is None or p_target is None:
+            return None
+        return p_action, p_target, hidden
+
+    def learn(self, s, action, target, p_action, p_target, hidden, reward, duration_s, s_next) -> bool:
+        m = self.meta
+        delta, critic_hidden = self.td_error(s, reward, duration_s, s_next)  # eq. 1.4
+        if not math.isfinite(delta):
+            return False
+        self.critic.learn(s, critic_hidden, [delta], m["p1"], m["p2"])  # eq. 1.5
+        grads = [delta * ((1.0 if a == action else 0.0) - p_action[a]) for a in range(2)]
+        if action == CAPTURE:  # eq. 3.3: the target head learns from captures only
+            grads += [delta * ((1.0 if t == target else 0.0) - p_target[t]) for t in range(3)]
+        else:
+            grads += [0.0, 0.0, 0.0]
+        self.actor.learn(s, hidden, grads, m["alpha1"], m["alpha2"])
+        return True
+
+
+def performance(average_reward: float) -> float:
+    """P of eq. 3.2."""
+    clamped = min(max(average_reward, -0.5), 2.5)
+    return 0.01 + ((clamped + 0.5) / 3.0) * 9.99
+
+
+@dataclass
+class ReferenceResult:
+    ticks: int
+    died: bool
+    non_finite: bool
+    battery_sum: float
+    phase_battery: list[float]
+    counts: dict[str, list[int]]
+    decisions: list[tuple[int, int, int]]  # (start tick, action, target)
+
+
+def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None = None) -> ReferenceResult:
+    """One Scenario B lifetime (Alg. 2). `max_ticks` shortens the life (for benchmarks)."""
+    if max_ticks is not None:
+        cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
+    world = World(cfg, seed)
+    agent = ActorCriticB(genome)
+    policy_rng = SplitMix64(rng.stream_key(seed, rng.STREAM_POLICY))
+    average = 0.0
+    s = world.observation(average)
+    decisions = []
+    non_finite = False
+    while True:
+        beta_input = world.battery / cfg.battery.capacity_units if cfg.learner.beta_input == "energy" else performance(average)
+        chosen = agent.policy(s, agent.beta(beta_input))
+        u_action, u_target = policy_rng.uniform(), policy_rng.uniform()
+        if chosen is None:
+            non_finite = True
+            break
+        p_action, p_target, hidden = chosen
+        action, target = sample(p_action, u_action), sample(p_target, u_target)
+        decisions.append((world.tick, action, target))
+        before = world.battery
+        ticks = world.run_action(action, target)
+        if world.over:
+            break
+        reward = (world.battery - before) / cfg.reward.energy_scale_units
+        average += cfg.reward.average_rate * (reward - average)
+        s_next = world.observation(average)
+        if not agent.learn(s, action, target, p_action, p_target, hidden, reward, ticks / cfg.time.ticks_per_second, s_next):
+            non_finite = True
+            break
+        s = s_next
+    return ReferenceResult(world.tick, world.died, non_finite, world.battery_sum, world.phase_battery, world.counts, decisions)
