@@ -29,3 +29,8 @@ def scenario_with(base: str = "a", **overrides) -> object:
 @pytest.fixture(scope="session")
 def cfg_a():
     return load_scenario("a")
+
+
+@pytest.fixture(scope="session")
+def cfg_b():
+    return load_scenario("b")

@@ -83,3 +83,22 @@ def test_bench_json_contract():
     assert keys <= record.keys()
     assert record["kernel_ticks_per_s"] > record["reference_ticks_per_s"] > 0
     assert record["speedup_vs_reference"] == pytest.approx(record["kernel_ticks_per_s"] / record["reference_ticks_per_s"])
+
+
+def test_simulate_b_json_contract():
+    run = baldwin("simulate", "b", "--seed", "1000", "--json")
+    assert run.returncode == 0, run.stderr
+    record = json.loads(run.stdout)
+    assert {"scenario", "seed", "ticks", "survived", "fitness", "mean_energy", "actions", "captures"} <= record.keys()
+    assert record["scenario"] == "b" and set(record["actions"]) == {"SEARCH", "CAPTURE"}
+    assert set(record["captures"]) == {"YELLOW", "RED", "GREEN", "correct", "wrong"}
+    assert all(len(v) == 3 for v in record["captures"].values())
+    assert (2.9 <= record["fitness"] <= 5.0) if record["survived"] else (0.0 <= record["fitness"] <= 3.0)
+    assert baldwin("simulate", "b", "--seed", "1000", "--json").stdout == run.stdout
+
+
+def test_bench_b_json_contract():
+    run = baldwin("bench", "--scenario", "b", "--population", "20", "--reference-ticks", "200", "--json")
+    assert run.returncode == 0, run.stderr
+    record = json.loads(run.stdout)
+    assert record["scenario"] == "b" and record["kernel_ticks_per_s"] > record["reference_ticks_per_s"] > 0

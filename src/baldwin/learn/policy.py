@@ -47,9 +47,11 @@ def softmax(logits, beta, probs, start, stop):
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def sample(probs, start, stop, u):
     """Index (from 0) of the first action whose cumulative probability exceeds u in [0, 1)."""
+    # counted without branches (the outcome is random, a mispredicted branch costs more than the
+    # adds): the cumulative sums only grow, so the first one above u follows all those at or below
     cumulative = 0.0
+    index = 0
     for a in range(start, stop - 1):
         cumulative += probs[a]
-        if u < cumulative:
-            return a - start
-    return stop - 1 - start
+        index += 1 if cumulative <= u else 0
+    return index

@@ -1,0 +1,71 @@
+"""The compiled Scenario B kernel against the independent plain-Python reference, whole lifetimes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baldwin import rng
+from baldwin.evolve import genome as g
+from baldwin.evolve.genome import LAYOUT_B
+from baldwin.reference.scenario_b import run_lifetime
+from baldwin.sim.scenario_b import COUNT_NAMES
+from baldwin.simulate import decision_log
+from conftest import scenario_with
+
+
+def assert_same_lifetime(cfg, genome, seed):
+    kernel = decision_log(cfg, genome, seed)
+    ref = run_lifetime(cfg, genome, seed)
+    assert kernel["decisions"].tolist() == [list(d) for d in ref.decisions]
+    assert (kernel["ticks"], kernel["died"], kernel["non_finite"]) == (ref.ticks, ref.died, ref.non_finite)
+    assert abs(kernel["battery_sum"] - ref.battery_sum) <= 1e-9 * max(1.0, ref.battery_sum)
+    assert np.allclose(kernel["phase_battery"], ref.phase_battery, rtol=1e-12, atol=1e-9)
+    for column, name in enumerate(COUNT_NAMES):
+        assert kernel["counts"][:, column].tolist() == ref.counts[name], name
+    return kernel
+
+
+RANDOM = LAYOUT_B.random(rng.derive_key("equivalence-b", 1), 30)
+
+
+def test_random_genomes_whole_lifetimes(cfg_b):
+    for i, genome in enumerate(RANDOM):
+        assert_same_lifetime(cfg_b, genome, seed=2000 + i)
+
+
+def good_forager(seed: int) -> np.ndarray:
+    """A hand-made linear genome that captures whatever it sees and learns slowly: long lives."""
+    genome = LAYOUT_B.random(rng.derive_key("forager", seed), 1)[0]
+    genome[[g.ALPHA1, g.ALPHA2, g.P1, g.P2]] = 0.05
+    genome[[g.ACTOR_HIDDEN, g.CRITIC_HIDDEN]] = 0
+    linear = np.zeros((5, 5))
+    linear[1, 2:] = 0.5  # CAPTURE when a ColorBot is close
+    linear[0, 0] = 0.2  # else SEARCH
+    linear[2:, 2:] = 0.5 * np.eye(3)  # target the colour in view
+    genome[LAYOUT_B.slices["actor_linear"]] = linear.ravel()
+    return LAYOUT_B.check(genome)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_long_lifetimes_cross_the_phase_switches(seed):
+    cfg = scenario_with("b", **{"time.lifetime_ticks": 6000, "time.phase_ticks": 2000})
+    kernel = assert_same_lifetime(cfg, good_forager(seed), seed)
+    assert kernel["ticks"] > 2000  # reached the second phase at least
+
+
+@pytest.mark.parametrize("beta_input", ["performance", "energy"])
+def test_both_beta_inputs(beta_input):
+    cfg = scenario_with("b", **{"learner.beta_input": beta_input, "time.lifetime_ticks": 3000, "time.phase_ticks": 1000})
+    for i, genome in enumerate(RANDOM[:8]):
+        assert_same_lifetime(cfg, genome, seed=i)
+
+
+def test_hidden_layer_corner_and_non_finite():
+    genome = RANDOM[0].copy()
+    genome[[g.ALPHA1, g.ALPHA2, g.P1, g.P2]] = 1.0
+    genome[[g.ACTOR_HIDDEN, g.CRITIC_HIDDEN]] = 5
+    genome[g.BETA3] = 15.0
+    assert_same_lifetime(scenario_with("b", **{"time.lifetime_ticks": 3000, "time.phase_ticks": 1000}), genome, 4)
+    kernel = assert_same_lifetime(scenario_with("b", **{"reward.energy_scale_units": 1e-300}), genome, 4)
+    assert kernel["non_finite"]
