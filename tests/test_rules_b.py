@@ -14,7 +14,7 @@ import numba
 import numpy as np
 import pytest
 
-from baldwin.config import load_scenario, scenario_from_dict
+from baldwin.config import COLOURS, load_scenario, scenario_from_dict
 from baldwin.evolve import genome as g
 from baldwin.evolve.genome import LAYOUT_B
 from baldwin.learn.model_b import learn_b, new_learner_b, performance_metric, select_b
@@ -60,8 +60,9 @@ def _resense(worlds, params):
 
 @numba.njit
 def _force_resense(worlds, params):
-    """A full recomputation, whatever the cache says."""
+    """A full recomputation, whatever the cache says (a NaN sensed pose never equals the pose)."""
     worlds[0].bots_changed = True
+    worlds[0].sensed_x = np.nan
     sense(worlds[0], params[0])
 
 
@@ -459,8 +460,12 @@ def test_capture_gain_at_rest_and_clamp(tick0, target, battery, expected):
     assert w["battery"] == pytest.approx(expected, abs=1e-12)  # at rest: no movement, no cost
     assert w["battery"] <= CAPACITY
     phase = tick0 // PHASE_TICKS
+    assert COUNT_NAMES[COUNT_CAPTURED + target] == f"CAPTURED_{COLOURS[target]}"
     assert w["counts"][phase, COUNT_CAPTURED + target] == 1
+    assert w["counts"][phase, COUNT_CAPTURED : COUNT_CAPTURED + 3].sum() == 1
     assert w["counts"][phase, COUNT_PENALTY] == 0
+    # captured at rest (the pose did not change): the sensing still drops the ColorBot
+    assert w["bot_active"][k] == 0 and w["nearest"] == -1 and w["colour_d2"][target] == math.inf
 
 
 def test_capture_radius_is_inclusive():
