@@ -244,8 +244,6 @@ def test_info_of_a_capture(tick, colour, correct):
     assert reward == pytest.approx(-0.05 / 3.0, abs=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="info['correct'] is judged against the rewarded colour of the phase "
-                   "after the step, not of the capture tick (envs/colors_b.py _info)")
 def test_info_correct_of_a_capture_on_the_last_tick_of_a_phase():
     """A YELLOW capture on tick 99, the last tick of TYPE1: the kernel pays +3 (correct), the step
     ends at tick 100 in TYPE2, and info['correct'] should still say True."""
@@ -268,8 +266,6 @@ def test_invalid_actions_raise_value_error(bad):
     env.step([0, 0])  # still usable
 
 
-@pytest.mark.xfail(strict=True, reason="non-integer actions are cast to int64 before the space check "
-                   "(envs/colors_b.py step): [0.5, 1.7] runs as [0, 1]")
 def test_non_integer_action_raises_value_error():
     env = ColorsBEnv()
     env.reset(seed=0)

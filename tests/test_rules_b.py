@@ -627,8 +627,6 @@ def test_every_tick_of_random_lifetimes_keeps_the_bodies_apart():
             assert params[0]["y_min_m"] <= w["y"] <= params[0]["y_max_m"]
 
 
-@pytest.mark.xfail(strict=True, reason="push_out_of_bots runs after the wall clamp of footbot_step, so a "
-                   "ColorBot near a wall pushes the robot's centre beyond x_max_m (sim/scenario_b.py run_action_b)")
 def test_a_colorbot_near_a_wall_cannot_push_the_robot_through_the_wall():
     """A captured ColorBot at (1.8, 0), 0.2 m from the wall (the config accepts any |x| <= 2 m), leaves
     a gap narrower than the robot; a robot driving down along the wall must stay inside it."""

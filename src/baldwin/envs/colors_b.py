@@ -39,8 +39,9 @@ class ColorsBEnv(gym.Env):
     `terminated` when the battery is empty; `truncated` at `time.lifetime_ticks` (43,200 ticks).
 
     ## Info
-    `duration_s`, `ticks`, `tick`, `battery` (units), `phase`, `env` (TYPE1-3), `rewarded_colour`,
-    `captured` (colour name or None), `correct` (bool, when captured), `penalty` (bool).
+    `duration_s`, `ticks`, `tick`, `battery` (units), `phase`, `env` (TYPE1-3) and `rewarded_colour`
+    after the step, `captured` (colour name or None), `correct` (whether it was the rewarded colour
+    of the capture tick's phase), `penalty` (bool).
 
     ## Arguments
     `scenario`: a built-in id or a TOML path (default "b"), or a `ScenarioBConfig`.
@@ -74,10 +75,13 @@ class ColorsBEnv(gym.Env):
         scenario_b.observe_b(self._worlds[0], self._params[0], self._average, s)
         return s
 
-    def _info(self, ticks: int = 0, captured: int | None = None, penalty: bool = False) -> dict[str, Any]:
+    def _rewarded(self, phase: int) -> str:
+        return self.cfg.envs[self.cfg.time.phases[phase]].rewarded_colour
+
+    def _info(self, ticks: int = 0, captured: tuple[int, int] | None = None, penalty: bool = False) -> dict[str, Any]:
+        """`captured` is (phase of the capture tick, colour): a capture on a phase's last tick counts there."""
         w = self._worlds[0]
         env = self.cfg.time.phases[int(w["phase"])]
-        rewarded = self.cfg.envs[env].rewarded_colour
         return {
             "duration_s": ticks * self.cfg.time.tick_s,
             "ticks": ticks,
@@ -85,9 +89,9 @@ class ColorsBEnv(gym.Env):
             "battery": float(w["battery"]),
             "phase": int(w["phase"]),
             "env": env,
-            "rewarded_colour": rewarded,
-            "captured": None if captured is None else COLOURS[captured],
-            "correct": None if captured is None else COLOURS[captured] == rewarded,
+            "rewarded_colour": self._rewarded(int(w["phase"])),
+            "captured": None if captured is None else COLOURS[captured[1]],
+            "correct": None if captured is None else COLOURS[captured[1]] == self._rewarded(captured[0]),
             "penalty": penalty,
         }
 
@@ -101,21 +105,24 @@ class ColorsBEnv(gym.Env):
     def step(self, action):
         if self._worlds is None:
             raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(np.asarray(action, dtype=np.int64)):
-            raise ValueError(f"action must be [action 0-1, target 0-2], got {action!r}")
-        act, target = (int(a) for a in action)
+        chosen = np.asarray(action) if action is not None else np.empty(0)
+        if chosen.dtype.kind not in "iu" or not self.action_space.contains(chosen.astype(np.int64)):
+            raise ValueError(f"action must be two integers [action 0-1, target colour 0-2], got {action!r}")
+        act, target = (int(a) for a in chosen)
         w = self._worlds[0]
         if w["died"] or w["tick"] >= self.cfg.time.lifetime_ticks:
             raise RuntimeError("the episode is over: call reset()")
         before = float(w["battery"])
-        counts_before = w["counts"].sum(axis=0).copy()
+        counts_before = w["counts"].copy()
         ticks = scenario_b.step_world_b(self._worlds, self._params, act, target)
         w = self._worlds[0]
-        gained = w["counts"].sum(axis=0) - counts_before
-        captured = next((c for c in range(len(COLOURS)) if gained[scenario_b.COUNT_CAPTURED + c]), None)
+        gained = w["counts"] - counts_before
+        first = scenario_b.COUNT_CAPTURED
+        hits = np.argwhere(gained[:, first : first + len(COLOURS)] > 0)
+        captured = (int(hits[0][0]), int(hits[0][1])) if len(hits) else None
         reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
         self._average += self.cfg.reward.average_rate * (reward - self._average)
         terminated = bool(w["died"])
         truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
-        info = self._info(ticks, captured, bool(gained[scenario_b.COUNT_PENALTY]))
+        info = self._info(ticks, captured, bool(gained[:, scenario_b.COUNT_PENALTY].any()))
         return self._observation(), reward, terminated, truncated, info

@@ -88,8 +88,9 @@ class World:
             0.0 if seen is None else 1.0 - seen.distance / self.cfg.sensor.range_m for seen in self.nearest_of
         ]
 
-    def collide(self) -> None:
-        """ColorBots are solid: push the robot out of any one it overlaps."""
+    def collide(self, x0: float, y0: float) -> None:
+        """ColorBots are solid: push the robot out of any one it overlaps. Wedged between a ColorBot
+        and a wall, it stays where it was, (x0, y0)."""
         contact = 2.0 * self.cfg.physics.body_radius_m
         r = self.robot
         for bot in self.bots:
@@ -98,6 +99,13 @@ class World:
             if 0.0 < d2 < contact * contact:
                 d = math.sqrt(d2)
                 r.x, r.y = bot.x + dx / d * contact, bot.y + dy / d * contact
+        half_w = self.cfg.arena.width_m / 2 - self.cfg.physics.body_radius_m
+        half_l = self.cfg.arena.length_m / 2 - self.cfg.physics.body_radius_m
+        inside = (min(max(r.x, -half_w), half_w), min(max(r.y, -half_l), half_l))
+        if inside != (r.x, r.y):
+            r.x, r.y = inside
+            if any((r.x - b.x) * (r.x - b.x) + (r.y - b.y) * (r.y - b.y) < contact * contact for b in self.bots):
+                r.x, r.y = x0, y0
 
     def run_action(self, action: int, target: int) -> int:
         """Run one (action, target colour) decision to its end (Alg. 2 l.9-22); returns its ticks."""
@@ -140,7 +148,7 @@ class World:
                     ended = ticks >= a.capture_timeout_ticks
             self.robot.drive(cfg, v_left, v_right)
             if (self.robot.x, self.robot.y) != (x0, y0):  # only a moving body can run into a ColorBot
-                self.collide()
+                self.collide(x0, y0)
             if action == CAPTURE:
                 dx, dy = self.robot.x - x0, self.robot.y - y0
                 self.battery -= a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)

@@ -196,8 +196,20 @@ def observe_b(w, p, average_reward, s):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def push_out_of_bots(w, p):
-    """ColorBots are solid: a body overlapping one is moved back along the centre line to contact."""
+def overlaps_a_bot(w, p):
+    for k in range(p.n_bots):
+        dx = w.x - w.bot_x[k]
+        dy = w.y - w.bot_y[k]
+        if dx * dx + dy * dy < p.contact_m * p.contact_m:
+            return True
+    return False
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def push_out_of_bots(w, p, x0, y0):
+    """ColorBots are solid: a body overlapping one is moved back along the centre line to contact.
+    If a wall then stops it short of that (a ColorBot too close to a wall), the body is wedged
+    and stays where it was, (x0, y0)."""
     for k in range(p.n_bots):
         dx = w.x - w.bot_x[k]
         dy = w.y - w.bot_y[k]
@@ -206,6 +218,14 @@ def push_out_of_bots(w, p):
             d = math.sqrt(d2)
             w.x = w.bot_x[k] + dx / d * p.contact_m
             w.y = w.bot_y[k] + dy / d * p.contact_m
+    x = min(max(w.x, p.x_min_m), p.x_max_m)
+    y = min(max(w.y, p.y_min_m), p.y_max_m)
+    if x != w.x or y != w.y:
+        w.x = x
+        w.y = y
+        if overlaps_a_bot(w, p):
+            w.x = x0
+            w.y = y0
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -252,7 +272,7 @@ def run_action_b(w, p, action, target):
         y0 = w.y
         footbot_step(w, v_left, v_right, p)
         if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
-            push_out_of_bots(w, p)
+            push_out_of_bots(w, p, x0, y0)
         if action == CAPTURE:  # movement cost per metre actually driven in this tick
             dx = w.x - x0
             dy = w.y - y0
