@@ -103,6 +103,84 @@ def bench(
     out.print(f"compile (excluded): {result.compile_s:.1f} s")
 
 
+@app.command()
+def evolve(
+    scenario: str = typer.Argument(..., help=SCENARIO_HELP),
+    out: Path = typer.Option(..., "--out", help="Run directory (SQLite store + generations.csv); rerun to resume."),
+    trials: int = typer.Option(10, "--trials", help="Independent GA runs (thesis: 10)."),
+    generations: int = typer.Option(50, "--generations", help="Generations per trial (thesis: 50)."),
+    population: int = typer.Option(100, "--population", help="Individuals per generation (thesis: 100)."),
+    seed: int = typer.Option(0, "--seed", help="Campaign seed; every other seed derives from it."),
+    backend: str = typer.Option("threads", "--backend", help="threads (all cores) or serial."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend (default: all cores)."),
+    training: str = typer.Option("fixed", "--training", help="fixed: one training arena per trial; per-generation: a new one each generation."),
+    training_seeds: int = typer.Option(1, "--training-seeds", help="Lifetimes per evaluation, fitness averaged."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress display."),
+):
+    """Evolve learners with the thesis's GA: independent trials, each a population over generations."""
+    from baldwin.backends import get_backend
+    from baldwin.config import load_scenario
+    from baldwin.evolve.campaign import CampaignConfig, run_campaign
+    from baldwin.evolve.ga import GAConfig
+
+    cfg = load_scenario(scenario)
+    campaign = CampaignConfig(trials=trials, generations=generations, seed=seed, training=training,
+                              training_seeds=training_seeds)
+    campaign.check()
+    runner = get_backend(backend, workers)
+    display = CampaignDisplay(trials, generations, enabled=not quiet)
+    try:
+        with display:
+            store = run_campaign(cfg, campaign, GAConfig(population=population), out, runner, display.update)
+    finally:
+        runner.close()
+    store.close()
+    out_console = Console(stderr=True)
+    if not quiet:
+        out_console.print(display.summary(out))
+
+
+class CampaignDisplay:
+    """A rich progress bar over all generations of all trials, with the latest statistics."""
+
+    def __init__(self, trials: int, generations: int, enabled: bool = True):
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        self.total = trials * generations
+        self.enabled = enabled
+        self.kernel_s = self.wall_s = 0.0
+        self.robot_ticks = 0
+        self.progress = Progress(
+            TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+            TextColumn("{task.fields[stats]}"), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+            console=Console(stderr=True), disable=not enabled,
+        )
+        self.task = self.progress.add_task("evolving", total=self.total, stats="")
+
+    def __enter__(self):
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self.progress.__exit__(*exc)
+
+    def update(self, report) -> None:
+        self.kernel_s += report.kernel_s
+        self.wall_s += report.wall_s
+        self.robot_ticks += report.robot_ticks
+        rate = report.robot_ticks / max(report.kernel_s, 1e-9)
+        stats = (f"best {report.max_fitness:.3f} mean {report.mean_fitness:.3f} "
+                 f"success {report.success_rate:.0%} {rate / 1e6:.1f} M ticks/s")
+        self.progress.update(self.task, advance=1, stats=stats,
+                             description=f"trial {report.trial + 1} gen {report.generation + 1}")
+
+    def summary(self, out: Path) -> str:
+        if self.wall_s == 0:
+            return f"{out}: nothing left to evolve (complete)"
+        return (f"{out}: {self.robot_ticks:,} robot-ticks in {self.wall_s:.1f} s of generations "
+                f"({self.robot_ticks / self.wall_s / 1e6:.1f} M ticks/s); generations.csv written")
+
+
 def main() -> None:
     """Entry point: user errors print one line on stderr and exit with code 2, without a traceback."""
     try:

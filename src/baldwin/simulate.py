@@ -67,6 +67,11 @@ def layout_for(cfg: ScenarioConfig) -> GenomeLayout:
     return LAYOUTS[cfg.scenario]
 
 
+def count_names(cfg: ScenarioConfig) -> list[str]:
+    """Columns of a lifetime's per-phase counters."""
+    return list((scenario_a if cfg.scenario == "a" else scenario_b).COUNT_NAMES)
+
+
 def check_seed(seed: int, name: str = "seed") -> int:
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or not 0 <= seed <= MAX_SEED:
         raise BaldwinError(f"{name} must be an integer in [0, {MAX_SEED}], got {seed!r}")

@@ -1,0 +1,39 @@
+"""Where lifetimes run: one `map(fn, chunks)` interface, the same compiled kernel behind each.
+
+`serial` runs the population kernel on one thread, `threads` (the default) spreads it over the
+machine's cores with numba's prange. Every backend returns the same results bit for bit: a
+lifetime is a pure function of (config, genome, simulation seed).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Protocol, Sequence
+
+from baldwin.errors import BaldwinError
+
+
+class Backend(Protocol):
+    name: str
+    kernel_parallel: bool
+    """Whether each chunk runs the prange population kernel (else the single-thread one)."""
+
+    def chunks(self, n: int) -> list[slice]:
+        """How to split n genomes into tasks."""
+
+    def map(self, fn: Callable, chunks: Sequence) -> list:
+        """fn applied to every chunk, results in chunk order."""
+
+    def close(self) -> None: ...
+
+
+BACKENDS = ("threads", "serial")
+
+
+def get_backend(name: str, workers: int | None = None) -> Backend:
+    from baldwin.backends.local import SerialBackend, ThreadsBackend
+
+    if name == "threads":
+        return ThreadsBackend(workers)
+    if name == "serial":
+        return SerialBackend()
+    raise BaldwinError(f"unknown backend {name!r}: use one of {', '.join(BACKENDS)}")

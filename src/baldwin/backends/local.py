@@ -1,0 +1,38 @@
+"""The local backends: one chunk per generation, evaluated in this process."""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numba
+
+from baldwin.errors import BaldwinError
+
+
+class SerialBackend:
+    """The population kernel on one thread."""
+
+    name = "serial"
+    kernel_parallel = False
+
+    def chunks(self, n: int) -> list[slice]:
+        return [slice(0, n)]
+
+    def map(self, fn: Callable, chunks: Sequence) -> list:
+        return [fn(chunk) for chunk in chunks]
+
+    def close(self) -> None:
+        pass
+
+
+class ThreadsBackend(SerialBackend):
+    """The prange population kernel over `workers` threads (default: every core)."""
+
+    name = "threads"
+    kernel_parallel = True
+
+    def __init__(self, workers: int | None = None):
+        if workers is not None:
+            if not 1 <= workers <= numba.config.NUMBA_NUM_THREADS:
+                raise BaldwinError(f"--workers must be in [1, {numba.config.NUMBA_NUM_THREADS}] on this machine, got {workers}")
+            numba.set_num_threads(workers)

@@ -1,0 +1,176 @@
+"""A campaign: independent GA trials of one scenario (2.3), evaluated by a backend, kept in a store.
+
+Seeds are derived by hashing (campaign seed, scenario, trial, generation, role) — never from a
+global RNG or from task order — so every backend gives the same results and a resumed run
+continues exactly where the killed one stopped.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+import baldwin
+from baldwin import rng
+from baldwin.backends import Backend
+from baldwin.config import ScenarioConfig
+from baldwin.errors import BaldwinError
+from baldwin.evolve.ga import GAConfig, next_population, ranking
+from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for, run_population
+from baldwin.store import Evaluated, Store
+
+TRAINING_MODES = ("fixed", "per-generation")
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    trials: int = 10
+    """Independent GA runs (thesis: 10)."""
+    generations: int = 50
+    """Generations per trial (thesis: 50)."""
+    seed: int = 0
+    """Campaign seed: every other seed is derived from it."""
+    training: str = "fixed"
+    """'fixed': one training arena per trial for all generations (the thesis's set-up, see
+    docs/assumptions.md [GA-training]); 'per-generation': a new one each generation."""
+    training_seeds: int = 1
+    """Lifetimes per evaluation; fitness is their mean."""
+
+    def check(self) -> None:
+        if self.trials < 1 or self.generations < 1 or self.training_seeds < 1:
+            raise BaldwinError("--trials, --generations and --training-seeds must be at least 1")
+        if not 0 <= self.seed <= MAX_SEED:
+            raise BaldwinError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")
+        if self.training not in TRAINING_MODES:
+            raise BaldwinError(f"--training must be one of {', '.join(TRAINING_MODES)}, got {self.training!r}")
+
+
+def run_config(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig) -> dict:
+    """Everything a run's results depend on (compared on resume)."""
+    return {"scenario": scenario.model_dump(mode="json"), "campaign": asdict(campaign), "ga": asdict(ga),
+            "code_version": baldwin.__version__}
+
+
+def _seed(*parts) -> int:
+    return rng.derive_key(*parts) & MAX_SEED
+
+
+def training_seeds(campaign: CampaignConfig, scenario_id: str, trial: int, generation: int) -> np.ndarray:
+    """The simulation seeds every individual of (trial, generation) is evaluated on."""
+    when = 0 if campaign.training == "fixed" else generation
+    return np.array([_seed(campaign.seed, scenario_id, trial, when, "training", k)
+                     for k in range(campaign.training_seeds)], dtype=np.int64)
+
+
+def ga_key(campaign: CampaignConfig, scenario_id: str, trial: int, generation: int) -> int:
+    return rng.derive_key(campaign.seed, scenario_id, trial, generation, "ga")
+
+
+def initial_population(campaign: CampaignConfig, scenario: ScenarioConfig, ga: GAConfig, trial: int) -> np.ndarray:
+    return layout_for(scenario).random(rng.derive_key(campaign.seed, scenario.scenario, trial, "initial"), ga.population)
+
+
+def extra_width(scenario: ScenarioConfig) -> int:
+    return 0 if scenario.scenario == "a" else 1 + 3 * len(scenario.time.phases)
+
+
+def extra_columns(result: PopulationResult) -> np.ndarray:
+    """Scenario-specific per-lifetime floats kept in the store: none in A; in B the capture score,
+    then energy, correct and wrong captures per phase."""
+    if result.scenario == "a":
+        return np.zeros((len(result.fitness), 0))
+    e = result.extra
+    return np.column_stack([e["score"], e["phase_energy"], e["correct_per_phase"], e["wrong_per_phase"]]).astype(float)
+
+
+def evaluate_chunk(chunk: tuple, parallel: bool) -> PopulationResult:
+    """One task: (scenario config, genome rows, simulation seeds) -> their lifetimes."""
+    scenario, genomes, seeds = chunk
+    return run_population(scenario, genomes, seeds, parallel=parallel)
+
+
+def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend) -> Evaluated:
+    """Every genome on every seed, through the backend; per genome, the means over its seeds."""
+    n, k = len(genomes), len(seeds)
+    rows, row_seeds = np.repeat(genomes, k, axis=0), np.tile(seeds, n)
+    tasks = [(scenario, rows[part], row_seeds[part]) for part in backend.chunks(len(rows))]
+    parts = backend.map(functools.partial(evaluate_chunk, parallel=backend.kernel_parallel), tasks)
+    cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
+    extra = np.concatenate([extra_columns(p) for p in parts])
+    ticks = cat("ticks")
+    per = lambda a: a.reshape(n, k, *a.shape[1:])  # noqa: E731
+    return Evaluated(
+        fitness=per(cat("fitness")).mean(axis=1),
+        survived=per(cat("survived").astype(float)).mean(axis=1),
+        non_finite=per(cat("non_finite")).any(axis=1),
+        ticks=per(ticks.astype(float)).mean(axis=1),
+        mean_energy=per(cat("mean_energy")).mean(axis=1),
+        counts=per(cat("counts")).sum(axis=1),
+        extra=per(extra).mean(axis=1),
+        robot_ticks=int(ticks.sum()),
+    )
+
+
+@dataclass
+class GenerationReport:
+    trial: int
+    generation: int
+    max_fitness: float
+    mean_fitness: float
+    success_rate: float
+    robot_ticks: int
+    kernel_s: float
+    wall_s: float
+
+
+def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig, directory: Path,
+                 backend: Backend, on_generation: Callable[[GenerationReport], None] | None = None) -> Store:
+    """Run (or resume) every trial to its last generation; returns the open store."""
+    campaign.check()
+    if ga.population < 5:
+        raise BaldwinError(f"--population must be at least 5, got {ga.population}")
+    layout = layout_for(scenario)
+    counts_shape = (len(scenario.time.phases), len(count_names(scenario)))
+    store = Store.open(directory, run_config(scenario, campaign, ga), baldwin.__version__)
+    store.write_generations_csv(directory)
+    for trial in range(campaign.trials):
+        generation, population = store.resume_point(trial)
+        previous = None
+        if population is None and generation == 0:
+            population = initial_population(campaign, scenario, ga, trial)
+        elif generation < campaign.generations:
+            population = population.reshape(ga.population, layout.size)
+            _, previous = store.generation(trial, generation - 1, layout.size, counts_shape, extra_width(scenario))
+        while generation < campaign.generations:
+            started = time.perf_counter()
+            result = _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend)
+            kernel_s = time.perf_counter() - started
+            last = generation + 1 == campaign.generations
+            following = None if last else next_population(
+                layout, ga, population, result.fitness, ga_key(campaign, scenario.scenario, trial, generation))
+            store.commit_generation(trial, generation, population, result, following)
+            store.write_generations_csv(directory)
+            if on_generation is not None:
+                on_generation(GenerationReport(trial, generation, float(result.fitness.max()), float(result.fitness.mean()),
+                                               float(result.survived.mean()), result.robot_ticks, kernel_s,
+                                               time.perf_counter() - started))
+            population, previous, generation = following, result, generation + 1
+    return store
+
+
+def _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend) -> Evaluated:
+    """With a fixed training arena an elite's lifetime repeats exactly: reuse it instead of rerunning."""
+    seeds = training_seeds(campaign, scenario.scenario, trial, generation)
+    reuse = campaign.training == "fixed" and previous is not None and ga.n_elite > 0
+    if not reuse:
+        return evaluate(scenario, population, seeds, backend)
+    elite_results = previous.rows(ranking(previous.fitness)[: ga.n_elite])
+    fresh = evaluate(scenario, population[ga.n_elite :], seeds, backend)
+    joined = [np.concatenate([getattr(elite_results, f), getattr(fresh, f)])
+              for f in ("fitness", "survived", "non_finite", "ticks", "mean_energy", "counts", "extra")]
+    return Evaluated(*joined, robot_ticks=fresh.robot_ticks)

@@ -1,0 +1,223 @@
+"""The SQLite experiment store of a run directory: config, every individual, statistics, GA state.
+
+One transaction per generation (WAL journal): a run killed at any moment leaves the store at its
+last complete generation, and resuming recomputes nothing that was stored. Stored values are
+deterministic (no wall-clock times), so an interrupted and resumed run ends with the same store as
+an uninterrupted one. Arrays are stored as raw little-endian bytes with their dtype and shape fixed
+by the scenario.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import sqlite3
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from baldwin.errors import BaldwinError
+
+STORE_NAME = "store.sqlite"
+FORMAT = "baldwin-store-1"
+GENERATIONS_CSV = "generations.csv"
+CSV_COLUMNS = ["trial", "generation", "max_fitness", "mean_fitness", "min_fitness", "success_rate"]
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS individuals (
+    trial INTEGER NOT NULL, generation INTEGER NOT NULL, idx INTEGER NOT NULL,
+    genome BLOB NOT NULL, fitness REAL NOT NULL, survived REAL NOT NULL, non_finite INTEGER NOT NULL,
+    ticks REAL NOT NULL, mean_energy REAL NOT NULL, counts BLOB NOT NULL, extra BLOB NOT NULL,
+    PRIMARY KEY (trial, generation, idx));
+CREATE TABLE IF NOT EXISTS generations (
+    trial INTEGER NOT NULL, generation INTEGER NOT NULL, max_fitness REAL NOT NULL,
+    mean_fitness REAL NOT NULL, min_fitness REAL NOT NULL, success_rate REAL NOT NULL,
+    robot_ticks INTEGER NOT NULL, PRIMARY KEY (trial, generation));
+CREATE TABLE IF NOT EXISTS ga_state (
+    trial INTEGER PRIMARY KEY, next_generation INTEGER NOT NULL, population BLOB NOT NULL);
+"""
+
+
+@dataclass
+class Evaluated:
+    """Per-individual outcome of one generation (means over the training seeds)."""
+
+    fitness: np.ndarray
+    survived: np.ndarray  # fraction of training seeds survived
+    non_finite: np.ndarray
+    ticks: np.ndarray
+    mean_energy: np.ndarray
+    counts: np.ndarray  # (n, phases, columns), summed over the training seeds
+    extra: np.ndarray  # (n, k) scenario-specific floats (see campaign.EXTRA_COLUMNS)
+    robot_ticks: int  # simulated ticks this generation actually cost
+
+    def rows(self, index: np.ndarray) -> "Evaluated":
+        return Evaluated(self.fitness[index], self.survived[index], self.non_finite[index], self.ticks[index],
+                         self.mean_energy[index], self.counts[index], self.extra[index], 0)
+
+
+def _flatten(data: Any, prefix: str = "") -> dict[str, Any]:
+    if isinstance(data, dict):
+        out: dict[str, Any] = {}
+        for key, value in data.items():
+            out.update(_flatten(value, f"{prefix}{key}."))
+        return out
+    return {prefix[:-1]: data}
+
+
+def config_differences(stored: dict, wanted: dict) -> list[str]:
+    """Dotted keys whose values differ, e.g. ['campaign.population (40 != 41)']."""
+    a, b = _flatten(stored), _flatten(wanted)
+    keys = sorted(set(a) | set(b))
+    return [f"{k} ({a.get(k, 'absent')} != {b.get(k, 'absent')})" for k in keys if a.get(k) != b.get(k)]
+
+
+class Store:
+    """A run directory's store. Open with `Store.open(directory, run_config)`."""
+
+    def __init__(self, path: Path, connection: sqlite3.Connection):
+        self.path = path
+        self.db = connection
+
+    # --- opening ---------------------------------------------------------------------------
+
+    @classmethod
+    def open(cls, directory: Path, run_config: dict, code_version: str) -> "Store":
+        """Create the store in an empty or new directory, or reopen one made with the same config."""
+        directory = Path(directory)
+        path = directory / STORE_NAME
+        if directory.exists() and not directory.is_dir():
+            raise BaldwinError(f"{directory} is a file, not a run directory: choose another --out")
+        if not path.exists() and directory.exists() and any(directory.iterdir()):
+            raise BaldwinError(f"{directory} is not empty and holds no baldwin run ({STORE_NAME}): choose a new or empty --out")
+        directory.mkdir(parents=True, exist_ok=True)
+        fresh = not path.exists()
+        try:
+            db = sqlite3.connect(path, isolation_level=None)
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=NORMAL")
+            if fresh:
+                db.executescript(SCHEMA)
+                with _transaction(db):
+                    db.executemany("INSERT INTO meta VALUES (?, ?)", [
+                        ("format", FORMAT), ("config", json.dumps(run_config, sort_keys=True)),
+                        ("code_version", code_version)])
+            meta = dict(db.execute("SELECT key, value FROM meta"))
+        except sqlite3.DatabaseError as err:
+            raise BaldwinError(f"{path} is not a valid baldwin store ({err}): choose a new --out") from None
+        if meta.get("format") != FORMAT or "config" not in meta:
+            raise BaldwinError(f"{path} is not a baldwin store of format {FORMAT}: choose a new --out")
+        stored = json.loads(meta["config"])
+        differences = config_differences(stored, json.loads(json.dumps(run_config)))
+        if differences:
+            raise BaldwinError(f"{directory} holds a run with a different configuration: {'; '.join(differences)}; "
+                               "rerun with the same options or choose a new --out")
+        return cls(path, db)
+
+    @classmethod
+    def read(cls, directory: Path) -> "Store":
+        """Open an existing store for reading (analysis, test protocol)."""
+        path = Path(directory) / STORE_NAME
+        if not path.is_file():
+            raise BaldwinError(f"{directory} holds no baldwin run ({STORE_NAME} is missing)")
+        try:
+            db = sqlite3.connect(path, isolation_level=None)
+            meta = dict(db.execute("SELECT key, value FROM meta"))
+        except sqlite3.DatabaseError as err:
+            raise BaldwinError(f"{path} is not a valid baldwin store ({err})") from None
+        if meta.get("format") != FORMAT:
+            raise BaldwinError(f"{path} is not a baldwin store of format {FORMAT}")
+        return cls(path, db)
+
+    def close(self) -> None:
+        self.db.close()
+
+    @property
+    def run_config(self) -> dict:
+        return json.loads(self.db.execute("SELECT value FROM meta WHERE key = 'config'").fetchone()[0])
+
+    # --- writing ---------------------------------------------------------------------------
+
+    def commit_generation(self, trial: int, generation: int, genomes: np.ndarray, result: Evaluated,
+                          next_population: np.ndarray | None) -> None:
+        """Store one evaluated generation, its statistics and the GA state, atomically."""
+        rows = [
+            (trial, generation, i, genomes[i].astype("<f8").tobytes(), float(result.fitness[i]), float(result.survived[i]),
+             int(result.non_finite[i]), float(result.ticks[i]), float(result.mean_energy[i]),
+             result.counts[i].astype("<i8").tobytes(), result.extra[i].astype("<f8").tobytes())
+            for i in range(len(genomes))
+        ]
+        stats = (trial, generation, float(np.max(result.fitness)), float(np.mean(result.fitness)),
+                 float(np.min(result.fitness)), float(np.mean(result.survived)), int(result.robot_ticks))
+        with _transaction(self.db):
+            self.db.executemany("INSERT INTO individuals VALUES (?,?,?,?,?,?,?,?,?,?,?)", rows)
+            self.db.execute("INSERT INTO generations VALUES (?,?,?,?,?,?,?)", stats)
+            population = b"" if next_population is None else next_population.astype("<f8").tobytes()
+            self.db.execute("INSERT OR REPLACE INTO ga_state VALUES (?, ?, ?)", (trial, generation + 1, population))
+
+    # --- reading ---------------------------------------------------------------------------
+
+    def resume_point(self, trial: int) -> tuple[int, np.ndarray | None]:
+        """(next generation to evaluate, its population), or (0, None) for a trial not begun."""
+        row = self.db.execute("SELECT next_generation, population FROM ga_state WHERE trial = ?", (trial,)).fetchone()
+        if row is None:
+            return 0, None
+        population = np.frombuffer(row[1], dtype="<f8") if row[1] else None
+        return int(row[0]), population
+
+    def generation(self, trial: int, generation: int, n_genes: int, counts_shape: tuple[int, int],
+                   n_extra: int) -> tuple[np.ndarray, Evaluated]:
+        """Genomes and results of one stored generation, in individual order."""
+        rows = self.db.execute(
+            "SELECT genome, fitness, survived, non_finite, ticks, mean_energy, counts, extra FROM individuals "
+            "WHERE trial = ? AND generation = ? ORDER BY idx", (trial, generation)).fetchall()
+        if not rows:
+            raise BaldwinError(f"{self.path}: trial {trial} has no generation {generation + 1}")
+        genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(len(rows), n_genes)
+        result = Evaluated(
+            fitness=np.array([r[1] for r in rows]),
+            survived=np.array([r[2] for r in rows]),
+            non_finite=np.array([bool(r[3]) for r in rows]),
+            ticks=np.array([r[4] for r in rows]),
+            mean_energy=np.array([r[5] for r in rows]),
+            counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(len(rows), *counts_shape),
+            extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(len(rows), n_extra),
+            robot_ticks=0,
+        )
+        return genomes, result
+
+    def generation_rows(self) -> Iterator[tuple]:
+        yield from self.db.execute(
+            "SELECT trial, generation, max_fitness, mean_fitness, min_fitness, success_rate FROM generations "
+            "ORDER BY trial, generation")
+
+    def write_generations_csv(self, directory: Path) -> Path:
+        """DIR/generations.csv from the store (trials and generations numbered from 1), atomically."""
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(CSV_COLUMNS)
+        for trial, generation, *values in self.generation_rows():
+            writer.writerow([trial + 1, generation + 1, *(repr(float(v)) for v in values)])
+        target = Path(directory) / GENERATIONS_CSV
+        temporary = target.with_suffix(".csv.tmp")
+        temporary.write_text(buffer.getvalue())
+        os.replace(temporary, target)
+        return target
+
+
+class _transaction:
+    def __init__(self, db: sqlite3.Connection):
+        self.db = db
+
+    def __enter__(self):
+        self.db.execute("BEGIN IMMEDIATE")
+        return self.db
+
+    def __exit__(self, kind, value, traceback):
+        self.db.execute("COMMIT" if kind is None else "ROLLBACK")
+        return False
