@@ -177,8 +177,10 @@ class CampaignDisplay:
     def summary(self, out: Path) -> str:
         if self.wall_s == 0:
             return f"{out}: nothing left to evolve (complete)"
+        overhead = self.wall_s - self.kernel_s
         return (f"{out}: {self.robot_ticks:,} robot-ticks in {self.wall_s:.1f} s of generations "
-                f"({self.robot_ticks / self.wall_s / 1e6:.1f} M ticks/s); generations.csv written")
+                f"({self.robot_ticks / self.wall_s / 1e6:.1f} M ticks/s); evaluation {self.kernel_s:.1f} s, "
+                f"GA + store {overhead:.2f} s ({overhead / self.wall_s:.1%}); generations.csv written")
 
 
 def main() -> None:

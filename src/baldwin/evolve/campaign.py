@@ -25,6 +25,8 @@ from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for
 from baldwin.store import Evaluated, Store
 
 TRAINING_MODES = ("fixed", "per-generation")
+CSV_EVERY_S = 2.0
+"""generations.csv is rewritten after a trial's last generation and otherwise at most this often."""
 
 
 @dataclass(frozen=True)
@@ -138,6 +140,7 @@ def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfi
     counts_shape = (len(scenario.time.phases), len(count_names(scenario)))
     store = Store.open(directory, run_config(scenario, campaign, ga), baldwin.__version__)
     store.write_generations_csv(directory)
+    csv_written = time.perf_counter()
     for trial in range(campaign.trials):
         generation, population = store.resume_point(trial)
         previous = None
@@ -154,7 +157,9 @@ def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfi
             following = None if last else next_population(
                 layout, ga, population, result.fitness, ga_key(campaign, scenario.scenario, trial, generation))
             store.commit_generation(trial, generation, population, result, following)
-            store.write_generations_csv(directory)
+            if last or time.perf_counter() - csv_written > CSV_EVERY_S:  # the store is the record; the
+                store.write_generations_csv(directory)  # CSV view follows it at most every CSV_EVERY_S
+                csv_written = time.perf_counter()
             if on_generation is not None:
                 on_generation(GenerationReport(trial, generation, float(result.fitness.max()), float(result.fitness.mean()),
                                                float(result.survived.mean()), result.robot_ticks, kernel_s,
