@@ -160,14 +160,35 @@ class RewardConfig(Section):
     """The critic's reward is the battery change over an action divided by this, units."""
 
 
-class ScenarioAConfig(Section):
-    scenario: Literal["a"]
+class ScenarioBase(Section):
+    """The sections both scenarios have; each adds its actions, environments and targets."""
+
     time: TimeConfig
     physics: PhysicsConfig
     arena: ArenaConfig
     sensor: SensorConfig
     battery: BatteryConfig
     motion: MotionConfig
+
+    def _check_phases(self, envs: dict) -> None:
+        for i, name in enumerate(self.time.phases):
+            if name not in envs:
+                raise ValueError(f"time.phases[{i}] = {name!r} is not one of envs {sorted(envs)}")
+
+    def _check_inside_arena(self, placements: list, what: str) -> None:
+        half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
+        for i, spot in enumerate(placements):
+            if abs(spot.x_m) > half_w or abs(spot.y_m) > half_l:
+                raise ValueError(f"{what}[{i}] lies outside the {self.arena.width_m} x {self.arena.length_m} m arena")
+
+    @property
+    def env_names(self) -> list[str]:
+        """Environments in first-appearance order; their index is the kernel's env id."""
+        return list(dict.fromkeys(self.time.phases))
+
+
+class ScenarioAConfig(ScenarioBase):
+    scenario: Literal["a"]
     actions: ScenarioAActions
     envs: dict[str, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
     packs: PacksConfig
@@ -176,24 +197,15 @@ class ScenarioAConfig(Section):
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioAConfig:
-        for i, name in enumerate(self.time.phases):
-            if name not in self.envs:
-                raise ValueError(f"time.phases[{i}] = {name!r} is not one of envs {sorted(self.envs)}")
-        half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
+        self._check_phases(self.envs)
+        self._check_inside_arena(self.packs.layout, "packs.layout")
         for i, pack in enumerate(self.packs.layout):
             if pack.env not in self.envs:
                 raise ValueError(f"packs.layout[{i}].env = {pack.env!r} is not one of envs {sorted(self.envs)}")
-            if abs(pack.x_m) > half_w or abs(pack.y_m) > half_l:
-                raise ValueError(f"packs.layout[{i}] lies outside the {self.arena.width_m} x {self.arena.length_m} m arena")
         clearance = self.start.wall_margin_m + self.physics.body_radius_m
         if 2 * clearance >= min(self.arena.width_m, self.arena.length_m):
             raise ValueError("start.wall_margin_m leaves no room for the robot in the arena")
         return self
-
-    @property
-    def env_names(self) -> list[str]:
-        """Environments in first-appearance order; their index is the kernel's env id."""
-        return list(dict.fromkeys(self.time.phases))
 
 
 class ScenarioBActions(Section):
@@ -258,14 +270,8 @@ class FitnessBConfig(Section):
     """S_total_norm of a lifetime without any capture."""
 
 
-class ScenarioBConfig(Section):
+class ScenarioBConfig(ScenarioBase):
     scenario: Literal["b"]
-    time: TimeConfig
-    physics: PhysicsConfig
-    arena: ArenaConfig
-    sensor: SensorConfig
-    battery: BatteryConfig
-    motion: MotionConfig
     actions: ScenarioBActions
     captures: CaptureRewardsB
     envs: dict[str, EnvironmentB] = Field(min_length=1, max_length=MAX_ENVS)
@@ -277,23 +283,13 @@ class ScenarioBConfig(Section):
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioBConfig:
-        for i, name in enumerate(self.time.phases):
-            if name not in self.envs:
-                raise ValueError(f"time.phases[{i}] = {name!r} is not one of envs {sorted(self.envs)}")
-        half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
-        for i, bot in enumerate(self.bots.layout):
-            if abs(bot.x_m) > half_w or abs(bot.y_m) > half_l:
-                raise ValueError(f"bots.layout[{i}] lies outside the {self.arena.width_m} x {self.arena.length_m} m arena")
-        if self.start.half_extent_m + self.physics.body_radius_m >= min(half_w, half_l):
+        self._check_phases(self.envs)
+        self._check_inside_arena(self.bots.layout, "bots.layout")
+        if self.start.half_extent_m + self.physics.body_radius_m >= min(self.arena.width_m, self.arena.length_m) / 2:
             raise ValueError("start.half_extent_m reaches the walls")
         if self.bots.capture_radius_m <= 2 * self.physics.body_radius_m:
             raise ValueError("bots.capture_radius_m must exceed two body radii: ColorBots are solid robots")
         return self
-
-    @property
-    def env_names(self) -> list[str]:
-        """Environments in first-appearance order; their index is the kernel's env id."""
-        return list(dict.fromkeys(self.time.phases))
 
 
 ScenarioConfig = ScenarioAConfig | ScenarioBConfig

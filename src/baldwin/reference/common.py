@@ -78,6 +78,31 @@ class Robot:
         return reading
 
 
+class LifetimeClock:
+    """The tick counter, battery bookkeeping and end of a life, shared by both reference worlds."""
+
+    def __init__(self, cfg):
+        self.cfg = cfg
+        self.tick = 0
+        self.died = False
+        self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
+        self.battery_sum = 0.0
+
+    def end_tick(self) -> bool:
+        """Close the tick; True when the life is over (battery empty, or the last tick)."""
+        self.tick += 1
+        if self.battery <= 0.0:
+            self.battery = 0.0
+            self.died = True
+            return True
+        self.battery_sum += self.battery
+        return self.tick >= self.cfg.time.lifetime_ticks
+
+    @property
+    def over(self) -> bool:
+        return self.died or self.tick >= self.cfg.time.lifetime_ticks
+
+
 def start_pose(arena: SplitMix64, half_width: float, half_length: float) -> Robot:
     """Position uniform in the centred rectangle, heading uniform (drawn x, y, heading)."""
     x = -half_width + arena.uniform() * (2 * half_width)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.evolve.genome import LAYOUT_A
-from baldwin.reference.common import ActorCritic, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
 
@@ -35,11 +35,11 @@ class Sighting:
     bearing: float
 
 
-class World:
+class World(LifetimeClock):
     """The arena, the packs, the robot and the environment schedule of one simulation seed."""
 
     def __init__(self, cfg: ScenarioAConfig, seed: int):
-        self.cfg = cfg
+        super().__init__(cfg)
         arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
         half_w, half_l = cfg.arena.width_m / 2, cfg.arena.length_m / 2
         jitter = cfg.packs.position_jitter_m
@@ -50,12 +50,8 @@ class World:
             self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.env))
         margin = cfg.physics.body_radius_m + cfg.start.wall_margin_m
         self.robot = start_pose(arena, half_w - margin, half_l - margin)
-        self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
-        self.tick = 0
         self.phase = -1
         self.env = ""
-        self.died = False
-        self.battery_sum = 0.0
         n_phases = len(cfg.time.phases)
         self.counts = {name: [0] * n_phases for name in ("SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY")}
         self.start_tick()
@@ -132,21 +128,11 @@ class World:
             moved = self.robot.drive(cfg, v_left, v_right)
             if action == CAPTURE:
                 self.battery -= env.movement_cost_per_m * moved
-            self.tick += 1
-            if self.battery <= 0.0:
-                self.battery = 0.0
-                self.died = True
-                return ticks
-            self.battery_sum += self.battery
-            if self.tick >= cfg.time.lifetime_ticks:
+            if self.end_tick():
                 return ticks
             self.start_tick()
             if ended:
                 return ticks
-
-    @property
-    def over(self) -> bool:
-        return self.died or self.tick >= self.cfg.time.lifetime_ticks
 
 
 class ActorCriticA(ActorCritic):

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.evolve.genome import LAYOUT_B
-from baldwin.reference.common import ActorCritic, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, CAPTURE = 0, 1
 
@@ -33,11 +33,11 @@ class Sighting:
     bearing: float
 
 
-class World:
+class World(LifetimeClock):
     """The arena, the ColorBots, the robot and the reward schedule of one simulation seed."""
 
     def __init__(self, cfg: ScenarioBConfig, seed: int):
-        self.cfg = cfg
+        super().__init__(cfg)
         arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
         jitter = cfg.bots.position_jitter_m
         self.bots = []
@@ -46,10 +46,6 @@ class World:
             y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
             self.bots.append(ColorBot(x, y, COLOURS.index(spot.colour)))
         self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
-        self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
-        self.tick = 0
-        self.died = False
-        self.battery_sum = 0.0
         n = len(cfg.time.phases)
         self.phase_battery = [0.0] * n
         names = ["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS] + ["PENALTY"]
@@ -152,22 +148,13 @@ class World:
             if action == CAPTURE:
                 dx, dy = self.robot.x - x0, self.robot.y - y0
                 self.battery -= a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
-            self.tick += 1
-            if self.battery <= 0.0:
-                self.battery = 0.0
-                self.died = True
-                return ticks
-            self.phase_battery[phase] += self.battery
-            self.battery_sum += self.battery
-            if self.tick >= cfg.time.lifetime_ticks:
+            if self.battery > 0.0:
+                self.phase_battery[phase] += self.battery
+            if self.end_tick():
                 return ticks
             self.start_tick()
             if ended:
                 return ticks
-
-    @property
-    def over(self) -> bool:
-        return self.died or self.tick >= self.cfg.time.lifetime_ticks
 
 
 class ActorCriticB(ActorCritic):
