@@ -25,4 +25,4 @@ def test_ci_runs_the_readme_test_command():
 
 def test_readme_main_job_is_a_real_command():
     readme = (ROOT / "README.md").read_text()
-    assert "baldwin simulate a --seed 1000" in readme
+    assert "pip install . && baldwin reproduce" in readme

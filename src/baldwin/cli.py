@@ -140,10 +140,87 @@ def evolve(
         out_console.print(display.summary(out))
 
 
+@app.command("test")
+def test_command(
+    directory: Path = typer.Argument(..., help="An evolved run directory."),
+    seeds: str = typer.Option("1000-1029", "--seeds", help="Test seeds never used in training: a range or a list."),
+    backend: str = typer.Option("threads", "--backend", help="threads (all cores) or serial."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend."),
+):
+    """Test protocol (4.2.1): every trial's first- and last-generation elite on unseen seeds -> DIR/tests.csv."""
+    from baldwin.backends import get_backend
+    from baldwin.protocol import parse_seeds, run_tests
+
+    chosen = parse_seeds(seeds)
+    runner = get_backend(backend, workers)
+    try:
+        run = run_tests(directory, chosen, runner)
+    finally:
+        runner.close()
+    Console(stderr=True).print(f"{directory}: {2 * run.campaign.trials * len(chosen)} test lifetimes in tests.csv")
+
+
+@app.command()
+def report(directory: Path = typer.Argument(..., help="A run directory, or a directory of them (as reproduce writes).")):
+    """Tables, figures and an HTML report of evolved and tested runs -> DIR/report/index.html."""
+    from baldwin.analysis.report import write_report
+
+    Console(stderr=True).print(f"report: {write_report(directory)}")
+
+
+SCALES = {  # trials, generations, population, test seeds
+    "full": (10, 50, 100, "1000-1029"),
+    "quick": (5, 20, 40, "1000-1029"),
+}
+
+
+@app.command()
+def reproduce(
+    out: Path = typer.Option(Path("reproduction"), "--out", help="Directory of the reproduction (resumable)."),
+    scale: str = typer.Option("full", "--scale", help="full: the thesis's 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40."),
+    scenario: str = typer.Option("both", "--scenario", help="a, b or both."),
+    seed: int = typer.Option(0, "--seed", help="Campaign seed."),
+    backend: str = typer.Option("threads", "--backend", help="threads (all cores) or serial."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress display."),
+):
+    """The thesis end to end: evolve, test protocol and report, for one or both scenarios."""
+    import time
+
+    from baldwin.analysis.report import write_report
+    from baldwin.backends import get_backend
+    from baldwin.config import load_scenario
+    from baldwin.evolve.campaign import CampaignConfig, run_campaign
+    from baldwin.evolve.ga import GAConfig
+    from baldwin.protocol import parse_seeds, run_tests
+
+    if scale not in SCALES:
+        raise BaldwinError(f"--scale must be one of {', '.join(SCALES)}, got {scale!r}")
+    if scenario not in ("a", "b", "both"):
+        raise BaldwinError(f"--scenario must be a, b or both, got {scenario!r}")
+    trials, generations, population, seeds = SCALES[scale]
+    started = time.perf_counter()
+    runner = get_backend(backend, workers)
+    log = Console(stderr=True)
+    try:
+        for name in ("a", "b") if scenario == "both" else (scenario,):
+            campaign = CampaignConfig(trials=trials, generations=generations, seed=seed)
+            display = CampaignDisplay(trials, generations, enabled=not quiet, label=f"scenario {name}")
+            with display:
+                run_campaign(load_scenario(name), campaign, GAConfig(population=population), out / name, runner,
+                             display.update).close()
+            run_tests(out / name, parse_seeds(seeds), runner).store.close()
+            log.print(f"scenario {name}: evolved and tested in {out / name}")
+    finally:
+        runner.close()
+    index = write_report(out)
+    log.print(f"report: {index} ({time.perf_counter() - started:.0f} s)")
+
+
 class CampaignDisplay:
     """A rich progress bar over all generations of all trials, with the latest statistics."""
 
-    def __init__(self, trials: int, generations: int, enabled: bool = True):
+    def __init__(self, trials: int, generations: int, enabled: bool = True, label: str = "evolving"):
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
         self.total = trials * generations
@@ -155,7 +232,8 @@ class CampaignDisplay:
             TextColumn("{task.fields[stats]}"), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
             console=Console(stderr=True), disable=not enabled,
         )
-        self.task = self.progress.add_task("evolving", total=self.total, stats="")
+        self.label = label
+        self.task = self.progress.add_task(label, total=self.total, stats="")
 
     def __enter__(self):
         self.progress.__enter__()
@@ -172,7 +250,7 @@ class CampaignDisplay:
         stats = (f"best {report.max_fitness:.3f} mean {report.mean_fitness:.3f} "
                  f"success {report.success_rate:.0%} {rate / 1e6:.1f} M ticks/s")
         self.progress.update(self.task, advance=1, stats=stats,
-                             description=f"trial {report.trial + 1} gen {report.generation + 1}")
+                             description=f"{self.label}: trial {report.trial + 1} gen {report.generation + 1}")
 
     def summary(self, out: Path) -> str:
         if self.wall_s == 0:

@@ -40,7 +40,13 @@ CREATE TABLE IF NOT EXISTS generations (
     robot_ticks INTEGER NOT NULL, PRIMARY KEY (trial, generation));
 CREATE TABLE IF NOT EXISTS ga_state (
     trial INTEGER PRIMARY KEY, next_generation INTEGER NOT NULL, population BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS tests (
+    trial INTEGER NOT NULL, cohort TEXT NOT NULL, seed INTEGER NOT NULL, generation INTEGER NOT NULL,
+    genome BLOB NOT NULL, fitness REAL NOT NULL, survived REAL NOT NULL, non_finite INTEGER NOT NULL,
+    ticks REAL NOT NULL, mean_energy REAL NOT NULL, counts BLOB NOT NULL, extra BLOB NOT NULL,
+    PRIMARY KEY (trial, cohort, seed));
 """
+RESULT_COLUMNS = "fitness, survived, non_finite, ticks, mean_energy, counts, extra"
 
 
 @dataclass
@@ -121,13 +127,14 @@ class Store:
 
     @classmethod
     def read(cls, directory: Path) -> "Store":
-        """Open an existing store for reading (analysis, test protocol)."""
+        """Open an existing store for the test protocol and the analysis."""
         path = Path(directory) / STORE_NAME
         if not path.is_file():
             raise BaldwinError(f"{directory} holds no baldwin run ({STORE_NAME} is missing)")
         try:
             db = sqlite3.connect(path, isolation_level=None)
             meta = dict(db.execute("SELECT key, value FROM meta"))
+            db.executescript(SCHEMA)  # stores written before a table existed gain it
         except sqlite3.DatabaseError as err:
             raise BaldwinError(f"{path} is not a valid baldwin store ({err})") from None
         if meta.get("format") != FORMAT:
@@ -146,12 +153,8 @@ class Store:
     def commit_generation(self, trial: int, generation: int, genomes: np.ndarray, result: Evaluated,
                           next_population: np.ndarray | None) -> None:
         """Store one evaluated generation, its statistics and the GA state, atomically."""
-        rows = [
-            (trial, generation, i, genomes[i].astype("<f8").tobytes(), float(result.fitness[i]), float(result.survived[i]),
-             int(result.non_finite[i]), float(result.ticks[i]), float(result.mean_energy[i]),
-             result.counts[i].astype("<i8").tobytes(), result.extra[i].astype("<f8").tobytes())
-            for i in range(len(genomes))
-        ]
+        rows = [(trial, generation, i, genomes[i].astype("<f8").tobytes(), *_result_row(result, i))
+                for i in range(len(genomes))]
         stats = (trial, generation, float(np.max(result.fitness)), float(np.mean(result.fitness)),
                  float(np.min(result.fitness)), float(np.mean(result.survived)), int(result.robot_ticks))
         with _transaction(self.db):
@@ -173,23 +176,47 @@ class Store:
     def generation(self, trial: int, generation: int, n_genes: int, counts_shape: tuple[int, int],
                    n_extra: int) -> tuple[np.ndarray, Evaluated]:
         """Genomes and results of one stored generation, in individual order."""
-        rows = self.db.execute(
-            "SELECT genome, fitness, survived, non_finite, ticks, mean_energy, counts, extra FROM individuals "
-            "WHERE trial = ? AND generation = ? ORDER BY idx", (trial, generation)).fetchall()
+        rows = self.db.execute(f"SELECT genome, {RESULT_COLUMNS} FROM individuals WHERE trial = ? AND generation = ? "
+                               "ORDER BY idx", (trial, generation)).fetchall()
         if not rows:
-            raise BaldwinError(f"{self.path}: trial {trial} has no generation {generation + 1}")
-        genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(len(rows), n_genes)
-        result = Evaluated(
-            fitness=np.array([r[1] for r in rows]),
-            survived=np.array([r[2] for r in rows]),
-            non_finite=np.array([bool(r[3]) for r in rows]),
-            ticks=np.array([r[4] for r in rows]),
-            mean_energy=np.array([r[5] for r in rows]),
-            counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(len(rows), *counts_shape),
-            extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(len(rows), n_extra),
-            robot_ticks=0,
-        )
-        return genomes, result
+            raise BaldwinError(f"{self.path}: trial {trial + 1} has no generation {generation + 1}")
+        return _unpack(rows, n_genes, counts_shape, n_extra)
+
+    def completed_generations(self, trial: int) -> int:
+        return self.db.execute("SELECT COUNT(*) FROM generations WHERE trial = ?", (trial,)).fetchone()[0]
+
+    # --- the test protocol (4.2.1) ---------------------------------------------------------
+
+    def test_seeds(self, wanted: list[int]) -> list[int]:
+        """The run's test seeds: recorded by the first test run, then required to match."""
+        row = self.db.execute("SELECT value FROM meta WHERE key = 'test_seeds'").fetchone()
+        if row is None:
+            with _transaction(self.db):
+                self.db.execute("INSERT INTO meta VALUES ('test_seeds', ?)", (json.dumps(wanted),))
+            return wanted
+        recorded = json.loads(row[0])
+        if recorded != wanted:
+            raise BaldwinError(f"{self.path.parent} was tested on seeds {_span(recorded)}, not {_span(wanted)}: "
+                               "rerun with the same --seeds or evolve into a new --out")
+        return recorded
+
+    def tested(self) -> set[tuple[int, str]]:
+        return set(self.db.execute("SELECT DISTINCT trial, cohort FROM tests"))
+
+    def commit_tests(self, trial: int, cohort: str, generation: int, genome: np.ndarray, seeds: list[int],
+                     result: Evaluated) -> None:
+        rows = [(trial, cohort, seed, generation, genome.astype("<f8").tobytes(), *_result_row(result, i))
+                for i, seed in enumerate(seeds)]
+        with _transaction(self.db):
+            self.db.executemany("INSERT INTO tests VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
+
+    def tests(self, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[list[tuple], np.ndarray, Evaluated]:
+        """All test lifetimes: (trial, cohort, seed, generation) keys, genomes and results."""
+        rows = self.db.execute(f"SELECT trial, cohort, seed, generation, genome, {RESULT_COLUMNS} FROM tests "
+                               "ORDER BY trial, cohort, seed").fetchall()
+        keys = [tuple(r[:4]) for r in rows]
+        genomes, result = _unpack([r[4:] for r in rows], n_genes, counts_shape, n_extra)
+        return keys, genomes, result
 
     def generation_rows(self) -> Iterator[tuple]:
         yield from self.db.execute(
@@ -208,6 +235,33 @@ class Store:
         temporary.write_text(buffer.getvalue())
         os.replace(temporary, target)
         return target
+
+
+def _result_row(result: Evaluated, i: int) -> tuple:
+    return (float(result.fitness[i]), float(result.survived[i]), int(result.non_finite[i]), float(result.ticks[i]),
+            float(result.mean_energy[i]), result.counts[i].astype("<i8").tobytes(), result.extra[i].astype("<f8").tobytes())
+
+
+def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[np.ndarray, Evaluated]:
+    """(genome, fitness, survived, non_finite, ticks, mean_energy, counts, extra) rows -> arrays."""
+    n = len(rows)
+    genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(n, n_genes)
+    return genomes, Evaluated(
+        fitness=np.array([r[1] for r in rows], dtype=float),
+        survived=np.array([r[2] for r in rows], dtype=float),
+        non_finite=np.array([bool(r[3]) for r in rows], dtype=bool),
+        ticks=np.array([r[4] for r in rows], dtype=float),
+        mean_energy=np.array([r[5] for r in rows], dtype=float),
+        counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(n, *counts_shape),
+        extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(n, n_extra),
+        robot_ticks=0,
+    )
+
+
+def _span(seeds: list[int]) -> str:
+    if seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ",".join(map(str, seeds))
 
 
 class _transaction:

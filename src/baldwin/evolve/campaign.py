@@ -96,25 +96,38 @@ def evaluate_chunk(chunk: tuple, parallel: bool) -> PopulationResult:
     return run_population(scenario, genomes, seeds, parallel=parallel)
 
 
-def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend) -> Evaluated:
-    """Every genome on every seed, through the backend; per genome, the means over its seeds."""
-    n, k = len(genomes), len(seeds)
-    rows, row_seeds = np.repeat(genomes, k, axis=0), np.tile(seeds, n)
-    tasks = [(scenario, rows[part], row_seeds[part]) for part in backend.chunks(len(rows))]
+def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend) -> Evaluated:
+    """One lifetime per (genome row, seed) pair, through the backend."""
+    tasks = [(scenario, genomes[part], seeds[part]) for part in backend.chunks(len(genomes))]
     parts = backend.map(functools.partial(evaluate_chunk, parallel=backend.kernel_parallel), tasks)
     cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
-    extra = np.concatenate([extra_columns(p) for p in parts])
     ticks = cat("ticks")
+    return Evaluated(
+        fitness=cat("fitness"),
+        survived=cat("survived").astype(float),
+        non_finite=cat("non_finite"),
+        ticks=ticks.astype(float),
+        mean_energy=cat("mean_energy"),
+        counts=cat("counts"),
+        extra=np.concatenate([extra_columns(p) for p in parts]),
+        robot_ticks=int(ticks.sum()),
+    )
+
+
+def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend) -> Evaluated:
+    """Every genome on every seed; per genome, the means over its seeds (counts summed)."""
+    n, k = len(genomes), len(seeds)
+    each = evaluate_pairs(scenario, np.repeat(genomes, k, axis=0), np.tile(seeds, n), backend)
     per = lambda a: a.reshape(n, k, *a.shape[1:])  # noqa: E731
     return Evaluated(
-        fitness=per(cat("fitness")).mean(axis=1),
-        survived=per(cat("survived").astype(float)).mean(axis=1),
-        non_finite=per(cat("non_finite")).any(axis=1),
-        ticks=per(ticks.astype(float)).mean(axis=1),
-        mean_energy=per(cat("mean_energy")).mean(axis=1),
-        counts=per(cat("counts")).sum(axis=1),
-        extra=per(extra).mean(axis=1),
-        robot_ticks=int(ticks.sum()),
+        fitness=per(each.fitness).mean(axis=1),
+        survived=per(each.survived).mean(axis=1),
+        non_finite=per(each.non_finite).any(axis=1),
+        ticks=per(each.ticks).mean(axis=1),
+        mean_energy=per(each.mean_energy).mean(axis=1),
+        counts=per(each.counts).sum(axis=1),
+        extra=per(each.extra).mean(axis=1),
+        robot_ticks=each.robot_ticks,
     )
 
 
@@ -179,3 +192,41 @@ def _evaluate_generation(scenario, campaign, ga, population, previous, trial, ge
     joined = [np.concatenate([getattr(elite_results, f), getattr(fresh, f)])
               for f in ("fitness", "survived", "non_finite", "ticks", "mean_energy", "counts", "extra")]
     return Evaluated(*joined, robot_ticks=fresh.robot_ticks)
+
+
+@dataclass
+class Run:
+    """An evolved run directory, reopened: its store and the configuration it was made with."""
+
+    directory: Path
+    store: Store
+    scenario: ScenarioConfig
+    campaign: CampaignConfig
+    ga: GAConfig
+
+    @property
+    def layout(self):
+        return layout_for(self.scenario)
+
+    @property
+    def counts_shape(self) -> tuple[int, int]:
+        return (len(self.scenario.time.phases), len(count_names(self.scenario)))
+
+    @property
+    def extra_width(self) -> int:
+        return extra_width(self.scenario)
+
+    def generation(self, trial: int, generation: int) -> tuple[np.ndarray, Evaluated]:
+        return self.store.generation(trial, generation, self.layout.size, self.counts_shape, self.extra_width)
+
+    def complete(self) -> bool:
+        return all(self.store.completed_generations(t) == self.campaign.generations for t in range(self.campaign.trials))
+
+
+def load_run(directory: Path) -> Run:
+    from baldwin.config import scenario_from_dict
+
+    store = Store.read(directory)
+    config = store.run_config
+    scenario = scenario_from_dict(config["scenario"], f"{directory} (stored config)")
+    return Run(Path(directory), store, scenario, CampaignConfig(**config["campaign"]), GAConfig(**config["ga"]))

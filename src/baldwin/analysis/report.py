@@ -1,0 +1,102 @@
+"""A self-contained HTML report that reads like the thesis's results chapter.
+
+`write_report(root)` takes a run directory (with store.sqlite) or a directory of run directories
+(`baldwin reproduce` writes `a/` and `b/`), and writes `root/report/index.html` with every figure
+embedded (PNG, base64) and beside it in `figures/`, and every table as HTML and as CSV in `tables/`.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from datetime import datetime, timezone
+from pathlib import Path
+
+import baldwin
+from baldwin.analysis import figures as fig_module
+from baldwin.analysis import tables as table_module
+from baldwin.errors import BaldwinError
+from baldwin.evolve.campaign import load_run
+from baldwin.store import STORE_NAME
+
+STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
+h1 { margin-bottom: 0.2em; } h2 { margin-top: 2em; border-bottom: 1px solid #ccc; } h3 { margin-top: 1.6em; }
+p.what { color: #444; margin: 0.3em 0 0.6em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.4em 0 1em; }
+th, td { border: 1px solid #ddd; padding: 0.25em 0.5em; text-align: right; }
+th { background: #f4f4f4; } td:first-child, th:first-child { text-align: left; }
+img { max-width: 100%; border: 1px solid #eee; }
+.meta { color: #666; font-size: 0.85em; }
+"""
+
+
+def run_directories(root: Path) -> list[Path]:
+    root = Path(root)
+    if (root / STORE_NAME).is_file():
+        return [root]
+    found = sorted(p.parent for p in root.glob(f"*/{STORE_NAME}"))
+    if not found:
+        raise BaldwinError(f"{root} holds no baldwin run ({STORE_NAME} in it or in a subdirectory)")
+    return found
+
+
+def _figure_html(figure) -> str:
+    data = base64.b64encode(figure.path.read_bytes()).decode("ascii")
+    return (f"<h3>{html.escape(figure.title)}</h3><p class='what'>{html.escape(figure.sentence)}</p>"
+            f"<img alt='{html.escape(figure.title)}' src='data:image/png;base64,{data}'>")
+
+
+def _table_html(table) -> str:
+    return (f"<h3>{html.escape(table.title)}</h3><p class='what'>{html.escape(table.sentence)} "
+            f"<a href='tables/{table.key}.csv'>CSV</a></p>{table.to_html()}")
+
+
+def _scenario_section(directory: Path, out: Path) -> str:
+    run = load_run(directory)
+    if not run.complete():
+        raise BaldwinError(f"{directory}: evolution is not complete; finish `baldwin evolve` first")
+    if not run.store.tested():
+        raise BaldwinError(f"{directory}: no test results; run `baldwin test {directory}` first")
+    data = table_module.load(run)
+    tables = {t.key.split("_", 1)[1]: t for t in table_module.all_tables(data)}
+    for table in tables.values():
+        table.write_csv(out / "tables")
+    figures = {f.key.split("_", 1)[1]: f for f in fig_module.all_figures(data, out / "figures")}
+    s = data.scenario.upper()
+    c = run.campaign
+    parts = [
+        f"<h2>Scenario {s}</h2>",
+        f"<p class='meta'>Run {html.escape(str(directory))}: {c.trials} trials × {c.generations} generations × "
+        f"{run.ga.population} individuals, campaign seed {c.seed}, training arena: {c.training}.</p>",
+        f"<p>Evolution: how the population's fitness and survival changed over the generations.</p>",
+        _table_html(tables["evolution"]), _figure_html(figures["fitness_evolution"]),
+        _figure_html(figures["success_evolution"]), _table_html(tables["evolution_trials"]),
+        "<p>Parameters: what the genetic algorithm selected.</p>",
+        _table_html(tables["parameters"]), _table_html(tables["elites"]),
+        "<p>Test protocol (4.2.1): the first- and last-generation elites of every trial on seeds never used in "
+        "training.</p>",
+        _table_html(tables["test_comparison"]), _figure_html(figures["first_vs_last"]),
+        _table_html(tables["test_trials"]), _figure_html(figures["test_fitness_per_elite"]),
+        _figure_html(figures["test_success_per_elite"]),
+        "<p>Behaviour: what the evolved learners do in each environment phase.</p>",
+        _table_html(tables["behaviour"]), _figure_html(figures["behaviour"]),
+    ]
+    if data.scenario == "b":
+        parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]
+    return "\n".join(parts)
+
+
+def write_report(root: Path) -> Path:
+    root = Path(root)
+    out = root / "report"
+    (out / "tables").mkdir(parents=True, exist_ok=True)
+    sections = [_scenario_section(directory, out) for directory in run_directories(root)]
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>baldwin results</title><style>{STYLE}</style>"
+            f"</head><body><h1>Results</h1><p class='meta'>baldwin {baldwin.__version__}, written {stamp}. Every "
+            "number below comes from the run's store; tables are also in tables/*.csv, figures in figures/*.png.</p>"
+            + "\n".join(sections) + "</body></html>")
+    index = out / "index.html"
+    index.write_text(page, encoding="utf-8")
+    return index

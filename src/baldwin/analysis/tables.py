@@ -1,0 +1,238 @@
+"""The thesis's results tables, computed from a run's store (scipy.stats for the tests).
+
+Each table carries a title and one plain sentence saying what it shows; the report renders them
+as HTML and writes each as CSV.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from baldwin.config import COLOURS
+from baldwin.evolve.campaign import Run
+from baldwin.evolve.ga import ranking
+from baldwin.evolve.genome import N_META
+from baldwin.protocol import COHORTS
+from baldwin.simulate import count_names
+from baldwin.store import Evaluated
+
+META_LABELS = {
+    "alpha1": "actor learning rate, hidden (α1)", "alpha2": "actor learning rate, output (α2)",
+    "p1": "critic learning rate, hidden (p1)", "p2": "critic learning rate, output (p2)",
+    "gamma": "discount (γ)", "en1": "low threshold (en1)", "en2": "high threshold (en2)",
+    "beta1": "β1", "beta2": "β2", "beta3": "β3",
+    "actor_hidden": "actor hidden units", "critic_hidden": "critic hidden units",
+}
+
+
+@dataclass
+class Table:
+    key: str
+    """File stem of its CSV."""
+    title: str
+    sentence: str
+    """One plain sentence of what the table shows."""
+    columns: list[str]
+    rows: list[list] = field(default_factory=list)
+
+    def write_csv(self, directory: Path) -> Path:
+        path = Path(directory) / f"{self.key}.csv"
+        with path.open("w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(self.columns)
+            writer.writerows([[_csv(v) for v in row] for row in self.rows])
+        return path
+
+    def to_html(self) -> str:
+        head = "".join(f"<th>{html.escape(c)}</th>" for c in self.columns)
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(_shown(v))}</td>" for v in row) + "</tr>" for row in self.rows)
+        return f'<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+def _csv(value) -> str:
+    return repr(float(value)) if isinstance(value, (float, np.floating)) else str(value)
+
+
+def _shown(value) -> str:
+    if isinstance(value, (float, np.floating)):
+        return "nan" if not np.isfinite(value) else f"{value:.4g}" if abs(value) < 1e-3 and value != 0 else f"{value:.4f}"
+    return str(value)
+
+
+@dataclass
+class RunData:
+    """What the tables and figures need from one run, loaded once."""
+
+    run: Run
+    generations: np.ndarray  # (trials, generations, 4): max, mean, min fitness, success rate
+    first: list[tuple[np.ndarray, Evaluated]]  # per trial: generation 1 genomes and results
+    last: list[tuple[np.ndarray, Evaluated]]
+    tests: dict[str, Evaluated]  # per cohort: every test lifetime, trial-major
+    test_trials: dict[str, np.ndarray]  # per cohort: the trial of each test lifetime
+    elites: dict[str, np.ndarray]  # per cohort: (trials, genes)
+
+    @property
+    def scenario(self) -> str:
+        return self.run.scenario.scenario
+
+    @property
+    def phases(self) -> list[str]:
+        return list(self.run.scenario.time.phases)
+
+
+def load(run: Run) -> RunData:
+    trials, generations = run.campaign.trials, run.campaign.generations
+    table = np.zeros((trials, generations, 4))
+    for trial, generation, *values in run.store.generation_rows():
+        table[trial, generation] = values
+    first = [run.generation(t, 0) for t in range(trials)]
+    last = [run.generation(t, generations - 1) for t in range(trials)]
+    keys, genomes, result = run.store.tests(run.layout.size, run.counts_shape, run.extra_width)
+    tests, test_trials, elites = {}, {}, {}
+    for cohort in COHORTS:
+        index = np.array([i for i, key in enumerate(keys) if key[1] == cohort], dtype=int)
+        tests[cohort] = result.rows(index)
+        test_trials[cohort] = np.array([keys[i][0] for i in index], dtype=int)
+        elites[cohort] = np.array([genomes[index[test_trials[cohort] == t][0]] for t in range(trials)]) if len(index) else np.zeros((0, 0))
+    return RunData(run, table, first, last, tests, test_trials, elites)
+
+
+# --- evolution (Tables 4.1-4.4) ---------------------------------------------------------------
+
+
+def evolution_overall(d: RunData) -> Table:
+    n = d.run.campaign.generations
+    t = Table(f"{d.scenario}_evolution", f"Scenario {d.scenario.upper()}: training progress, generation 1 vs {n}",
+              f"Population statistics of generation 1 and {n}, averaged over the {d.run.campaign.trials} trials, "
+              "and their absolute growth (Tables 4.1 / 4.3).",
+              ["generation", "max fitness", "mean fitness", "min fitness", "success rate"])
+    first, last = d.generations[:, 0].mean(axis=0), d.generations[:, -1].mean(axis=0)
+    t.rows = [["Gen 1 (initial)", *first], [f"Gen {n} (final)", *last], ["absolute growth", *(last - first)]]
+    return t
+
+
+def evolution_per_trial(d: RunData) -> Table:
+    n = d.run.campaign.generations
+    t = Table(f"{d.scenario}_evolution_trials", f"Scenario {d.scenario.upper()}: training progress per trial",
+              f"For every trial, max / mean / min fitness and success rate of generation 1 and of generation {n} "
+              "(Tables 4.2 / 4.4).",
+              ["trial", "gen 1 max", "gen 1 mean", "gen 1 min", "gen 1 success",
+               f"gen {n} max", f"gen {n} mean", f"gen {n} min", f"gen {n} success"])
+    t.rows = [[trial + 1, *d.generations[trial, 0], *d.generations[trial, -1]] for trial in range(len(d.generations))]
+    return t
+
+
+# --- parameters (Tables 4.6-4.9, 4.12, 4.13) --------------------------------------------------
+
+
+def parameter_evolution(d: RunData) -> Table:
+    layout = d.run.layout
+    names = [b.name for b in layout.blocks[:N_META]]
+    first = np.array([genomes[:, :N_META].mean(axis=0) for genomes, _ in d.first])  # (trials, meta)
+    last = np.array([genomes[:, :N_META].mean(axis=0) for genomes, _ in d.last])
+    t = Table(f"{d.scenario}_parameters", f"Scenario {d.scenario.upper()}: evolution of the meta-parameters",
+              "Population mean of every meta-gene in the first and the last generation (averaged over trials), the "
+              "spread of the last generation's trial means, and the change (Tables 4.6 / 4.7).",
+              ["parameter", "first generation mean", "last generation mean", "last generation std across trials", "change %"])
+    for j, name in enumerate(names):
+        a, b = first[:, j].mean(), last[:, j].mean()
+        change = 100.0 * (b - a) / abs(a) if a != 0 else float("nan")
+        t.rows.append([META_LABELS[name], a, b, last[:, j].std(ddof=1) if len(last) > 1 else 0.0, change])
+    return t
+
+
+def elites_table(d: RunData) -> Table:
+    names = [b.name for b in d.run.layout.blocks[:N_META]]
+    order = ["actor_hidden", "critic_hidden", "alpha1", "alpha2", "p1", "p2", "gamma", "en1", "en2", "beta1", "beta2", "beta3"]
+    t = Table(f"{d.scenario}_elites", f"Scenario {d.scenario.upper()}: the best individual of every trial",
+              "Architecture and meta-parameters of the last generation's elite of each trial, with its training "
+              "fitness (Tables 4.8 / 4.9 / 4.12 / 4.13).",
+              ["trial", "training fitness"] + [META_LABELS[k] for k in order])
+    for trial, (genomes, result) in enumerate(d.last):
+        best = ranking(result.fitness)[0]
+        genes = dict(zip(names, genomes[best, :N_META]))
+        t.rows.append([trial + 1, float(result.fitness[best])] +
+                      [int(genes[k]) if k.endswith("hidden") else float(genes[k]) for k in order])
+    return t
+
+
+# --- the test protocol (4.2.1, Tables 4.10 / 4.14) -------------------------------------------
+
+
+def test_per_trial(d: RunData) -> Table:
+    t = Table(f"{d.scenario}_test_trials", f"Scenario {d.scenario.upper()}: test results per elite",
+              "Mean fitness and success rate (each ± standard deviation) of every trial's first- and last-generation "
+              "elite over the unseen test seeds (Tables 4.10 / 4.14).",
+              ["trial", "cohort", "mean fitness", "fitness std", "success rate", "success std", "lifetimes"])
+    for trial in range(d.run.campaign.trials):
+        for cohort in COHORTS:
+            mask = d.test_trials[cohort] == trial
+            f, s = d.tests[cohort].fitness[mask], d.tests[cohort].survived[mask]
+            t.rows.append([trial + 1, cohort, f.mean(), f.std(ddof=1), s.mean(), s.std(ddof=1), int(mask.sum())])
+    return t
+
+
+def test_comparison(d: RunData) -> Table:
+    first, last = d.tests["first"], d.tests["last"]
+    t = Table(f"{d.scenario}_test_comparison", f"Scenario {d.scenario.upper()}: first- vs last-generation elites on unseen seeds",
+              "Over all test lifetimes: success rate and mean fitness (± std) of the first- and the last-generation "
+              "elites, the relative change, Student's independent t-test and the Mann–Whitney U (Wilcoxon rank-sum) "
+              "test with statistics and p-values.",
+              ["measure", "first generation", "first std", "last generation", "last std", "relative change %",
+               "t statistic", "t-test p", "Mann–Whitney U", "Mann–Whitney p"])
+    for label, a, b in (("success rate", first.survived, last.survived), ("fitness", first.fitness, last.fitness)):
+        ttest = stats.ttest_ind(b, a)
+        mwu = stats.mannwhitneyu(b, a, alternative="two-sided")
+        change = 100.0 * (b.mean() - a.mean()) / abs(a.mean()) if a.mean() != 0 else float("nan")
+        t.rows.append([label, a.mean(), a.std(ddof=1), b.mean(), b.std(ddof=1), change,
+                       float(ttest.statistic), float(ttest.pvalue), float(mwu.statistic), float(mwu.pvalue)])
+    return t
+
+
+# --- behaviour (Table 4.11, Figures 4.17-4.19) -----------------------------------------------
+
+
+def _summary(values: np.ndarray) -> list[float]:
+    return [values.mean(), values.std(ddof=1) if len(values) > 1 else 0.0, float(np.median(values)), values.max()]
+
+
+def behaviour(d: RunData) -> Table:
+    names = count_names(d.run.scenario)
+    actions = ["SEARCH", "WAIT", "CAPTURE"] if d.scenario == "a" else ["SEARCH", "CAPTURE"]
+    last = d.tests["last"]
+    t = Table(f"{d.scenario}_behaviour", f"Scenario {d.scenario.upper()}: actions per environment phase",
+              "How often the last-generation elites chose each action in each phase of their test lifetimes: "
+              "mean, standard deviation, median and maximum over the lifetimes (Table 4.11).",
+              ["phase", "environment", "action", "mean", "std", "median", "max"])
+    for p, env in enumerate(d.phases):
+        for action in actions:
+            t.rows.append([p + 1, env, action, *_summary(last.counts[:, p, names.index(action)].astype(float))])
+    return t
+
+
+def colour_captures(d: RunData) -> Table:
+    names = count_names(d.run.scenario)
+    last = d.tests["last"]
+    rewarded = [d.run.scenario.envs[env].rewarded_colour for env in d.phases]
+    t = Table(f"{d.scenario}_colour_captures", "Scenario B: captures of each colour per phase",
+              "ColorBots of each colour captured by the last-generation elites in each phase of their test lifetimes, "
+              "with the phase's rewarded colour: mean, standard deviation, median and maximum (Figures 4.17-4.19).",
+              ["phase", "rewarded colour", "colour", "mean", "std", "median", "max"])
+    for p, env in enumerate(d.phases):
+        for colour in COLOURS:
+            t.rows.append([p + 1, rewarded[p], colour, *_summary(last.counts[:, p, names.index(f"CAPTURED_{colour}")].astype(float))])
+    return t
+
+
+def all_tables(d: RunData) -> list[Table]:
+    tables = [evolution_overall(d), evolution_per_trial(d), parameter_evolution(d), elites_table(d),
+              test_per_trial(d), test_comparison(d), behaviour(d)]
+    if d.scenario == "b":
+        tables.append(colour_captures(d))
+    return tables

@@ -1,0 +1,106 @@
+"""The test protocol of 4.2.1: the best individual of the first and of the last generation of every
+trial, each run on test seeds that training never used (1000-1029 by default).
+
+Results go into the run's store (one transaction per trial and cohort, so an interrupted run
+resumes) and into DIR/tests.csv.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from baldwin.backends import Backend
+from baldwin.errors import BaldwinError
+from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
+from baldwin.evolve.ga import ranking
+from baldwin.simulate import MAX_SEED, count_names
+
+DEFAULT_SEEDS = "1000-1029"
+COHORTS = ("first", "last")  # generation 1, the last generation
+TESTS_CSV = "tests.csv"
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'1000-1029' or '1000,1003,1010' -> a sorted list of distinct seeds."""
+    seeds: set[int] = set()
+    try:
+        for part in text.split(","):
+            low, _, high = part.strip().partition("-")
+            first, last = int(low), int(high or low)
+            if first > last:
+                raise ValueError
+            seeds.update(range(first, last + 1))
+    except ValueError:
+        raise BaldwinError(f"--seeds {text!r}: use a range such as 1000-1029 or a list such as 1000,1005") from None
+    if not seeds or min(seeds) < 0 or max(seeds) > MAX_SEED:
+        raise BaldwinError(f"--seeds {text!r}: seeds must be integers in [0, {MAX_SEED}]")
+    return sorted(seeds)
+
+
+def elite(run: Run, trial: int, cohort: str) -> tuple[int, np.ndarray]:
+    """(generation, genome) of the best individual of the cohort's generation."""
+    generation = 0 if cohort == "first" else run.campaign.generations - 1
+    genomes, result = run.generation(trial, generation)
+    return generation, genomes[ranking(result.fitness)[0]]
+
+
+def run_tests(directory: Path, seeds: list[int], backend: Backend,
+              on_progress: Callable[[int, str], None] | None = None) -> Run:
+    """Test every trial's first and last elite on `seeds`; skips what the store already holds."""
+    run = load_run(directory)
+    if not run.complete():
+        raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
+    seeds = run.store.test_seeds(seeds)
+    done = run.store.tested()
+    for trial in range(run.campaign.trials):
+        for cohort in COHORTS:
+            if (trial, cohort) not in done:
+                generation, genome = elite(run, trial, cohort)
+                rows = np.repeat(genome[None, :], len(seeds), axis=0)
+                result = evaluate_pairs(run.scenario, rows, np.array(seeds), backend)
+                run.store.commit_tests(trial, cohort, generation, genome, seeds, result)
+            if on_progress is not None:
+                on_progress(trial, cohort)
+    write_tests_csv(run)
+    return run
+
+
+def csv_columns(run: Run) -> list[str]:
+    """tests.csv columns: the contract's first eight, then per-phase counts (phase numbered from 1)."""
+    phases = range(1, len(run.scenario.time.phases) + 1)
+    names = count_names(run.scenario)
+    columns = ["scenario", "trial", "cohort", "seed", "fitness", "survived", "ticks", "mean_energy"]
+    columns += [f"{name.lower()}_{p}" for name in names for p in phases]
+    if run.scenario.scenario == "b":
+        columns += [f"correct_{p}" for p in phases] + [f"wrong_{p}" for p in phases] + ["score"]
+    return columns
+
+
+def write_tests_csv(run: Run) -> Path:
+    keys, _, result = run.store.tests(run.layout.size, run.counts_shape, run.extra_width)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(csv_columns(run))
+    n_phases = len(run.scenario.time.phases)
+    for i, (trial, cohort, seed, _generation) in enumerate(keys):
+        row = [run.scenario.scenario, trial + 1, cohort, seed, repr(float(result.fitness[i])),
+               int(result.survived[i]), int(result.ticks[i]), repr(float(result.mean_energy[i]))]
+        row += [int(v) for v in result.counts[i].T.ravel()]
+        if run.scenario.scenario == "b":
+            extra = result.extra[i]
+            correct, wrong = extra[1 + n_phases : 1 + 2 * n_phases], extra[1 + 2 * n_phases :]
+            row += [int(v) for v in correct] + [int(v) for v in wrong] + [repr(float(extra[0]))]
+        writer.writerow(row)
+    target = run.directory / TESTS_CSV
+    temporary = target.with_suffix(".csv.tmp")
+    temporary.write_text(buffer.getvalue())
+    os.replace(temporary, target)
+    return target
+
+

@@ -1,0 +1,113 @@
+"""Test protocol (4.2.1), statistics, tables, figures and the report, on tiny evolved runs."""
+
+from __future__ import annotations
+
+import csv
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from baldwin.analysis import tables
+from baldwin.errors import BaldwinError
+from baldwin.evolve.campaign import load_run
+from baldwin.evolve.ga import ranking
+from baldwin.protocol import parse_seeds
+from baldwin.simulate import run_population
+
+
+def baldwin(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "baldwin", *args], capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Tiny evolved and tested runs of both scenarios, side by side as reproduce lays them out."""
+    root = tmp_path_factory.mktemp("reproduction")
+    for scenario in ("a", "b"):
+        out = root / scenario
+        run = baldwin("evolve", scenario, "--trials", "2", "--generations", "3", "--population", "10", "--seed", "2",
+                      "--quiet", "--out", str(out))
+        assert run.returncode == 0, run.stderr
+        run = baldwin("test", str(out), "--seeds", "1000-1004")
+        assert run.returncode == 0, run.stderr
+    return root
+
+
+def test_parse_seeds():
+    assert parse_seeds("1000-1003") == [1000, 1001, 1002, 1003]
+    assert parse_seeds("7, 3,3") == [3, 7]
+    for bad in ("10-5", "x", "", "-4"):
+        with pytest.raises(BaldwinError):
+            parse_seeds(bad)
+
+
+@pytest.mark.parametrize("scenario", ["a", "b"])
+def test_tests_csv_holds_both_elites_on_every_seed(runs, scenario):
+    rows = list(csv.DictReader((runs / scenario / "tests.csv").open()))
+    assert list(rows[0])[:8] == ["scenario", "trial", "cohort", "seed", "fitness", "survived", "ticks", "mean_energy"]
+    assert {(r["trial"], r["cohort"], r["seed"]) for r in rows} == {
+        (str(t), c, str(s)) for t in (1, 2) for c in ("first", "last") for s in range(1000, 1005)}
+    assert {r["scenario"] for r in rows} == {scenario}
+    if scenario == "b":
+        assert {"captured_yellow_1", "correct_1", "wrong_3", "score"} <= set(rows[0])
+
+
+def test_elites_are_the_generation_best_and_their_tests_replay(runs):
+    run = load_run(runs / "a")
+    genomes, result = run.generation(1, run.campaign.generations - 1)
+    best = genomes[ranking(result.fitness)[0]]
+    rows = [r for r in csv.DictReader((runs / "a" / "tests.csv").open()) if r["trial"] == "2" and r["cohort"] == "last"]
+    again = run_population(run.scenario, np.repeat(best[None], 5, axis=0), [int(r["seed"]) for r in rows])
+    assert [float(r["fitness"]) for r in rows] == again.fitness.tolist()
+
+
+def test_test_command_resumes_and_refuses_other_seeds(runs):
+    before = (runs / "a" / "tests.csv").read_text()
+    assert baldwin("test", str(runs / "a"), "--seeds", "1000-1004").returncode == 0
+    assert (runs / "a" / "tests.csv").read_text() == before
+    run = baldwin("test", str(runs / "a"), "--seeds", "1000-1009")
+    assert run.returncode == 2 and "tested on seeds 1000-1004" in run.stderr and "Traceback" not in run.stderr
+
+
+def test_incomplete_or_missing_runs_are_refused(tmp_path):
+    out = tmp_path / "partial"
+    subprocess.run([sys.executable, "-m", "baldwin", "evolve", "a", "--trials", "1", "--generations", "2",
+                    "--population", "10", "--quiet", "--out", str(out)], check=True, capture_output=True)
+    run = baldwin("report", str(out))
+    assert run.returncode == 2 and "no test results" in run.stderr
+    run = baldwin("test", str(tmp_path / "nothing"))
+    assert run.returncode == 2 and "holds no baldwin run" in run.stderr
+
+
+def test_comparison_statistics_are_scipy_on_the_test_lifetimes(runs):
+    data = tables.load(load_run(runs / "a"))
+    table = tables.test_comparison(data)
+    fitness_row = table.rows[1]
+    first, last = data.tests["first"].fitness, data.tests["last"].fitness
+    assert fitness_row[1] == first.mean() and fitness_row[3] == last.mean()
+    assert fitness_row[6] == stats.ttest_ind(last, first).statistic
+    assert fitness_row[9] == stats.mannwhitneyu(last, first, alternative="two-sided").pvalue
+
+
+def test_evolution_table_matches_generations_csv(runs):
+    data = tables.load(load_run(runs / "b"))
+    table = tables.evolution_overall(data)
+    rows = list(csv.DictReader((runs / "b" / "generations.csv").open()))
+    first = [r for r in rows if r["generation"] == "1"]
+    assert table.rows[0][2] == pytest.approx(np.mean([float(r["mean_fitness"]) for r in first]), abs=1e-15)
+    assert table.rows[2][4] == pytest.approx(table.rows[1][4] - table.rows[0][4])
+
+
+def test_report_has_every_table_and_figure(runs):
+    run = baldwin("report", str(runs))
+    assert run.returncode == 0, run.stderr
+    page = (runs / "report" / "index.html").read_text()
+    assert len(re.findall(r"<img ", page)) == 6 + 7
+    for needle in ("Scenario A", "Scenario B", "Mann–Whitney", "t-test p", "Tables 4.1 / 4.3", "Figures 4.17-4.19"):
+        assert needle in page
+    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 7 + 8
+    assert len(list((runs / "report" / "figures").glob("*.png"))) == 13
