@@ -27,6 +27,8 @@ app = typer.Typer(
 out = Console()
 
 SCENARIO_HELP = "Scenario: a, b, or a path to a scenario TOML file."
+BACKEND_HELP = "threads (all cores, default), serial, or ray."
+RAY_HELP = "With --backend ray: a cluster address (or 'auto'); default: RAY_ADDRESS, else a private local Ray."
 
 
 def _genome(layout, genome: str, genome_seed: int):
@@ -111,8 +113,9 @@ def evolve(
     generations: int = typer.Option(50, "--generations", help="Generations per trial (thesis: 50)."),
     population: int = typer.Option(100, "--population", help="Individuals per generation (thesis: 100)."),
     seed: int = typer.Option(0, "--seed", help="Campaign seed; every other seed derives from it."),
-    backend: str = typer.Option("threads", "--backend", help="threads (all cores) or serial."),
+    backend: str = typer.Option("threads", "--backend", help=BACKEND_HELP),
     workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend (default: all cores)."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help=RAY_HELP),
     training: str = typer.Option("fixed", "--training", help="fixed: one training arena per trial; per-generation: a new one each generation."),
     training_seeds: int = typer.Option(1, "--training-seeds", help="Lifetimes per evaluation, fitness averaged."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress display."),
@@ -127,7 +130,7 @@ def evolve(
     campaign = CampaignConfig(trials=trials, generations=generations, seed=seed, training=training,
                               training_seeds=training_seeds)
     campaign.check()
-    runner = get_backend(backend, workers)
+    runner = get_backend(backend, workers, ray_address)
     display = CampaignDisplay(trials, generations, enabled=not quiet)
     try:
         with display:
@@ -144,15 +147,16 @@ def evolve(
 def test_command(
     directory: Path = typer.Argument(..., help="An evolved run directory."),
     seeds: str = typer.Option("1000-1029", "--seeds", help="Test seeds never used in training: a range or a list."),
-    backend: str = typer.Option("threads", "--backend", help="threads (all cores) or serial."),
+    backend: str = typer.Option("threads", "--backend", help=BACKEND_HELP),
     workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help=RAY_HELP),
 ):
     """Test protocol (4.2.1): every trial's first- and last-generation elite on unseen seeds -> DIR/tests.csv."""
     from baldwin.backends import get_backend
     from baldwin.protocol import parse_seeds, run_tests
 
     chosen = parse_seeds(seeds)
-    runner = get_backend(backend, workers)
+    runner = get_backend(backend, workers, ray_address)
     try:
         run = run_tests(directory, chosen, runner)
     finally:
@@ -180,8 +184,9 @@ def reproduce(
     scale: str = typer.Option("full", "--scale", help="full: the thesis's 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40."),
     scenario: str = typer.Option("both", "--scenario", help="a, b or both."),
     seed: int = typer.Option(0, "--seed", help="Campaign seed."),
-    backend: str = typer.Option("threads", "--backend", help="threads (all cores) or serial."),
+    backend: str = typer.Option("threads", "--backend", help=BACKEND_HELP),
     workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend."),
+    ray_address: Optional[str] = typer.Option(None, "--ray-address", help=RAY_HELP),
     quiet: bool = typer.Option(False, "--quiet", help="No progress display."),
 ):
     """The thesis end to end: evolve, test protocol and report, for one or both scenarios."""
@@ -200,7 +205,7 @@ def reproduce(
         raise BaldwinError(f"--scenario must be a, b or both, got {scenario!r}")
     trials, generations, population, seeds = SCALES[scale]
     started = time.perf_counter()
-    runner = get_backend(backend, workers)
+    runner = get_backend(backend, workers, ray_address)
     log = Console(stderr=True)
     try:
         for name in ("a", "b") if scenario == "both" else (scenario,):

@@ -1,8 +1,9 @@
 """Where lifetimes run: one `map(fn, chunks)` interface, the same compiled kernel behind each.
 
 `serial` runs the population kernel on one thread, `threads` (the default) spreads it over the
-machine's cores with numba's prange. Every backend returns the same results bit for bit: a
-lifetime is a pure function of (config, genome, simulation seed).
+machine's cores with numba's prange, `ray` sends chunks of genomes to a Ray cluster (local or
+remote). Every backend returns the same results bit for bit: a lifetime is a pure function of
+(config, genome, simulation seed).
 """
 
 from __future__ import annotations
@@ -26,14 +27,20 @@ class Backend(Protocol):
     def close(self) -> None: ...
 
 
-BACKENDS = ("threads", "serial")
+BACKENDS = ("threads", "serial", "ray")
 
 
-def get_backend(name: str, workers: int | None = None) -> Backend:
+def get_backend(name: str, workers: int | None = None, ray_address: str | None = None) -> Backend:
     from baldwin.backends.local import SerialBackend, ThreadsBackend
 
+    if ray_address is not None and name != "ray":
+        raise BaldwinError("--ray-address needs --backend ray")
     if name == "threads":
         return ThreadsBackend(workers)
     if name == "serial":
         return SerialBackend()
+    if name == "ray":
+        from baldwin.backends.ray_backend import RayBackend
+
+        return RayBackend(ray_address)
     raise BaldwinError(f"unknown backend {name!r}: use one of {', '.join(BACKENDS)}")

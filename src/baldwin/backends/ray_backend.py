@@ -1,0 +1,89 @@
+"""The Ray backend: chunks of tens of genomes as Ray tasks, each run by the same compiled kernel.
+
+Without an address (and no RAY_ADDRESS) it starts a private local Ray with no dashboard, which
+accepts only callers holding its authentication token (Ray's default since 2.5x; Ray maps a
+loopback node address to the host's reachable one, so its core servers are not confined to
+127.0.0.1); with an address (`--ray-address ADDR`, or `auto` inside a cluster) it joins that
+cluster.
+A task is a pure function of its chunk, so a task retried after a lost worker returns the same
+result, and the campaign is bit-identical to the local backends.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Callable, Sequence
+
+from baldwin.errors import BaldwinError
+
+MIN_CHUNK = 10
+"""Genomes per task at least: Ray costs about 0.1 ms per task and a worker's set-up more."""
+TASKS_PER_CPU = 2
+"""Enough tasks to even out uneven lifetimes without making them tiny."""
+TASK_RETRIES = 5
+"""Ray reruns a task whose worker died this many times before failing the generation."""
+
+
+def _import_ray():
+    try:
+        import ray
+    except ImportError:
+        raise BaldwinError('the Ray backend needs Ray: pip install "baldwin-erl[ray]"') from None
+    return ray
+
+
+class RayBackend:
+    name = "ray"
+    kernel_parallel = False  # one CPU per task: the cluster's parallelism is across tasks
+
+    def __init__(self, address: str | None = None):
+        ray = _import_ray()
+        self.ray = ray
+        address = address or os.environ.get("RAY_ADDRESS") or None
+        self.owns_cluster = address is None and not ray.is_initialized()
+        if not ray.is_initialized():
+            options = dict(ignore_reinit_error=True, log_to_driver=False, configure_logging=False)
+            try:
+                if address is None:  # a private local Ray: no dashboard, token authentication
+                    os.environ.setdefault("RAY_AUTH_MODE", "token")
+                    ray.init(include_dashboard=False, **options)
+                else:
+                    ray.init(address=address, **options)
+            except Exception as err:  # Ray raises many kinds: connection, version mismatch, ...
+                where = f"at {address}" if address else "locally"
+                raise BaldwinError(f"could not start or join Ray {where}: {str(err).splitlines()[0]}") from None
+        self._remote = ray.remote(num_cpus=1, max_retries=TASK_RETRIES, retry_exceptions=False)(_run_task)
+        # one task per CPU loads the compiled kernels (numba's cache, or a compile) into every worker
+        # before the first generation, so that no generation waits for it
+        warm = ray.remote(num_cpus=1)(_warm_up)
+        ray.get([warm.remote() for _ in range(self.cpus)])
+
+    @property
+    def cpus(self) -> int:
+        return max(1, int(self.ray.cluster_resources().get("CPU", 1)))
+
+    def chunks(self, n: int) -> list[slice]:
+        size = max(MIN_CHUNK, math.ceil(n / (TASKS_PER_CPU * self.cpus)))
+        return [slice(start, min(start + size, n)) for start in range(0, n, size)]
+
+    def map(self, fn: Callable, chunks: Sequence) -> list:
+        refs = [self._remote.remote(fn, chunk) for chunk in chunks]
+        return self.ray.get(refs)
+
+    def close(self) -> None:
+        if self.owns_cluster and self.ray.is_initialized():
+            self.ray.shutdown()
+
+
+def _run_task(fn: Callable, chunk):
+    return fn(chunk)
+
+
+def _warm_up() -> None:
+    from baldwin.config import load_scenario
+    from baldwin.evolve.genome import LAYOUTS
+    from baldwin.simulate import run_population
+
+    for scenario in ("a", "b"):
+        run_population(load_scenario(scenario), LAYOUTS[scenario].random(0, 1), 0, parallel=False)
