@@ -48,6 +48,7 @@ def simulate(
     genome: str = typer.Option("random", "--genome", help="'random' or a genome JSON file."),
     genome_seed: int = typer.Option(0, "--genome-seed", help="Seed of the random genome, >= 0."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    trace: Optional[Path] = typer.Option(None, "--trace", help="Also record the lifetime, tick by tick, to this .npz file."),
 ):
     """Run one lifetime and report ticks survived, fitness, energy, actions and captures per phase."""
     from baldwin.config import load_scenario
@@ -58,6 +59,11 @@ def simulate(
     layout = layout_for(cfg)
     row = _genome(layout, genome, genome_seed)
     result = run_population(cfg, row[None, :], seed, parallel=False).lifetime(0)
+    if trace is not None:
+        from baldwin.replay.trace import record
+
+        saved = record(cfg, row, seed).save(trace)
+        Console(stderr=True).print(f"trace: {saved}")
     record = {"scenario": cfg.scenario, "seed": seed, "genome": genome}
     if genome == "random":
         record["genome_seed"] = genome_seed
@@ -220,6 +226,72 @@ def reproduce(
         runner.close()
     index = write_report(out)
     log.print(f"report: {index} ({time.perf_counter() - started:.0f} s)")
+
+
+def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: int):
+    """A trace from a .npz trace, a genome .json, a scenario id, or a run directory's elite."""
+    from baldwin.config import load_scenario
+    from baldwin.evolve.genome import LAYOUTS
+    from baldwin.replay.trace import Trace, record
+
+    text = str(source)
+    if text.endswith(".npz"):
+        return Trace.load(source)
+    if text.endswith(".json"):
+        import json as _json
+
+        try:
+            scenario_id = _json.loads(source.read_text()).get("scenario", "a")
+        except (OSError, ValueError):
+            raise BaldwinError(f"genome file {source}: not readable JSON") from None
+        cfg = load_scenario(scenario_id)
+        return record(cfg, LAYOUTS[cfg.scenario].load(source), seed)
+    if text in ("a", "b") or text.endswith(".toml"):
+        cfg = load_scenario(text)
+        return record(cfg, _genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
+    from baldwin.evolve.campaign import load_run
+    from baldwin.protocol import COHORTS, elite
+
+    run = load_run(source)
+    if not 1 <= trial <= run.campaign.trials:
+        raise BaldwinError(f"--trial must be in [1, {run.campaign.trials}] for {source}, got {trial}")
+    if cohort not in COHORTS:
+        raise BaldwinError(f"--cohort must be first or last, got {cohort!r}")
+    _, genome = elite(run, trial - 1, cohort)
+    return record(run.scenario, genome, seed)
+
+
+SOURCE_HELP = "A trace (.npz), a genome (.json), a scenario (a, b, .toml: a random genome) or an evolved run directory."
+
+
+@app.command()
+def replay(
+    source: Path = typer.Argument(..., help=SOURCE_HELP),
+    out: Path = typer.Option(Path("replay.html"), "--out", help="The HTML page to write."),
+    seed: int = typer.Option(1000, "--seed", help="Simulation seed (ignored for a trace)."),
+    trial: int = typer.Option(1, "--trial", help="With a run directory: the trial (from 1)."),
+    cohort: str = typer.Option("last", "--cohort", help="With a run directory: the elite of the first or the last generation."),
+    genome_seed: int = typer.Option(0, "--genome-seed", help="With a scenario: the random genome's seed."),
+):
+    """One self-contained HTML page replaying a lifetime: arena, robot, cone, trail, timeline."""
+    from baldwin.replay.page import write_page
+
+    Console(stderr=True).print(f"replay: {write_page(_trace_from(source, seed, trial, cohort, genome_seed), out)}")
+
+
+@app.command("plot-lifetime")
+def plot_lifetime_command(
+    source: Path = typer.Argument(..., help=SOURCE_HELP),
+    out: Path = typer.Option(Path("lifetime.png"), "--out", help="The PNG to write."),
+    seed: int = typer.Option(1000, "--seed", help="Simulation seed (ignored for a trace)."),
+    trial: int = typer.Option(1, "--trial", help="With a run directory: the trial (from 1)."),
+    cohort: str = typer.Option("last", "--cohort", help="With a run directory: first or last."),
+    genome_seed: int = typer.Option(0, "--genome-seed", help="With a scenario: the random genome's seed."),
+):
+    """A lifetime's battery, beta and delta over time, phases shaded, as a PNG."""
+    from baldwin.replay.plot import plot_lifetime
+
+    Console(stderr=True).print(f"plot: {plot_lifetime(_trace_from(source, seed, trial, cohort, genome_seed), out)}")
 
 
 class CampaignDisplay:

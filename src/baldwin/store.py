@@ -187,15 +187,18 @@ class Store:
 
     # --- the test protocol (4.2.1) ---------------------------------------------------------
 
-    def test_seeds(self, wanted: list[int]) -> list[int]:
-        """The run's test seeds: recorded by the first test run, then required to match."""
+    def test_seeds(self, wanted: list[int] | None) -> list[int]:
+        """The run's test seeds: recorded by the first test run, then required to match
+        (`None` only reads them)."""
         row = self.db.execute("SELECT value FROM meta WHERE key = 'test_seeds'").fetchone()
+        if row is None and wanted is None:
+            raise BaldwinError(f"{self.path.parent} has not been tested yet: run `baldwin test` first")
         if row is None:
             with _transaction(self.db):
                 self.db.execute("INSERT INTO meta VALUES ('test_seeds', ?)", (json.dumps(wanted),))
             return wanted
         recorded = json.loads(row[0])
-        if recorded != wanted:
+        if wanted is not None and recorded != wanted:
             raise BaldwinError(f"{self.path.parent} was tested on seeds {_span(recorded)}, not {_span(wanted)}: "
                                "rerun with the same --seeds or evolve into a new --out")
         return recorded

@@ -84,7 +84,28 @@ def _scenario_section(directory: Path, out: Path) -> str:
     ]
     if data.scenario == "b":
         parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]
+    parts.append(_replays_html(run, out))
     return "\n".join(parts)
+
+
+def _replays_html(run, out: Path) -> str:
+    """A replay page of every trial's last-generation elite on the first test seed (replays/)."""
+    from baldwin.protocol import elite
+    from baldwin.replay.page import write_page
+    from baldwin.replay.trace import record
+
+    seed = run.store.test_seeds(None)[0]
+    (out / "replays").mkdir(exist_ok=True)
+    links = []
+    for trial in range(run.campaign.trials):
+        name = f"{run.scenario.scenario}_trial{trial + 1}.html"
+        _, genome = elite(run, trial, "last")
+        write_page(record(run.scenario, genome, seed), out / "replays" / name,
+                   f"Scenario {run.scenario.scenario.upper()}, trial {trial + 1}: last-generation elite on test seed {seed}")
+        links.append(f"<a href='replays/{name}'>trial {trial + 1}</a>")
+    return (f"<h3>Replays</h3><p class='what'>Each trial's last-generation elite living its lifetime on test seed {seed}: "
+            f"the arena, the robot with its cone, and a timeline of battery, β and δ (self-contained pages).</p>"
+            f"<p>{' · '.join(links)}</p>")
 
 
 def write_report(root: Path) -> Path:

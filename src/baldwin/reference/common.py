@@ -87,16 +87,21 @@ class LifetimeClock:
         self.died = False
         self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
         self.battery_sum = 0.0
+        self.recorder = None
+        """Anything with `tick(world)`: told after every tick (replay/trace.py records lifetimes)."""
 
     def end_tick(self) -> bool:
         """Close the tick; True when the life is over (battery empty, or the last tick)."""
         self.tick += 1
-        if self.battery <= 0.0:
+        over = self.battery <= 0.0
+        if over:
             self.battery = 0.0
             self.died = True
-            return True
-        self.battery_sum += self.battery
-        return self.tick >= self.cfg.time.lifetime_ticks
+        else:
+            self.battery_sum += self.battery
+        if self.recorder is not None:
+            self.recorder.tick(self)
+        return over or self.tick >= self.cfg.time.lifetime_ticks
 
     @property
     def over(self) -> bool:
@@ -190,11 +195,16 @@ class ActorCritic:
             return m["beta2"] + (m["beta3"] - m["beta2"]) * ((x - m["en1"]) / (m["en2"] - m["en1"]))
         return m["beta3"]
 
+    def value(self, s) -> float:
+        """V(s) with the current weights."""
+        return self.critic.forward(s)[0][0]
+
     def td_error(self, s, reward, duration_s, s_next) -> tuple[float, list[float]]:
         """(delta = r + gamma^dt V(s') - V(s), critic activations at s) with the current weights."""
         v_next = self.critic.forward(s_next)[0][0]
         (v,), critic_hidden = self.critic.forward(s)
-        return reward + math.pow(self.meta["gamma"], duration_s) * v_next - v, critic_hidden
+        self.last_delta = reward + math.pow(self.meta["gamma"], duration_s) * v_next - v
+        return self.last_delta, critic_hidden
 
 
 def softmax(logits: list[float], beta: float) -> list[float] | None:

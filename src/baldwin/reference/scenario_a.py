@@ -94,6 +94,7 @@ class World(LifetimeClock):
         """Run one action to its end; returns its duration in ticks."""
         cfg, a = self.cfg, self.cfg.actions
         self.counts[("SEARCH", "WAIT", "CAPTURE")[action]][self.phase] += 1
+        self.current = (action, -1)
         ticks = 0
         while True:
             ticks += 1
@@ -169,11 +170,13 @@ class ReferenceResult:
     decisions: list[tuple[int, int]]  # (start tick, action)
 
 
-def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None = None) -> ReferenceResult:
-    """One Scenario A lifetime (Alg. 1). `max_ticks` shortens the life (for benchmarks)."""
+def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
+    """One Scenario A lifetime (Alg. 1). `max_ticks` shortens the life (for benchmarks); a
+    `recorder` (replay/trace.py) is told every tick and every decision."""
     if max_ticks is not None:
         cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
     world = World(cfg, seed)
+    world.recorder = recorder
     agent = ActorCriticA(genome)
     policy_rng = SplitMix64(rng.stream_key(seed, rng.STREAM_POLICY))
     s = world.observation()
@@ -188,6 +191,8 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
         probs, hidden = chosen
         action = sample(probs, u)
         decisions.append((world.tick, action))
+        if recorder is not None:
+            recorder.decision(world, action, -1, probs, agent.beta(s[1]), agent.value(s))
         before = world.battery
         ticks = world.run_action(action)
         if world.over:
@@ -197,5 +202,7 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
         if not agent.learn(s, action, probs, hidden, reward, ticks / cfg.time.ticks_per_second, s_next):
             non_finite = True
             break
+        if recorder is not None:
+            recorder.learned(agent.last_delta, reward)
         s = s_next
     return ReferenceResult(world.tick, world.died, non_finite, world.battery_sum, world.battery, world.counts, decisions)

@@ -109,6 +109,7 @@ class World(LifetimeClock):
         phase = self.phase
         self.counts[("SEARCH", "CAPTURE")[action]][phase] += 1
         self.counts[f"TARGET_{COLOURS[target]}"][phase] += 1
+        self.current = (action, target)
         ticks = 0
         while True:
             ticks += 1
@@ -203,11 +204,13 @@ class ReferenceResult:
     decisions: list[tuple[int, int, int]]  # (start tick, action, target)
 
 
-def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None = None) -> ReferenceResult:
-    """One Scenario B lifetime (Alg. 2). `max_ticks` shortens the life (for benchmarks)."""
+def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
+    """One Scenario B lifetime (Alg. 2). `max_ticks` shortens the life (for benchmarks); a
+    `recorder` (replay/trace.py) is told every tick and every decision."""
     if max_ticks is not None:
         cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
     world = World(cfg, seed)
+    world.recorder = recorder
     agent = ActorCriticB(genome)
     policy_rng = SplitMix64(rng.stream_key(seed, rng.STREAM_POLICY))
     average = 0.0
@@ -224,6 +227,8 @@ def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None 
         p_action, p_target, hidden = chosen
         action, target = sample(p_action, u_action), sample(p_target, u_target)
         decisions.append((world.tick, action, target))
+        if recorder is not None:
+            recorder.decision(world, action, target, p_action + p_target, agent.beta(beta_input), agent.value(s))
         before = world.battery
         ticks = world.run_action(action, target)
         if world.over:
@@ -234,5 +239,7 @@ def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None 
         if not agent.learn(s, action, target, p_action, p_target, hidden, reward, ticks / cfg.time.ticks_per_second, s_next):
             non_finite = True
             break
+        if recorder is not None:
+            recorder.learned(agent.last_delta, reward)
         s = s_next
     return ReferenceResult(world.tick, world.died, non_finite, world.battery_sum, world.phase_battery, world.counts, decisions)

@@ -1,0 +1,1 @@
+"""See a lifetime: traces, a self-contained replay page and a static timeline plot."""

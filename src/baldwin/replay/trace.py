@@ -1,0 +1,132 @@
+"""Lifetime traces: every tick's pose, battery, phase and target states, and every decision's
+action, target colour, probabilities, beta, V(s) and TD error delta.
+
+A trace is recorded by the reference implementation, which the equivalence tests show to agree
+with the compiled kernel bit for bit; `record` re-checks that agreement for the recorded lifetime.
+The kernels themselves carry no tracing code, so recording cannot slow them. Traces are saved as
+compressed npz (numpy.load, or pandas via `Trace.ticks_frame`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.config import COLOURS, ScenarioConfig, scenario_from_dict
+from baldwin.errors import BaldwinError
+from baldwin.reference import scenario_a as reference_a
+from baldwin.reference import scenario_b as reference_b
+from baldwin.simulate import check_seed, decision_log, layout_for
+
+TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
+DECISION_FIELDS = ("tick", "action", "target", "beta", "value", "delta", "reward")
+
+
+class Recorder:
+    """Collects what the reference world reports (reference/common.py: LifetimeClock.recorder)."""
+
+    def __init__(self, n_probs: int):
+        self.ticks = {name: [] for name in TICK_FIELDS}
+        self.decisions = {name: [] for name in DECISION_FIELDS}
+        self.probs: list[list[float]] = []
+        self.n_probs = n_probs
+
+    def _targets(self, world) -> list:
+        return getattr(world, "packs", None) or world.bots
+
+    def snapshot(self, world, action: int = -1, target: int = -1) -> None:
+        r = world.robot
+        mask = sum(1 << k for k, t in enumerate(self._targets(world)) if t.active)
+        for name, value in zip(TICK_FIELDS, (r.x, r.y, r.heading, world.battery,
+                                             min(world.tick, world.cfg.time.lifetime_ticks - 1) // world.cfg.time.phase_ticks,
+                                             action, target, mask)):
+            self.ticks[name].append(value)
+
+    def tick(self, world) -> None:
+        self.snapshot(world, *world.current)
+
+    def decision(self, world, action: int, target: int, probs: list[float], beta: float, value: float) -> None:
+        for name, v in zip(DECISION_FIELDS, (world.tick, action, target, beta, value, math.nan, math.nan)):
+            self.decisions[name].append(v)
+        self.probs.append(list(probs) + [math.nan] * (self.n_probs - len(probs)))
+
+    def learned(self, delta: float, reward: float) -> None:
+        self.decisions["delta"][-1] = delta
+        self.decisions["reward"][-1] = reward
+
+
+@dataclass
+class Trace:
+    scenario: ScenarioConfig
+    seed: int
+    genome: np.ndarray
+    ticks: dict[str, np.ndarray]  # row 0: the start; row t: the state after tick t
+    decisions: dict[str, np.ndarray]
+    probs: np.ndarray  # (decisions, 3 in A / 5 in B: action head then target head)
+    targets: dict[str, np.ndarray] = field(default_factory=dict)  # x, y, kind (env in A, colour in B)
+    summary: dict = field(default_factory=dict)
+
+    @property
+    def n_ticks(self) -> int:
+        return len(self.ticks["x"]) - 1
+
+    def save(self, path: Path) -> Path:
+        path = Path(path)
+        arrays = {f"tick_{k}": v for k, v in self.ticks.items()}
+        arrays.update({f"decision_{k}": v for k, v in self.decisions.items()})
+        arrays.update({f"target_{k}": v for k, v in self.targets.items()})
+        meta = {"scenario": self.scenario.model_dump(mode="json"), "seed": self.seed, "summary": self.summary}
+        np.savez_compressed(path, probs=self.probs, genome=self.genome, meta=np.array(json.dumps(meta)), **arrays)
+        return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+
+    @classmethod
+    def load(cls, path: Path) -> "Trace":
+        try:
+            data = np.load(path, allow_pickle=False)
+            meta = json.loads(str(data["meta"]))
+        except (OSError, ValueError, KeyError) as err:
+            raise BaldwinError(f"{path} is not a baldwin trace ({err})") from None
+        pick = lambda prefix: {k[len(prefix):]: data[k] for k in data.files if k.startswith(prefix)}  # noqa: E731
+        return cls(scenario_from_dict(meta["scenario"], str(path)), int(meta["seed"]), data["genome"],
+                   pick("tick_"), pick("decision_"), data["probs"], pick("target_"), meta["summary"])
+
+    def ticks_frame(self):
+        """The per-tick arrays as a pandas DataFrame (pandas is not a dependency of baldwin)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.ticks)
+
+
+def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
+    """Trace one lifetime; raises if the reference and the kernel ever disagreed on it."""
+    check_seed(seed)
+    genome = layout_for(scenario).check(genome)
+    reference = reference_a if scenario.scenario == "a" else reference_b
+    recorder = Recorder(3 if scenario.scenario == "a" else 5)
+    start = reference.World(scenario, seed)
+    recorder.snapshot(start)
+    result = reference.run_lifetime(scenario, genome, seed, recorder=recorder)
+    kernel = decision_log(scenario, genome, seed)
+    same = (kernel["ticks"] == result.ticks and kernel["decisions"].tolist() == [list(d) for d in result.decisions]
+            and kernel["battery_sum"] == result.battery_sum)
+    if not same:  # pragma: no cover - the equivalence tests guard against it
+        raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
+    targets = start.packs if scenario.scenario == "a" else start.bots
+    envs = scenario.env_names
+    kinds = [envs.index(t.env) if scenario.scenario == "a" else t.colour for t in targets]
+    ticks = {name: np.array(values) for name, values in recorder.ticks.items()}
+    for name in ("x", "y", "heading", "battery"):
+        ticks[name] = ticks[name].astype(np.float32)
+    for name in ("phase", "action", "target"):
+        ticks[name] = ticks[name].astype(np.int8)
+    ticks["active"] = ticks["active"].astype(np.uint32)
+    decisions = {name: np.array(values, dtype=np.int32 if name in ("tick", "action", "target") else np.float64)
+                 for name, values in recorder.decisions.items()}
+    return Trace(scenario, seed, genome, ticks, decisions, np.array(recorder.probs, dtype=np.float64).reshape(-1, recorder.n_probs),
+                 {"x": np.array([t.x for t in targets]), "y": np.array([t.y for t in targets]), "kind": np.array(kinds)},
+                 {"ticks": result.ticks, "died": result.died, "non_finite": result.non_finite,
+                  "target_kinds": envs if scenario.scenario == "a" else list(COLOURS)})
