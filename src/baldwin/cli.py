@@ -235,7 +235,9 @@ def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: i
     from baldwin.replay.trace import Trace, record
 
     text = str(source)
-    if text.endswith(".npz"):
+    if not source.exists() and Path(text + ".npz").is_file():  # numpy added the suffix on save
+        source, text = Path(text + ".npz"), text + ".npz"
+    if text.endswith(".npz") or (source.is_file() and source.suffix not in (".json", ".toml")):
         return Trace.load(source)
     if text.endswith(".json"):
         import json as _json
