@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -20,6 +18,7 @@ from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
 from baldwin.simulate import MAX_SEED, count_names
+from baldwin.store import write_atomically
 
 DEFAULT_SEEDS = "1000-1029"
 COHORTS = ("first", "last")  # generation 1, the last generation
@@ -50,8 +49,7 @@ def elite(run: Run, trial: int, cohort: str) -> tuple[int, np.ndarray]:
     return generation, genomes[ranking(result.fitness)[0]]
 
 
-def run_tests(directory: Path, seeds: list[int], backend: Backend,
-              on_progress: Callable[[int, str], None] | None = None) -> Run:
+def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
     """Test every trial's first and last elite on `seeds`; skips what the store already holds."""
     run = load_run(directory)
     if not run.complete():
@@ -65,8 +63,6 @@ def run_tests(directory: Path, seeds: list[int], backend: Backend,
                 rows = np.repeat(genome[None, :], len(seeds), axis=0)
                 result = evaluate_pairs(run.scenario, rows, np.array(seeds), backend)
                 run.store.commit_tests(trial, cohort, generation, genome, seeds, result)
-            if on_progress is not None:
-                on_progress(trial, cohort)
     write_tests_csv(run)
     return run
 
@@ -97,10 +93,6 @@ def write_tests_csv(run: Run) -> Path:
             correct, wrong = extra[1 + n_phases : 1 + 2 * n_phases], extra[1 + 2 * n_phases :]
             row += [int(v) for v in correct] + [int(v) for v in wrong] + [repr(float(extra[0]))]
         writer.writerow(row)
-    target = run.directory / TESTS_CSV
-    temporary = target.with_suffix(".csv.tmp")
-    temporary.write_text(buffer.getvalue())
-    os.replace(temporary, target)
-    return target
+    return write_atomically(run.directory / TESTS_CSV, buffer.getvalue())
 
 

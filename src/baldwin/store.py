@@ -233,11 +233,15 @@ class Store:
         writer.writerow(CSV_COLUMNS)
         for trial, generation, *values in self.generation_rows():
             writer.writerow([trial + 1, generation + 1, *(repr(float(v)) for v in values)])
-        target = Path(directory) / GENERATIONS_CSV
-        temporary = target.with_suffix(".csv.tmp")
-        temporary.write_text(buffer.getvalue())
-        os.replace(temporary, target)
-        return target
+        return write_atomically(Path(directory) / GENERATIONS_CSV, buffer.getvalue())
+
+
+def write_atomically(target: Path, text: str) -> Path:
+    """Write via a temporary file and a rename, so readers never see half a file."""
+    temporary = target.with_name(target.name + ".tmp")
+    temporary.write_text(text)
+    os.replace(temporary, target)
+    return target
 
 
 def _result_row(result: Evaluated, i: int) -> tuple:

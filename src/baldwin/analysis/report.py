@@ -69,7 +69,7 @@ def _scenario_section(directory: Path, out: Path) -> str:
         f"<h2>Scenario {s}</h2>",
         f"<p class='meta'>Run {html.escape(str(directory))}: {c.trials} trials × {c.generations} generations × "
         f"{run.ga.population} individuals, campaign seed {c.seed}, training arena: {c.training}.</p>",
-        f"<p>Evolution: how the population's fitness and survival changed over the generations.</p>",
+        "<p>Evolution: how the population's fitness and survival changed over the generations.</p>",
         _table_html(tables["evolution"]), _figure_html(figures["fitness_evolution"]),
         _figure_html(figures["success_evolution"]), _table_html(tables["evolution_trials"]),
         "<p>Parameters: what the genetic algorithm selected.</p>",
