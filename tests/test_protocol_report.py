@@ -111,3 +111,14 @@ def test_report_has_every_table_and_figure(runs):
         assert needle in page
     assert len(list((runs / "report" / "tables").glob("*.csv"))) == 7 + 8
     assert len(list((runs / "report" / "figures").glob("*.png"))) == 13
+
+
+def test_export_genome_replays_the_stored_individual(runs, tmp_path):
+    out = tmp_path / "elite.json"
+    run = baldwin("export-genome", str(runs / "a"), "--trial", "2", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    stored = load_run(runs / "a")
+    genomes, result = stored.generation(1, stored.campaign.generations - 1)
+    assert np.array_equal(stored.layout.load(out), genomes[ranking(result.fitness)[0]])
+    bad = baldwin("export-genome", str(runs / "a"), "--rank", "99", "--out", str(out))
+    assert bad.returncode == 2 and "--rank must be in [1, 10]" in bad.stderr

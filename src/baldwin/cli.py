@@ -149,6 +149,31 @@ def evolve(
         out_console.print(display.summary(out))
 
 
+@app.command("export-genome")
+def export_genome(
+    directory: Path = typer.Argument(..., help="An evolved run directory."),
+    out: Path = typer.Option(..., "--out", help="The genome JSON file to write."),
+    trial: int = typer.Option(1, "--trial", help="Trial, from 1."),
+    generation: Optional[int] = typer.Option(None, "--generation", help="Generation, from 1 (default: the last)."),
+    rank: int = typer.Option(1, "--rank", help="1 for the generation's best individual, 2 for the next, ..."),
+):
+    """Write one stored individual as genome JSON, for `simulate --genome` and `replay`."""
+    from baldwin.evolve.campaign import load_run
+    from baldwin.evolve.ga import ranking
+
+    run = load_run(directory)
+    generation = run.campaign.generations if generation is None else generation
+    for name, value, top in (("--trial", trial, run.campaign.trials), ("--generation", generation, run.campaign.generations),
+                             ("--rank", rank, run.ga.population)):
+        if not 1 <= value <= top:
+            raise BaldwinError(f"{name} must be in [1, {top}] for {directory}, got {value}")
+    genomes, result = run.generation(trial - 1, generation - 1)
+    index = ranking(result.fitness)[rank - 1]
+    out.write_text(run.layout.to_json(genomes[index]))
+    Console(stderr=True).print(f"{out}: trial {trial}, generation {generation}, rank {rank} "
+                               f"(training fitness {result.fitness[index]:.4f})")
+
+
 @app.command("test")
 def test_command(
     directory: Path = typer.Argument(..., help="An evolved run directory."),
