@@ -52,7 +52,7 @@ DEFAULT_POPULATION = {"a": 200, "b": 2000}
 
 
 def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_lifetimes: int = 4,
-              reference_ticks: int = 3000, repeats: int = 5, seed: int = 0) -> BenchResult:
+              reference_ticks: int = 3000, repeats: int = 9, seed: int = 0) -> BenchResult:
     """Random genomes (Table 4.5 ranges), each on its own simulation seed, full lifetimes."""
     population = population or DEFAULT_POPULATION[cfg.scenario]
     layout = layout_for(cfg)
@@ -74,7 +74,7 @@ def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_life
         return sum(reference.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
                    for i in range(min(reference_lifetimes, population)))
 
-    ref_ticks, t_ref = _best_time(reference_run, max(1, repeats // 2))
+    ref_ticks, t_ref = _best_time(reference_run, max(1, repeats // 3))
 
     kernel_ticks = int(parallel.ticks.sum())
     k_rate, s_rate, r_rate = kernel_ticks / t_par, kernel_ticks / t_ser, ref_ticks / t_ref
