@@ -247,16 +247,20 @@ function publish() {
     {frame: f, frames: N, playing: playing, robotMovedM: moved, cursorX: cursorX, startCursorX: tickToX(0), errors: errors});
 }
 
+// autoplay (the browser test) steps on timers, which headless Chromium's virtual time runs reliably;
+// interactive playback follows the display's animation frames
+const autoplay = new URLSearchParams(location.search).get("autoplay") === "1";
+const schedule = autoplay ? (fn => setTimeout(() => fn(performance.now()), 16)) : (fn => requestAnimationFrame(fn));
 function loop(now) {
   if (!playing) return;
   if (last === null) last = now;
   const speed = Number(document.getElementById("speed").value);
-  frame = Math.min(N, startFrame + Math.floor((now - last) / 1000 * speed));
+  frame = Math.min(N, Math.max(frame + 1, startFrame + Math.floor((now - last) / 1000 * speed)));
   render();
   if (frame >= N) { playing = false; document.getElementById("play").textContent = "play"; return; }
-  requestAnimationFrame(loop);
+  schedule(loop);
 }
-function play() { playing = true; last = null; startFrame = frame >= N ? 0 : frame; document.getElementById("play").textContent = "pause"; requestAnimationFrame(loop); }
+function play() { playing = true; last = null; startFrame = frame >= N ? 0 : frame; document.getElementById("play").textContent = "pause"; schedule(loop); }
 function pause() { playing = false; document.getElementById("play").textContent = "play"; }
 document.getElementById("play").addEventListener("click", () => (playing ? pause() : play()));
 document.getElementById("speed").addEventListener("change", () => { if (playing) { startFrame = frame; last = null; } });
@@ -271,7 +275,7 @@ document.getElementById("legend").innerHTML = D.targets.map(t => t.label).filter
 
 drawStatic();
 render();
-if (new URLSearchParams(location.search).get("autoplay") === "1") {
+if (autoplay) {
   document.getElementById("speed").value = "10000";
   play();
 }
