@@ -28,6 +28,8 @@ out = Console()
 
 SCENARIO_HELP = "Scenario: a, b, or a path to a scenario TOML file."
 BACKEND_HELP = "threads (all cores, default), serial, or ray."
+TEST_SEEDS = "1000-1029"
+"""The thesis's test seeds (4.2.1), never used in training."""
 RAY_HELP = "With --backend ray: a cluster address (or 'auto'); default: RAY_ADDRESS, else a private local Ray."
 
 
@@ -177,7 +179,7 @@ def export_genome(
 @app.command("test")
 def test_command(
     directory: Path = typer.Argument(..., help="An evolved run directory."),
-    seeds: str = typer.Option("1000-1029", "--seeds", help="Test seeds never used in training: a range or a list."),
+    seeds: str = typer.Option(TEST_SEEDS, "--seeds", help="Test seeds never used in training: a range or a list."),
     backend: str = typer.Option("threads", "--backend", help=BACKEND_HELP),
     workers: Optional[int] = typer.Option(None, "--workers", help="Threads for the threads backend."),
     ray_address: Optional[str] = typer.Option(None, "--ray-address", help=RAY_HELP),
@@ -203,9 +205,9 @@ def report(directory: Path = typer.Argument(..., help="A run directory, or a dir
     Console(stderr=True).print(f"report: {write_report(directory)}")
 
 
-SCALES = {  # trials, generations, population, test seeds
-    "full": (10, 50, 100, "1000-1029"),
-    "quick": (5, 20, 40, "1000-1029"),
+SCALES = {  # trials, generations, population; both scales test on TEST_SEEDS
+    "full": (10, 50, 100),
+    "quick": (5, 20, 40),
 }
 
 
@@ -234,7 +236,7 @@ def reproduce(
         raise BaldwinError(f"--scale must be one of {', '.join(SCALES)}, got {scale!r}")
     if scenario not in ("a", "b", "both"):
         raise BaldwinError(f"--scenario must be a, b or both, got {scenario!r}")
-    trials, generations, population, seeds = SCALES[scale]
+    trials, generations, population = SCALES[scale]
     started = time.perf_counter()
     runner = get_backend(backend, workers, ray_address)
     log = Console(stderr=True)
@@ -245,7 +247,7 @@ def reproduce(
             with display:
                 run_campaign(load_scenario(name), campaign, GAConfig(population=population), out / name, runner,
                              display.update).close()
-            run_tests(out / name, parse_seeds(seeds), runner).store.close()
+            run_tests(out / name, parse_seeds(TEST_SEEDS), runner).store.close()
             log.print(f"scenario {name}: evolved and tested in {out / name}")
     finally:
         runner.close()

@@ -20,7 +20,6 @@ from baldwin.evolve.ga import ranking
 from baldwin.simulate import MAX_SEED, count_names
 from baldwin.store import write_atomically
 
-DEFAULT_SEEDS = "1000-1029"
 COHORTS = ("first", "last")  # generation 1, the last generation
 TESTS_CSV = "tests.csv"
 
