@@ -16,7 +16,7 @@ import pytest
 from baldwin.config import load_scenario
 from baldwin.evolve.campaign import CampaignConfig, training_seeds
 from baldwin.evolve.genome import LAYOUT_A
-from baldwin.simulate import run_population
+from baldwin.simulate import count_names, run_population
 from baldwin.store import STORE_NAME, Store
 
 
@@ -130,6 +130,6 @@ def test_reused_elite_results_equal_a_fresh_evaluation(tmp_path):
     store = Store.read(tmp_path / "r")
     cfg = load_scenario("a")
     seeds = training_seeds(CampaignConfig(trials=2, generations=4, seed=3), "a", 1, 3)
-    genomes, stored = store.generation(1, 3, LAYOUT_A.size, (4, 5), 0)
+    genomes, stored = store.generation(1, 3, LAYOUT_A.size, (4, len(count_names(cfg))), 0)
     fresh = run_population(cfg, genomes, seeds[0])
     assert np.array_equal(fresh.fitness, stored.fitness) and np.array_equal(fresh.ticks, stored.ticks)

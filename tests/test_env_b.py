@@ -95,7 +95,9 @@ def test_same_seed_same_actions_same_trajectory():
         not np.array_equal(x[0], y[0]) for x, y in zip(a[1:51], c[1:]))
 
 
-def test_reward_is_the_battery_change_over_3_and_feeds_the_average():
+def test_reward_is_the_decision_energy_over_3_and_feeds_the_average():
+    """reward.mode "outcome": the decision's energy terms / 3, which is the battery change unless a
+    capture met the clamp at capacity."""
     env = ColorsBEnv()
     obs, info = env.reset(seed=5)
     battery, tick, average = info["battery"], info["tick"], 0.0
@@ -104,7 +106,13 @@ def test_reward_is_the_battery_change_over_3_and_feeds_the_average():
     for _ in range(400):
         action = [int(rng.random() < 0.7), int(rng.integers(0, 3))]
         obs, reward, terminated, truncated, info = env.step(action)
-        assert reward == (info["battery"] - battery) / 3.0
+        if terminated:  # the battery stops at 0
+            assert reward <= (info["battery"] - battery) / 3.0
+        elif battery + 3.0 * reward < 100.0 - 1e-9:  # the clamp at capacity did not act
+            assert reward == pytest.approx((info["battery"] - battery) / 3.0, abs=1e-12)
+        else:
+            kinds.add("clamped")
+            assert reward > (info["battery"] - battery) / 3.0
         average += 0.1 * (reward - average)
         assert obs[1] == pytest.approx(average, abs=1e-15)
         assert env.observation_space.contains(obs)
@@ -117,7 +125,7 @@ def test_reward_is_the_battery_change_over_3_and_feeds_the_average():
         if info["penalty"]:
             kinds.add("penalty")
             assert action[0] == CAPTURE and info["ticks"] == 1 and info["captured"] is None
-            assert reward == pytest.approx(-0.05 / 3.0, abs=1e-12)
+            assert reward == pytest.approx(-0.4 / 3.0, abs=1e-12)
         if info["captured"] is not None:
             kinds.add("capture")
             assert info["captured"] == COLOURS[action[1]]
@@ -127,7 +135,7 @@ def test_reward_is_the_battery_change_over_3_and_feeds_the_average():
         battery, tick = info["battery"], info["tick"]
         if terminated or truncated:
             break
-    assert kinds == {"penalty", "capture"}
+    assert {"penalty", "capture"} <= kinds
 
 
 def _drain(env, seed, policy):
@@ -176,7 +184,8 @@ def test_terminated_with_a_toml_path(tmp_path):
 
 @pytest.mark.parametrize("action", [[CAPTURE, YELLOW], [CAPTURE, RED], "mixed"])
 def test_truncated_only_at_the_time_limit(action):
-    env = ColorsBEnv(scenario_from_dict(SHORT))
+    # penalties small enough that 300 penalised CAPTUREs leave the battery positive
+    env = ColorsBEnv(scenario_from_dict({**SHORT, "actions": {"capture_penalty_units": 0.05}}))
     rng = np.random.default_rng(21)
 
     def policy(i, obs):
@@ -236,12 +245,14 @@ def test_info_of_a_capture(tick, colour, correct):
     assert info["penalty"] is False
     assert reward == pytest.approx((3.0 if correct else -0.4) / 3.0, abs=1e-12)
     assert info["battery"] == pytest.approx(53.0 if correct else 49.6, abs=1e-12)
-    # a CAPTURE aimed at another colour than the nearest: a penalty
+    # a CAPTURE aimed at a colour not in view: a penalty
     env.reset(seed=3)
     _place_next_to(env, colour)
-    obs, reward, terminated, truncated, info = env.step([CAPTURE, (colour + 1) % 3])
+    other = (colour + 1) % 3
+    assert env._worlds[0]["colour_d2"][other] == math.inf
+    obs, reward, terminated, truncated, info = env.step([CAPTURE, other])
     assert info["penalty"] is True and info["captured"] is None and info["correct"] is None
-    assert reward == pytest.approx(-0.05 / 3.0, abs=1e-12)
+    assert reward == pytest.approx(-0.4 / 3.0, abs=1e-12)
 
 
 def test_info_correct_of_a_capture_on_the_last_tick_of_a_phase():

@@ -33,14 +33,17 @@ def test_random_genomes_whole_lifetimes(cfg_a, i):
     assert_same_lifetime(cfg_a, RANDOM[i], seed=1000 + i)
 
 
-SHORT = scenario_with(**{"time.lifetime_ticks": 2400, "time.phase_ticks": 600})
 MANY = LAYOUT_A.random(rng.derive_key("equivalence", 2), 40)
 
 
-def test_many_seeds_short_lifetimes():
-    """Four phases of 600 ticks: every rule fires quickly, across 40 genomes and seeds."""
+@pytest.mark.parametrize("recharging_in_distance", [True, False])
+def test_many_seeds_short_lifetimes(recharging_in_distance):
+    """Four phases of 600 ticks: every rule fires quickly, across 40 genomes and seeds, with the
+    distance input seeing recharging packs or not."""
+    cfg = scenario_with(**{"time.lifetime_ticks": 2400, "time.phase_ticks": 600,
+                           "sensor.recharging_packs_in_distance": recharging_in_distance})
     for i, genome in enumerate(MANY):
-        assert_same_lifetime(SHORT, genome, seed=i)
+        assert_same_lifetime(cfg, genome, seed=i)
 
 
 def corner(hidden: int, rate: float, beta: float, beta3: float) -> np.ndarray:

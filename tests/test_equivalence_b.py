@@ -54,11 +54,24 @@ def test_long_lifetimes_cross_the_phase_switches(seed):
     assert kernel["ticks"] > 2000  # reached the second phase at least
 
 
-@pytest.mark.parametrize("beta_input", ["performance", "energy"])
-def test_both_beta_inputs(beta_input):
-    cfg = scenario_with("b", **{"learner.beta_input": beta_input, "time.lifetime_ticks": 3000, "time.phase_ticks": 1000})
+READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
+    {"learner.beta_input": "performance"},
+    {"learner.beta_input": "performance_norm"},
+    {"learner.beta_input": "energy"},
+    {"actions.capture_rule": "nearest"},
+    {"actions.capture_rule": "target"},
+    {"reward.mode": "battery"},
+    {"reward.mode": "outcome"},
+    {"actions.search_cost_per": "tick"},
+]
+
+
+@pytest.mark.parametrize("reading", READINGS, ids=lambda r: "=".join(*r.items()))
+def test_every_reading(reading):
+    cfg = scenario_with("b", **reading, **{"time.lifetime_ticks": 3000, "time.phase_ticks": 1000})
     for i, genome in enumerate(RANDOM[:8]):
         assert_same_lifetime(cfg, genome, seed=i)
+    assert_same_lifetime(cfg, good_forager(3), 3)
 
 
 def test_hidden_layer_corner_and_non_finite():

@@ -26,6 +26,7 @@ from baldwin.sim.scenario_b import (
     COUNT_PENALTY,
     COUNT_SEARCH,
     COUNT_TARGET,
+    COUNT_TICKS,
     GREEN,
     N_COUNTS,
     RED,
@@ -45,6 +46,7 @@ CAPACITY = 100.0
 PHASE_TICKS = 14_400
 CONTACT = 0.17  # 2 x 0.085 m
 CAPTURE_RADIUS = 0.25
+PENALTY = 0.4  # thesis 2.2.1 / Alg. 2 l.15
 FAR = 50.0  # unused ColorBots are parked this far outside the arena: neither seen nor touched
 # indices of the built-in layout's ColorBots of each colour
 BOTS_OF = {YELLOW: [0, 3, 6, 9], RED: [1, 4, 7, 10], GREEN: [2, 5, 8, 11]}
@@ -185,7 +187,8 @@ def test_thesis_constants():
     assert CFG.time.phases == ["TYPE1", "TYPE2", "TYPE3"]
     assert [CFG.envs[e].rewarded_colour for e in CFG.time.phases] == ["YELLOW", "RED", "GREEN"]
     assert (a.search_cost_units, a.search_timeout_ticks) == (0.5, 72)
-    assert (a.capture_penalty_units, a.capture_timeout_ticks, a.movement_cost_per_m) == (0.05, 120, 0.1)
+    assert (a.capture_penalty_units, a.capture_timeout_ticks) == (PENALTY, 120)
+    assert (a.capture_rule, a.search_cost_per) == ("target", "selection")
     assert (CFG.captures.correct_units, CFG.captures.wrong_units) == (3.0, -0.4)
     assert CFG.battery.capacity_units == CAPACITY and CFG.battery.initial_fraction == 1.0
     assert (CFG.bots.capture_radius_m, CFG.bots.reactivation_ticks) == (CAPTURE_RADIUS, 100)
@@ -195,8 +198,9 @@ def test_thesis_constants():
     p = params_b(CFG)[0]
     assert p["capacity"] == CAPACITY and p["initial_battery"] == CAPACITY
     assert p["search_cost"] == 0.5 and p["search_timeout_ticks"] == 72
-    assert p["capture_penalty"] == 0.05 and p["capture_timeout_ticks"] == 120
-    assert p["movement_cost_per_m"] == 0.1
+    assert p["capture_penalty"] == PENALTY and p["capture_timeout_ticks"] == 120
+    assert p["movement_cost_per_m"] == a.movement_cost_per_m
+    assert not p["capture_nearest_only"] and not p["search_cost_every_tick"]
     assert p["capture_radius_sq"] == 0.0625
     assert p["contact_m"] == CONTACT
     assert p["reactivation_ticks"] == 100
@@ -205,7 +209,7 @@ def test_thesis_constants():
     assert list(p["env_colour"][:3]) == [YELLOW, RED, GREEN]
     assert list(p["phase_env"][:3]) == [0, 1, 2]
     assert p["x_max_m"] == pytest.approx(2.0 - 0.085, abs=1e-15)
-    assert len(COUNT_NAMES) == N_COUNTS == 9
+    assert len(COUNT_NAMES) == N_COUNTS == 14
 
 
 def test_new_world_starts_in_type1_with_every_colorbot_active():
@@ -238,7 +242,7 @@ def test_search_with_target_in_view_lasts_one_tick_without_rotating():
     assert (after["x"], after["y"], after["heading"]) == (before["x"], before["y"], before["heading"])
     counts = worlds[0]["counts"][0]
     assert counts[COUNT_SEARCH] == 1 and counts[COUNT_TARGET + RED] == 1
-    assert counts.sum() == 2
+    assert counts[:COUNT_TICKS].sum() == 2 and counts[COUNT_TICKS + SEARCH] == 1
 
 
 @pytest.mark.parametrize("target", [YELLOW, RED, GREEN])
@@ -332,8 +336,8 @@ def test_capture_with_no_colorbot_in_view_pays_the_penalty(target):
     assert step(worlds, params, CAPTURE, target) == 1
     after = snapshot(worlds)
     assert after["tick"] == before["tick"] + 1
-    assert before["battery"] - after["battery"] == pytest.approx(0.05, abs=1e-12)
-    assert after["battery"] == 100.0 - 0.05
+    assert before["battery"] - after["battery"] == pytest.approx(PENALTY, abs=1e-12)
+    assert after["battery"] == 100.0 - PENALTY
     assert (after["x"], after["y"], after["heading"]) == (before["x"], before["y"], before["heading"])
     counts = worlds[0]["counts"][0]
     assert counts[COUNT_PENALTY] == 1 and counts[COUNT_CAPTURE] == 1 and counts[COUNT_TARGET + target] == 1
@@ -342,25 +346,47 @@ def test_capture_with_no_colorbot_in_view_pays_the_penalty(target):
 
 @pytest.mark.parametrize("nearest_colour", [YELLOW, RED, GREEN])
 @pytest.mark.parametrize("offset", [1, 2])
-def test_capture_when_the_nearest_in_view_has_another_colour_pays_the_penalty(nearest_colour, offset):
-    """The target colour is in view too, but farther: the nearest ColorBot decides."""
+def test_nearest_rule_capture_when_the_nearest_in_view_has_another_colour_pays_the_penalty(nearest_colour, offset):
+    """capture_rule "nearest": the target colour is in view too, but farther: the nearest ColorBot decides."""
     target = (nearest_colour + offset) % 3
     bots = {BOTS_OF[nearest_colour][0]: (0.5, 0.05), BOTS_OF[target][1]: (1.0, -0.05)}
-    worlds, params = make_world(0.0, 0.0, 0.0, bots=bots)
+    worlds, params = make_world(0.0, 0.0, 0.0, bots=bots, params=fresh_params(capture_nearest_only=True))
     before = snapshot(worlds)
     assert before["nearest"] == BOTS_OF[nearest_colour][0]
     assert before["colour_d2"][target] < math.inf
     assert step(worlds, params, CAPTURE, target) == 1
     after = snapshot(worlds)
-    assert before["battery"] - after["battery"] == pytest.approx(0.05, abs=1e-12)
+    assert before["battery"] - after["battery"] == pytest.approx(PENALTY, abs=1e-12)
     assert (after["x"], after["y"]) == (before["x"], before["y"])
     assert worlds[0]["counts"][0, COUNT_PENALTY] == 1
     assert worlds[0]["counts"][0, COUNT_CAPTURED : COUNT_CAPTURED + 3].sum() == 0
     # the nearest colour itself is driven to, without a penalty
     worlds, params = make_world(0.0, 0.0, 0.0, bots=bots)
-    assert step(worlds, fresh_params(capture_timeout_ticks=1), CAPTURE, nearest_colour) == 1
+    assert step(worlds, fresh_params(capture_nearest_only=True, capture_timeout_ticks=1), CAPTURE, nearest_colour) == 1
     assert worlds[0]["x"] > 0.0
     assert worlds[0]["counts"][0, COUNT_PENALTY] == 0
+
+
+@pytest.mark.parametrize("nearest_colour", [YELLOW, RED, GREEN])
+@pytest.mark.parametrize("offset", [1, 2])
+def test_target_rule_capture_drives_to_the_target_colour_past_a_nearer_other(nearest_colour, offset):
+    """capture_rule "target" (shipped): a nearer ColorBot of another colour does not matter; the
+    robot steers to the nearest one of the target colour (here 0.05 m right of its axis) and takes it."""
+    target = (nearest_colour + offset) % 3
+    bots = {BOTS_OF[nearest_colour][0]: (0.5, 0.05), BOTS_OF[target][1]: (1.0, -0.05)}
+    worlds, params = make_world(0.0, 0.0, 0.0, bots=bots)
+    assert snapshot(worlds)["nearest"] == BOTS_OF[nearest_colour][0]
+    assert step(worlds, fresh_params(capture_timeout_ticks=1), CAPTURE, target) == 1
+    w = worlds[0]
+    assert w["x"] > 0.0 and w["heading"] < 0.0  # turning right, towards the target colour at y = -0.05
+    assert w["counts"][0, COUNT_PENALTY] == 0
+    worlds, params = make_world(0.0, 0.0, 0.0, bots=bots)
+    for _ in range(200):
+        if worlds[0]["counts"][0, COUNT_CAPTURED + target] or worlds[0]["counts"][0, COUNT_PENALTY]:
+            break
+        step(worlds, params, CAPTURE, target)
+    assert worlds[0]["counts"][0, COUNT_CAPTURED + target] == 1 and worlds[0]["counts"][0, COUNT_PENALTY] == 0
+    assert worlds[0]["counts"][0, COUNT_CAPTURED + nearest_colour] == 0
 
 
 # --- CAPTURE: driving, rewards, reactivation ----------------------------------------------------
@@ -650,7 +676,7 @@ def test_a_stationary_robot_is_never_moved():
     bots = {0: (0.1, 0.0), 1: (0.5, 0.0)}  # an overlapping YELLOW right in front, a RED behind it
     worlds, params = make_world(0.0, 0.0, 0.0, bots=bots)
     assert worlds[0]["nearest"] == 0
-    step(worlds, params, CAPTURE, RED)  # penalty: the YELLOW is nearest
+    step(worlds, params, CAPTURE, GREEN)  # penalty: no GREEN in view
     assert (worlds[0]["x"], worlds[0]["y"]) == (0.0, 0.0)
     assert worlds[0]["counts"][0, COUNT_PENALTY] == 1
     # rotation on the spot while overlapping: no push either

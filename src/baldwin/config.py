@@ -92,6 +92,13 @@ class SensorConfig(Section):
     """Half-angle of the forward field of view, degrees."""
 
 
+class SensorAConfig(SensorConfig):
+    recharging_packs_in_distance: bool
+    """Whether the distance input s2 (3.1) also sees a recharging pack of the current environment
+    (it stands where it was; only its availability, hasBattery, waits for the reactivation). WAIT's
+    early end and CAPTURE's target always need an available pack (Alg. 1 l.11, l.17)."""
+
+
 class BatteryConfig(Section):
     capacity_units: Positive
     """Battery capacity MAX_BATTERY, energy units."""
@@ -189,6 +196,7 @@ class ScenarioBase(Section):
 
 class ScenarioAConfig(ScenarioBase):
     scenario: Literal["a"]
+    sensor: SensorAConfig
     actions: ScenarioAActions
     envs: dict[str, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
     packs: PacksConfig
@@ -213,8 +221,15 @@ class ScenarioBActions(Section):
     """Energy of one SEARCH selection (whatever its length), units."""
     search_timeout_ticks: ActionTicks
     """Longest SEARCH rotation without the prioritised colour in view, ticks."""
+    search_cost_per: Literal["selection", "tick"]
+    """When SEARCH pays search_cost_units: once per selection (2.2.1) or on every tick it runs
+    (APPLYSEARCHCOST inside Alg. 2's per-tick execution, l.11)."""
+    capture_rule: Literal["target", "nearest"]
+    """Alg. 2 l.14 'detectedColor != targetColor': 'target' approaches the nearest ColorBot of the
+    target colour in view and is penalised when none is; 'nearest' approaches the nearest ColorBot
+    in view and is penalised when its colour is not the target."""
     capture_penalty_units: NonNegative
-    """Energy lost by a CAPTURE with no ColorBot, or one of another colour, nearest in view, units."""
+    """Energy lost by a CAPTURE whose check of Alg. 2 l.14 fails (APPLYPENALTYCOST), units."""
     capture_timeout_ticks: ActionTicks
     """Longest CAPTURE approach, ticks."""
     movement_cost_per_m: NonNegative
@@ -255,17 +270,26 @@ class StartRegionConfig(Section):
 
 
 class ScenarioBReward(RewardConfig):
+    mode: Literal["outcome", "battery"]
+    """CALCULATEREWARD of Alg. 2 l.26: 'outcome' sums the decision's energy terms (costs, penalty,
+    the capture's +correct / wrong units) unclamped; 'battery' is the battery change, which the
+    clamp at capacity makes 0 for a capture on a full battery."""
     average_rate: Annotated[float, Field(gt=0, le=1)]
     """Running average of the reward (state s1, performance metric): avg += rate (r - avg)."""
 
 
 class LearnerBConfig(Section):
-    beta_input: Literal["performance", "energy"]
-    """What drives the beta schedule: the performance metric P of eq. 3.2 (the thesis, literally)
-    or the normalised battery (as in Model A)."""
+    beta_input: Literal["performance", "performance_norm", "energy"]
+    """What the thresholds en1, en2 of the beta schedule compare with: the performance metric
+    P in [0.01, 10] of eq. 3.2 ('performance', literally), the normalised performance in [0, 1]
+    that eq. 3.2 maps to P ('performance_norm'), or the normalised battery as in Model A ('energy')."""
 
 
 class FitnessBConfig(Section):
+    phase_energy_over: Literal["lived_ticks", "phase_ticks"]
+    """E_avg_norm (eqs. 2.3, 2.4) is the mean over the phases of each phase's mean battery / capacity,
+    taken over the ticks lived in it ('lived_ticks') or over all its ticks, a dead robot's reading 0
+    ('phase_ticks'). Both give 0 for a phase never reached."""
     no_capture_score: Annotated[float, Field(ge=-1, le=1)]
     """S_total_norm of a lifetime without any capture."""
 

@@ -9,14 +9,18 @@ def fitness_a(survived: np.ndarray, ticks: np.ndarray, lifetime_ticks: int, mean
     return np.where(survived, 1.0 + mean_energy, 0.5 * t_norm + 0.49 * mean_energy)
 
 
-def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_ticks: int, capacity: float) -> np.ndarray:
-    """Mean battery / capacity over the ticks lived in each phase, 0 for a phase never reached.
+def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_ticks: int, capacity: float,
+                 over: str = "lived_ticks") -> np.ndarray:
+    """Mean battery / capacity in each phase, 0 for a phase never reached: over the ticks lived in it
+    (`over="lived_ticks"`), or over all its ticks, those after a death reading 0 (`"phase_ticks"`).
 
     phase_battery: (n, phases) battery summed over each phase's lived ticks; ticks: (n,) ticks lived.
     """
     n_phases = phase_battery.shape[1]
     starts = np.arange(n_phases) * phase_ticks
     lived = np.clip(np.asarray(ticks)[:, None] - starts[None, :], 0, phase_ticks)
+    if over == "phase_ticks":
+        return phase_battery / (phase_ticks * capacity)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = phase_battery / (lived * capacity)
     return np.where(lived > 0, mean, 0.0)

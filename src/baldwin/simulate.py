@@ -99,26 +99,35 @@ def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds) -> tuple[np.ndarra
 def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True) -> PopulationResult:
     """Run one lifetime per genome row; `seeds` is one simulation seed or one per genome."""
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds)
-    n, n_phases = genomes.shape[0], len(cfg.time.phases)
-    ticks = np.zeros(n, dtype=np.int64)
-    died = np.zeros(n, dtype=np.bool_)
-    non_finite = np.zeros(n, dtype=np.bool_)
-    battery_sum = np.zeros(n)
-    module = scenario_a if cfg.scenario == "a" else scenario_b
-    counts = np.zeros((n, n_phases, module.N_COUNTS), dtype=np.int64)
-    outputs = [ticks, died, non_finite, battery_sum, counts]
+    outputs = lifetime_outputs(cfg, genomes.shape[0])
     if cfg.scenario == "a":
         params = scenario_a.params_a(cfg)
         kernel = lifetime_a.population_a_parallel if parallel else lifetime_a.population_a_serial
     else:
         params = scenario_b.params_b(cfg)
         kernel = lifetime_b.population_b_parallel if parallel else lifetime_b.population_b_serial
-        phase_battery = np.zeros((n, n_phases))
-        outputs.append(phase_battery)
     # lifetimes differ in length (early deaths): hand them out one at a time to whichever core is
     # free (a lifetime takes milliseconds, the hand-out microseconds)
     with numba.parallel_chunksize(1):
         kernel(params, genomes, arena_keys, policy_keys, *outputs)
+    return population_result(cfg, *outputs)
+
+
+def lifetime_outputs(cfg: ScenarioConfig, n: int) -> list[np.ndarray]:
+    """Zeroed output arrays of n lifetimes, in the order the population kernels fill them: ticks,
+    died, non_finite, battery_sum, counts (n, phases, columns), and in B phase_battery."""
+    n_phases = len(cfg.time.phases)
+    module = scenario_a if cfg.scenario == "a" else scenario_b
+    outputs = [np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_), np.zeros(n),
+               np.zeros((n, n_phases, module.N_COUNTS), dtype=np.int64)]
+    if cfg.scenario == "b":
+        outputs.append(np.zeros((n, n_phases)))
+    return outputs
+
+
+def population_result(cfg: ScenarioConfig, ticks, died, non_finite, battery_sum, counts, phase_battery=None) -> PopulationResult:
+    """Survival, mean energy and fitness (eqs. 2.1-2.4) of raw lifetime outputs."""
+    module = scenario_a if cfg.scenario == "a" else scenario_b
     lifetime_ticks = cfg.time.lifetime_ticks
     capacity = cfg.battery.capacity_units
     mean_energy = battery_sum / (np.maximum(ticks, 1) * capacity)
@@ -141,7 +150,7 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     rewarded = np.array([COLOURS.index(cfg.envs[name].rewarded_colour) for name in cfg.time.phases])
     correct = np.take_along_axis(captured, rewarded[None, :, None], axis=2)[:, :, 0]
     wrong = captured.sum(axis=2) - correct
-    energy = phase_energy(phase_battery, ticks, cfg.time.phase_ticks, capacity)
+    energy = phase_energy(phase_battery, ticks, cfg.time.phase_ticks, capacity, cfg.fitness.phase_energy_over)
     score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score)
     result.fitness = fitness_b(survived, ticks, lifetime_ticks, energy.mean(axis=1), score)
     result.extra = {"correct_per_phase": correct, "wrong_per_phase": wrong, "score": score, "phase_energy": energy}

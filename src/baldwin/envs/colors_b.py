@@ -22,7 +22,8 @@ class ColorsBEnv(gym.Env):
 
     ## Action space
     `MultiDiscrete([2, 3])`: the action head (0 SEARCH: rotate until the target colour is in view,
-    1 CAPTURE: drive to the nearest ColorBot in view if it has the target colour, else a penalty)
+    1 CAPTURE: drive to the ColorBot of the target colour in view, else a penalty; with
+    `actions.capture_rule = "nearest"` only when the nearest ColorBot in view has that colour)
     and the target head (0 YELLOW, 1 RED, 2 GREEN).
 
     ## Observation space
@@ -31,8 +32,8 @@ class ColorsBEnv(gym.Env):
     cone (0 when none).
 
     ## Rewards
-    The battery change over the decision divided by `reward.energy_scale_units`, the signal the
-    evolved learner's critic receives; the running average in the observation uses
+    The decision's energy divided by `reward.energy_scale_units`, the signal the evolved learner's
+    critic receives (`reward.mode`: the energy terms unclamped, or the battery change); the running average in the observation uses
     `reward.average_rate` (docs/assumptions.md, B-reward and B-average).
 
     ## Episode end
@@ -66,7 +67,8 @@ class ColorsBEnv(gym.Env):
         """A bound on |reward| of one decision, hence on its running average."""
         cfg, a = self.cfg, self.cfg.actions
         longest_drive_m = a.capture_timeout_ticks * cfg.time.tick_s * cfg.motion.forward_speed_cm_s / 100.0 * 1.5
-        energy = (a.search_cost_units + a.capture_penalty_units + abs(cfg.captures.correct_units)
+        searches = a.search_timeout_ticks if a.search_cost_per == "tick" else 1
+        energy = (a.search_cost_units * searches + a.capture_penalty_units + abs(cfg.captures.correct_units)
                   + abs(cfg.captures.wrong_units) + a.movement_cost_per_m * longest_drive_m)
         return energy / cfg.reward.energy_scale_units
 
@@ -120,7 +122,8 @@ class ColorsBEnv(gym.Env):
         first = scenario_b.COUNT_CAPTURED
         hits = np.argwhere(gained[:, first : first + len(COLOURS)] > 0)
         captured = (int(hits[0][0]), int(hits[0][1])) if len(hits) else None
-        reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
+        energy = float(w["energy_flow"]) if self.cfg.reward.mode == "outcome" else float(w["battery"]) - before
+        reward = energy / self.cfg.reward.energy_scale_units
         self._average += self.cfg.reward.average_rate * (reward - self._average)
         terminated = bool(w["died"])
         truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks

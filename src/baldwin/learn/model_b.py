@@ -43,10 +43,16 @@ def new_learner_b(genome, max_action_ticks, ticks_per_second, policy_key):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def normalised_performance(average_reward):
+    """(clamp(avg, -0.5, 2.5) + 0.5) / 3, in [0, 1] (eq. 3.2, before the mapping to P)."""
+    clamped = min(max(average_reward, REWARD_CLAMP[0]), REWARD_CLAMP[1])
+    return (clamped + 0.5) / 3.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def performance_metric(average_reward):
     """P = 0.01 + ((clamp(avg, -0.5, 2.5) + 0.5) / 3) 9.99, in [0.01, 10] (eq. 3.2)."""
-    clamped = min(max(average_reward, REWARD_CLAMP[0]), REWARD_CLAMP[1])
-    return P_MIN + ((clamped + 0.5) / 3.0) * P_SPAN
+    return P_MIN + normalised_performance(average_reward) * P_SPAN
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -20,6 +20,14 @@ def modulated_beta(x, en1, en2, beta1, beta2, beta3):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def beta_zone(x, en1, en2):
+    """Segment of the beta schedule that input x falls in: 0 (x <= en1), 1 (up to en2), 2 (above)."""
+    if x <= en1:
+        return 0
+    return 1 if x <= en2 else 2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def softmax(logits, beta, probs, start, stop):
     """probs[start:stop] = exp(beta P_a) / sum_j exp(beta P_j) (eq. 3.1), shifted by the max for stability.
 

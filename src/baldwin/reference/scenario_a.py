@@ -17,6 +17,7 @@ from baldwin.evolve.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
+BETA_ZONES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
 
 
 @dataclass
@@ -53,7 +54,9 @@ class World(LifetimeClock):
         self.phase = -1
         self.env = ""
         n_phases = len(cfg.time.phases)
-        self.counts = {name: [0] * n_phases for name in ("SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY")}
+        names = ["SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY", "TICKS_SEARCH", "TICKS_WAIT", "TICKS_CAPTURE",
+                 "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"]
+        self.counts = {name: [0] * n_phases for name in names}
         self.start_tick()
 
     # --- sensing ---------------------------------------------------------------------------
@@ -62,10 +65,13 @@ class World(LifetimeClock):
         """(range, bearing) as ARGoS's RAB sensor reports an active pack, or None out of range."""
         return self.robot.rab_reading(pack.x, pack.y, self.cfg.sensor.range_m)
 
-    def nearest_visible(self) -> Sighting | None:
+    def nearest_visible(self, recharging_too: bool = False) -> Sighting | None:
+        """The nearest available pack in view; with `recharging_too` also the current environment's
+        recharging packs (they stand where they were)."""
         best = None
         for pack in self.packs:
-            reading = self.robot.sees(pack.x, pack.y, self.cfg) if pack.active else None
+            seen = pack.active or (recharging_too and pack.env == self.env)
+            reading = self.robot.sees(pack.x, pack.y, self.cfg) if seen else None
             if reading is not None and (best is None or reading[0] < best.distance):
                 best = Sighting(pack, *reading)
         return best
@@ -82,10 +88,13 @@ class World(LifetimeClock):
         for pack in self.packs:
             if not pack.active and pack.env == self.env and pack.ready_tick <= self.tick:
                 pack.active = True
-        self.sighting = self.nearest_visible()
+        self.sighting = self.nearest_visible()  # hasBattery, distance and angle of Alg. 1 l.2
+        self.distance_sighting = self.nearest_visible(self.cfg.sensor.recharging_packs_in_distance)
 
     def observation(self) -> list[float]:
-        distance = 1.0 if self.sighting is None else self.sighting.distance / self.cfg.sensor.range_m
+        """bias, battery / MAX, distance to the nearest pack in view / range, 1.0 if none (3.1)."""
+        seen = self.distance_sighting
+        distance = 1.0 if seen is None else seen.distance / self.cfg.sensor.range_m
         return [1.0, self.battery / self.cfg.battery.capacity_units, distance]
 
     # --- actions (Alg. 1 phase 2) ----------------------------------------------------------
@@ -93,7 +102,9 @@ class World(LifetimeClock):
     def run_action(self, action: int) -> int:
         """Run one action to its end; returns its duration in ticks."""
         cfg, a = self.cfg, self.cfg.actions
-        self.counts[("SEARCH", "WAIT", "CAPTURE")[action]][self.phase] += 1
+        name = ("SEARCH", "WAIT", "CAPTURE")[action]
+        self.counts[name][self.phase] += 1
+        start_phase = self.phase
         self.current = (action, -1)
         ticks = 0
         while True:
@@ -129,10 +140,11 @@ class World(LifetimeClock):
             moved = self.robot.drive(cfg, v_left, v_right)
             if action == CAPTURE:
                 self.battery -= env.movement_cost_per_m * moved
-            if self.end_tick():
-                return ticks
-            self.start_tick()
-            if ended:
+            over = self.end_tick()
+            if not over:
+                self.start_tick()
+            if over or ended:
+                self.counts[f"TICKS_{name}"][start_phase] += ticks
                 return ticks
 
 
@@ -191,6 +203,7 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
         probs, hidden = chosen
         action = sample(probs, u)
         decisions.append((world.tick, action))
+        world.counts[BETA_ZONES[agent.beta_zone(s[1])]][world.phase] += 1
         if recorder is not None:
             recorder.decision(world, action, -1, probs, agent.beta(s[1]), agent.value(s))
         before = world.battery

@@ -15,6 +15,7 @@ from baldwin.evolve.genome import LAYOUT_B
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, CAPTURE = 0, 1
+BETA_ZONES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
 
 
 @dataclass
@@ -48,7 +49,8 @@ class World(LifetimeClock):
         self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
         n = len(cfg.time.phases)
         self.phase_battery = [0.0] * n
-        names = ["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS] + ["PENALTY"]
+        names = (["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS]
+                 + ["PENALTY", "TICKS_SEARCH", "TICKS_CAPTURE", "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"])
         self.counts = {name: [0] * n for name in names}
         self.start_tick()
 
@@ -103,13 +105,23 @@ class World(LifetimeClock):
             if any((r.x - b.x) * (r.x - b.x) + (r.y - b.y) * (r.y - b.y) < contact * contact for b in self.bots):
                 r.x, r.y = x0, y0
 
+    def capture_sighting(self, target: int) -> Sighting | None:
+        """What CAPTURE(target) drives to, or None when Alg. 2 l.14's check fails."""
+        if self.cfg.actions.capture_rule == "nearest":
+            seen = self.nearest
+            return seen if seen is not None and seen.bot.colour == target else None
+        return self.nearest_of[target]
+
     def run_action(self, action: int, target: int) -> int:
-        """Run one (action, target colour) decision to its end (Alg. 2 l.9-22); returns its ticks."""
+        """Run one (action, target colour) decision to its end (Alg. 2 l.9-22); returns its ticks.
+        `self.outcome` sums its energy terms before the clamp at capacity."""
         cfg, a = self.cfg, self.cfg.actions
-        phase = self.phase
-        self.counts[("SEARCH", "CAPTURE")[action]][phase] += 1
-        self.counts[f"TARGET_{COLOURS[target]}"][phase] += 1
+        start_phase = self.phase
+        name = ("SEARCH", "CAPTURE")[action]
+        self.counts[name][start_phase] += 1
+        self.counts[f"TARGET_{COLOURS[target]}"][start_phase] += 1
         self.current = (action, target)
+        self.outcome = 0.0
         ticks = 0
         while True:
             ticks += 1
@@ -117,8 +129,9 @@ class World(LifetimeClock):
             v_left = v_right = 0.0
             x0, y0 = self.robot.x, self.robot.y
             if action == SEARCH:
-                if ticks == 1:
+                if ticks == 1 or a.search_cost_per == "tick":
                     self.battery -= a.search_cost_units
+                    self.outcome -= a.search_cost_units
                 if self.nearest_of[target] is not None:
                     ended = True
                 else:
@@ -126,14 +139,16 @@ class World(LifetimeClock):
                     v_left, v_right = -speed, speed
                     ended = ticks >= a.search_timeout_ticks
             else:
-                seen = self.nearest
-                if seen is None or seen.bot.colour != target:
+                seen = self.capture_sighting(target)
+                if seen is None:
                     self.battery -= a.capture_penalty_units
+                    self.outcome -= a.capture_penalty_units
                     self.counts["PENALTY"][phase] += 1
                     ended = True
                 elif seen.distance <= cfg.bots.capture_radius_m:
                     gain = cfg.captures.correct_units if target == self.rewarded_colour else cfg.captures.wrong_units
                     self.battery = min(cfg.battery.capacity_units, self.battery + gain)
+                    self.outcome += gain
                     seen.bot.active = False
                     seen.bot.ready_tick = self.tick + cfg.bots.reactivation_ticks
                     self.counts[f"CAPTURED_{COLOURS[target]}"][phase] += 1
@@ -148,13 +163,16 @@ class World(LifetimeClock):
                 self.collide(x0, y0)
             if action == CAPTURE:
                 dx, dy = self.robot.x - x0, self.robot.y - y0
-                self.battery -= a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+                cost = a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+                self.battery -= cost
+                self.outcome -= cost
             if self.battery > 0.0:
                 self.phase_battery[phase] += self.battery
-            if self.end_tick():
-                return ticks
-            self.start_tick()
-            if ended:
+            over = self.end_tick()
+            if not over:
+                self.start_tick()
+            if over or ended:
+                self.counts[f"TICKS_{name}"][start_phase] += ticks
                 return ticks
 
 
@@ -187,10 +205,13 @@ class ActorCriticB(ActorCritic):
         return True
 
 
-def performance(average_reward: float) -> float:
-    """P of eq. 3.2."""
-    clamped = min(max(average_reward, -0.5), 2.5)
-    return 0.01 + ((clamped + 0.5) / 3.0) * 9.99
+def beta_input(cfg: ScenarioBConfig, world: World, average_reward: float) -> float:
+    """What the beta schedule's thresholds compare with (learner.beta_input): P of eq. 3.2, the
+    normalised performance that eq. 3.2 maps to P, or battery / capacity."""
+    if cfg.learner.beta_input == "energy":
+        return world.battery / cfg.battery.capacity_units
+    normalised = (min(max(average_reward, -0.5), 2.5) + 0.5) / 3.0
+    return normalised if cfg.learner.beta_input == "performance_norm" else 0.01 + normalised * 9.99
 
 
 @dataclass
@@ -218,8 +239,8 @@ def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None 
     decisions = []
     non_finite = False
     while True:
-        beta_input = world.battery / cfg.battery.capacity_units if cfg.learner.beta_input == "energy" else performance(average)
-        chosen = agent.policy(s, agent.beta(beta_input))
+        x = beta_input(cfg, world, average)
+        chosen = agent.policy(s, agent.beta(x))
         u_action, u_target = policy_rng.uniform(), policy_rng.uniform()
         if chosen is None:
             non_finite = True
@@ -227,13 +248,15 @@ def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None 
         p_action, p_target, hidden = chosen
         action, target = sample(p_action, u_action), sample(p_target, u_target)
         decisions.append((world.tick, action, target))
+        world.counts[BETA_ZONES[agent.beta_zone(x)]][world.phase] += 1
         if recorder is not None:
-            recorder.decision(world, action, target, p_action + p_target, agent.beta(beta_input), agent.value(s))
+            recorder.decision(world, action, target, p_action + p_target, agent.beta(x), agent.value(s))
         before = world.battery
         ticks = world.run_action(action, target)
         if world.over:
             break
-        reward = (world.battery - before) / cfg.reward.energy_scale_units
+        energy = world.outcome if cfg.reward.mode == "outcome" else world.battery - before
+        reward = energy / cfg.reward.energy_scale_units
         average += cfg.reward.average_rate * (reward - average)
         s_next = world.observation(average)
         if not agent.learn(s, action, target, p_action, p_target, hidden, reward, ticks / cfg.time.ticks_per_second, s_next):

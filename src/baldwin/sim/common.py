@@ -16,6 +16,10 @@ import numpy as np
 from baldwin import rng
 from baldwin.config import MAX_PHASES
 
+BETA_ZONE_NAMES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
+"""Counter columns of the decisions whose beta input fell in each segment of the beta schedule
+(learn/policy.py: beta_zone), so that a report can show which of en1, en2, beta1-3 acted."""
+
 ROBOT_FIELDS = [
     ("tick", np.int64),  # the tick about to run
     ("phase", np.int64),

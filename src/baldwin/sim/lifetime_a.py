@@ -12,8 +12,9 @@ import numpy as np
 from baldwin import rng
 from baldwin.learn.learner import advance_state
 from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
+from baldwin.learn.policy import beta_zone
 from baldwin.sim.common import lifetime_over
-from baldwin.sim.scenario_a import new_world_a, observe_a, run_action
+from baldwin.sim.scenario_a import COUNT_BETA, new_world_a, observe_a, run_action
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -42,6 +43,7 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
             decision_log[decisions, 0] = w.tick
             decision_log[decisions, 1] = action
         decisions += 1
+        w.counts[w.phase, COUNT_BETA + beta_zone(m.s[1], m.en1, m.en2)] += 1
         battery_before = w.battery
         ticks = run_action(w, p, action)  # Alg. 1 l.8-19
         if lifetime_over(w, p):  # Alg. 1 l.27: nothing left to learn for

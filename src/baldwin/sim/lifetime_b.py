@@ -8,9 +8,27 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.learn.learner import advance_state
-from baldwin.learn.model_b import learn_b, new_learner_b, performance_metric, select_b
+from baldwin.learn.model_b import learn_b, new_learner_b, normalised_performance, performance_metric, select_b
+from baldwin.learn.policy import beta_zone
 from baldwin.sim.common import lifetime_over
-from baldwin.sim.scenario_b import new_world_b, observe_b, run_action_b
+from baldwin.sim.scenario_b import (
+    BETA_ENERGY,
+    BETA_PERFORMANCE_NORM,
+    COUNT_BETA,
+    new_world_b,
+    observe_b,
+    run_action_b,
+)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def beta_input_b(w, p, average_reward):
+    """What the thresholds of the beta schedule compare with (config learner.beta_input, 3.2)."""
+    if p.beta_input == BETA_ENERGY:
+        return w.battery / p.capacity
+    if p.beta_input == BETA_PERFORMANCE_NORM:
+        return normalised_performance(average_reward)
+    return performance_metric(average_reward)  # eq. 3.2
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -30,7 +48,7 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
     non_finite = False
     decisions = 0
     while True:
-        beta_input = w.battery / p.capacity if p.beta_from_energy else performance_metric(m.average_reward)
+        beta_input = beta_input_b(w, p, m.average_reward)
         u_action = rng.next_uniform(m.rng)
         u_target = rng.next_uniform(m.rng)
         action, target = select_b(m, beta_input, u_action, u_target)  # Alg. 2 l.3-8
@@ -42,11 +60,13 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
             decision_log[decisions, 1] = action
             decision_log[decisions, 2] = target
         decisions += 1
+        w.counts[w.phase, COUNT_BETA + beta_zone(beta_input, m.en1, m.en2)] += 1
         battery_before = w.battery
         ticks = run_action_b(w, p, action, target)  # Alg. 2 l.9-22
         if lifetime_over(w, p):  # Alg. 2 l.32
             break
-        reward = (w.battery - battery_before) / p.reward_scale  # Alg. 2 l.26
+        energy = w.energy_flow if p.reward_from_outcome else w.battery - battery_before
+        reward = energy / p.reward_scale  # Alg. 2 l.26
         m.average_reward += p.average_rate * (reward - m.average_reward)
         observe_b(w, p, m.average_reward, m.s_next)
         if not learn_b(m, action, target, reward, ticks):  # Alg. 2 l.27-28

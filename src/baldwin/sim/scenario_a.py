@@ -21,7 +21,14 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import MAX_ENVS, MAX_PACKS, MAX_PHASES, ScenarioAConfig
-from baldwin.sim.common import COMMON_PARAM_FIELDS, ROBOT_FIELDS, close_tick, fill_common_params, place_robot
+from baldwin.sim.common import (
+    BETA_ZONE_NAMES,
+    COMMON_PARAM_FIELDS,
+    ROBOT_FIELDS,
+    close_tick,
+    fill_common_params,
+    place_robot,
+)
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
 
@@ -29,10 +36,13 @@ SEARCH, WAIT, CAPTURE = 0, 1, 2
 ACTION_NAMES = ("SEARCH", "WAIT", "CAPTURE")
 N_ACTIONS = 3
 
-# Columns of the per-phase counters of a lifetime (rows are phases).
+# Columns of the per-phase counters of a lifetime (rows are phases): selections per action,
+# captures, penalties, ticks spent per action, decisions per beta zone.
 COUNT_SEARCH, COUNT_WAIT, COUNT_CAPTURE, COUNT_CAPTURED, COUNT_PENALTY = 0, 1, 2, 3, 4
-COUNT_NAMES = ACTION_NAMES + ("CAPTURED", "PENALTY")
-N_COUNTS = 5
+COUNT_TICKS = 5  # + action
+COUNT_BETA = 8  # + zone
+COUNT_NAMES = ACTION_NAMES + ("CAPTURED", "PENALTY") + tuple(f"TICKS_{a}" for a in ACTION_NAMES) + BETA_ZONE_NAMES
+N_COUNTS = len(COUNT_NAMES)
 
 PARAMS_A = np.dtype(
     COMMON_PARAM_FIELDS
@@ -57,6 +67,7 @@ PARAMS_A = np.dtype(
         ("pack_jitter_m", np.float64),
         ("pack_half_width_m", np.float64),
         ("pack_half_length_m", np.float64),
+        ("recharging_in_distance", np.bool_),
     ],
     align=True,
 )
@@ -68,6 +79,7 @@ WORLD_A = np.dtype(
         ("pack_y", np.float64, (MAX_PACKS,)),
         ("pack_active", np.uint8, (MAX_PACKS,)),  # 1 = active (numba records hold no bool arrays)
         ("pack_ready_tick", np.int64, (MAX_PACKS,)),  # an inactive pack of the env reactivates then
+        ("seen_d2", np.float64),  # nearest pack in view for the distance input s2, inf if none
         ("counts", np.int64, (MAX_PHASES, N_COUNTS)),
     ],
     align=True,
@@ -105,6 +117,7 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     p["pack_y0"][:n] = [k.y_m for k in cfg.packs.layout]
     p["pack_jitter_m"] = cfg.packs.position_jitter_m
     p["pack_half_width_m"], p["pack_half_length_m"] = half_w, half_l
+    p["recharging_in_distance"] = cfg.sensor.recharging_packs_in_distance
     return params
 
 
@@ -143,7 +156,9 @@ def enter_tick(w, p):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def sense(w, p):
-    """Pack reactivation and the nearest visible pack at the start of tick w.tick.
+    """Pack reactivation, the nearest available pack in view (hasBattery, Alg. 1 l.2) and the
+    nearest pack in view for the distance input (the same, or with `recharging_in_distance` also a
+    recharging one) at the start of tick w.tick.
 
     Only ticks that read the sensors call it; a reactivation it finds due is the same whether it is
     applied at the due tick or later, because nothing reads a pack's state in between.
@@ -154,10 +169,15 @@ def sense(w, p):
     range_sq, cone_cos_sq = p.range_sq, p.cone_cos_sq
     nearest = -1
     nearest_d2 = math.inf
+    recharging_d2 = math.inf
     for j in range(p.env_pack_count[env]):  # other environments' packs are all inactive
         k = p.env_packs[env, j]
         if w.pack_active[k] == 0:
             if w.pack_ready_tick[k] > t:
+                if p.recharging_in_distance:
+                    d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
+                    if d2 >= 0.0 and d2 < recharging_d2:
+                        recharging_d2 = d2
                 continue
             w.pack_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
@@ -166,23 +186,26 @@ def sense(w, p):
             nearest_d2 = d2
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
+    w.seen_d2 = min(nearest_d2, recharging_d2)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def observe_a(w, p, s):
-    """Model A state (3.1): bias, battery / MAX, distance to the nearest visible pack / range (1 if none)."""
+    """Model A state (3.1): bias, battery / MAX, distance to the nearest pack in view / range (1 if none)."""
     s[0] = 1.0
     s[1] = w.battery / p.capacity
-    s[2] = math.sqrt(w.nearest_d2) / p.range_m if w.nearest >= 0 else 1.0
+    s[2] = math.sqrt(w.seen_d2) / p.range_m if w.seen_d2 < math.inf else 1.0
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def run_action(w, p, action):
     """Execute `action` from the current tick to its end (or the end of the life); returns its ticks.
 
-    `w.counts[phase, column]` accumulates selections per action, captures and penalties.
+    `w.counts[phase, column]` accumulates selections and ticks per action (in the phase the action
+    started), captures and penalties (in the phase of their tick).
     """
-    w.counts[w.phase, action] += 1
+    start_phase = w.phase
+    w.counts[start_phase, action] += 1
     ticks_done = 0
     ahead_pack = -1  # the pack whose world-frame direction `ahead_angle` was computed last tick
     ahead_angle = 0.0
@@ -233,12 +256,14 @@ def run_action(w, p, action):
                 ahead_pack = w.nearest  # where it overlaps the sensing instead of waiting for it
                 ahead_angle = math.atan2(w.pack_y[ahead_pack] - w.y, w.pack_x[ahead_pack] - w.x)
         if close_tick(w, p):  # Alg. 1 l.27
-            return ticks_done
+            break
         enter_tick(w, p)
         if ended or action != SEARCH:  # a SEARCH under way reads no sensor
             sense(w, p)
         if ended:
-            return ticks_done
+            break
+    w.counts[start_phase, COUNT_TICKS + action] += ticks_done
+    return ticks_done
 
 
 @nb.njit(cache=True, error_model="numpy")

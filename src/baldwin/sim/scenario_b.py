@@ -22,7 +22,14 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import COLOURS, MAX_BOTS, MAX_ENVS, MAX_PHASES, ScenarioBConfig
-from baldwin.sim.common import COMMON_PARAM_FIELDS, ROBOT_FIELDS, close_tick, fill_common_params, place_robot
+from baldwin.sim.common import (
+    BETA_ZONE_NAMES,
+    COMMON_PARAM_FIELDS,
+    ROBOT_FIELDS,
+    close_tick,
+    fill_common_params,
+    place_robot,
+)
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2
 
@@ -32,13 +39,20 @@ YELLOW, RED, GREEN = 0, 1, 2
 N_COLOURS = 3
 
 # Columns of the per-phase counters (rows are phases): selections per action, target-head choices,
-# captures per colour, penalties.
+# captures per colour, penalties, ticks spent per action, decisions per beta zone.
 COUNT_SEARCH, COUNT_CAPTURE = 0, 1
 COUNT_TARGET = 2  # + colour
 COUNT_CAPTURED = 5  # + colour
 COUNT_PENALTY = 8
-COUNT_NAMES = ACTION_NAMES + tuple(f"TARGET_{c}" for c in COLOURS) + tuple(f"CAPTURED_{c}" for c in COLOURS) + ("PENALTY",)
+COUNT_TICKS = 9  # + action
+COUNT_BETA = 11  # + zone
+COUNT_NAMES = (ACTION_NAMES + tuple(f"TARGET_{c}" for c in COLOURS) + tuple(f"CAPTURED_{c}" for c in COLOURS)
+               + ("PENALTY",) + tuple(f"TICKS_{a}" for a in ACTION_NAMES) + BETA_ZONE_NAMES)
 N_COUNTS = len(COUNT_NAMES)
+
+# What drives the beta schedule (config learner.beta_input)
+BETA_INPUTS = ("performance", "performance_norm", "energy")
+BETA_PERFORMANCE, BETA_PERFORMANCE_NORM, BETA_ENERGY = 0, 1, 2
 
 PARAMS_B = np.dtype(
     COMMON_PARAM_FIELDS
@@ -61,7 +75,10 @@ PARAMS_B = np.dtype(
         ("bot_y0", np.float64, (MAX_BOTS,)),
         ("bot_jitter_m", np.float64),
         ("average_rate", np.float64),
-        ("beta_from_energy", np.bool_),  # the alternative to eq. 3.2's performance metric
+        ("beta_input", np.int64),  # one of BETA_INPUTS
+        ("search_cost_every_tick", np.bool_),  # else once per selection
+        ("capture_nearest_only", np.bool_),  # capture_rule "nearest", else "target"
+        ("reward_from_outcome", np.bool_),  # reward.mode "outcome", else "battery"
     ],
     align=True,
 )
@@ -74,6 +91,8 @@ WORLD_B = np.dtype(
         ("bot_active", np.uint8, (MAX_BOTS,)),  # 1 = LEDs on (numba records hold no bool arrays)
         ("bot_ready_tick", np.int64, (MAX_BOTS,)),
         ("colour_d2", np.float64, (N_COLOURS,)),  # nearest visible ColorBot of each colour, inf if none
+        ("colour_nearest", np.int64, (N_COLOURS,)),  # ... and its index, -1 if none
+        ("energy_flow", np.float64),  # the current decision's energy terms, unclamped (reward.mode "outcome")
         ("sensed_x", np.float64),  # the pose of the last full sensing ...
         ("sensed_y", np.float64),
         ("sensed_heading", np.float64),
@@ -112,7 +131,10 @@ def params_b(cfg: ScenarioBConfig) -> np.ndarray:
     p["bot_y0"][:n] = [b.y_m for b in cfg.bots.layout]
     p["bot_jitter_m"] = cfg.bots.position_jitter_m
     p["average_rate"] = cfg.reward.average_rate
-    p["beta_from_energy"] = cfg.learner.beta_input == "energy"
+    p["beta_input"] = BETA_INPUTS.index(cfg.learner.beta_input)
+    p["search_cost_every_tick"] = a.search_cost_per == "tick"
+    p["capture_nearest_only"] = a.capture_rule == "nearest"
+    p["reward_from_outcome"] = cfg.reward.mode == "outcome"
     return params
 
 
@@ -166,6 +188,7 @@ def sense(w, p):
     nearest_d2 = math.inf
     for c in range(N_COLOURS):
         w.colour_d2[c] = math.inf
+        w.colour_nearest[c] = -1
     for k in range(p.n_bots):
         if w.bot_active[k] == 0:
             if w.bot_ready_tick[k] > t:
@@ -177,6 +200,7 @@ def sense(w, p):
             c = p.bot_colour[k]
             if d2 < w.colour_d2[c]:
                 w.colour_d2[c] = d2
+                w.colour_nearest[c] = k
             if d2 < nearest_d2:
                 nearest = k
                 nearest_d2 = d2
@@ -229,10 +253,26 @@ def push_out_of_bots(w, p, x0, y0):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def capture_target(w, p, target):
+    """The ColorBot a CAPTURE of `target` drives to this tick, or -1 when Alg. 2 l.14's check fails:
+    with capture_rule "target" the nearest ColorBot of that colour in view; with "nearest" the
+    nearest ColorBot in view, if it has that colour."""
+    if p.capture_nearest_only:
+        k = w.nearest
+        return k if k >= 0 and p.bot_colour[k] == target else -1
+    return w.colour_nearest[target]
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def run_action_b(w, p, action, target):
-    """Execute (`action`, `target` colour) from the current tick to its end; returns its ticks."""
-    w.counts[w.phase, action] += 1
-    w.counts[w.phase, COUNT_TARGET + target] += 1
+    """Execute (`action`, `target` colour) from the current tick to its end; returns its ticks.
+
+    `w.energy_flow` sums the decision's energy terms before the clamp at capacity.
+    """
+    start_phase = w.phase
+    w.counts[start_phase, action] += 1
+    w.counts[start_phase, COUNT_TARGET + target] += 1
+    w.energy_flow = 0.0
     ticks_done = 0
     while True:
         t = w.tick
@@ -241,8 +281,9 @@ def run_action_b(w, p, action, target):
         ended = False
         ticks_done += 1
         if action == SEARCH:  # rotate until the prioritised colour is in view (Alg. 2 l.10-12)
-            if ticks_done == 1:
+            if ticks_done == 1 or p.search_cost_every_tick:
                 w.battery -= p.search_cost
+                w.energy_flow -= p.search_cost
             if w.colour_d2[target] < math.inf:
                 ended = True
             else:
@@ -250,14 +291,16 @@ def run_action_b(w, p, action, target):
                 v_right = p.search_speed_m_s
                 ended = ticks_done >= p.search_timeout_ticks
         else:  # CAPTURE (Alg. 2 l.13-20)
-            k = w.nearest
-            if k < 0 or p.bot_colour[k] != target:  # no ColorBot, or the wrong one, nearest in view
+            k = capture_target(w, p, target)
+            if k < 0:  # Alg. 2 l.14-16: no target, or the wrong one
                 w.battery -= p.capture_penalty
+                w.energy_flow -= p.capture_penalty
                 w.counts[w.phase, COUNT_PENALTY] += 1
                 ended = True
-            elif w.nearest_d2 <= p.capture_radius_sq:
-                rewarded = p.env_colour[w.env] == target
-                w.battery = min(p.capacity, w.battery + (p.correct_units if rewarded else p.wrong_units))
+            elif w.colour_d2[target] <= p.capture_radius_sq:
+                gain = p.correct_units if p.env_colour[w.env] == target else p.wrong_units
+                w.battery = min(p.capacity, w.battery + gain)
+                w.energy_flow += gain
                 w.bot_active[k] = 0
                 w.bot_ready_tick[k] = t + p.reactivation_ticks
                 w.bots_changed = True
@@ -276,15 +319,19 @@ def run_action_b(w, p, action, target):
         if action == CAPTURE:  # movement cost per metre actually driven in this tick
             dx = w.x - x0
             dy = w.y - y0
-            w.battery -= p.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+            moved_cost = p.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+            w.battery -= moved_cost
+            w.energy_flow -= moved_cost
         if w.battery > 0.0:
             w.phase_battery_sum[w.phase] += w.battery
         if close_tick(w, p):  # Alg. 2 l.32
-            return ticks_done
+            break
         enter_tick(w, p)
         sense(w, p)
         if ended:
-            return ticks_done
+            break
+    w.counts[start_phase, COUNT_TICKS + action] += ticks_done
+    return ticks_done
 
 
 @nb.njit(cache=True)
