@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from baldwin.errors import BaldwinError
+from baldwin.protocol import TEST_SEEDS
 
 try:  # typer vendors click from 0.2x on; older releases use click itself
     from typer._click.exceptions import ClickException
@@ -28,8 +29,6 @@ out = Console()
 
 SCENARIO_HELP = "Scenario: a, b, or a path to a scenario TOML file."
 BACKEND_HELP = "threads (all cores, default), serial, or ray."
-TEST_SEEDS = "1000-1029"
-"""The thesis's test seeds (4.2.1), never used in training."""
 RAY_HELP = "With --backend ray: a cluster address (or 'auto'); default: RAY_ADDRESS, else a private local Ray."
 
 
@@ -86,6 +85,32 @@ def simulate(
     out.print(table)
     if "score" in result:
         out.print(f"capture score S_total_norm {result['score']:+.3f}")
+
+
+@app.command()
+def baselines(
+    scenario: str = typer.Argument(..., help=SCENARIO_HELP),
+    seeds: str = typer.Option(TEST_SEEDS, "--seeds", help="Simulation seeds: a range or a list."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+):
+    """Scripted strategies (baldwin.sim.scripted) on the seeds: survival, fitness, mean energy."""
+    from baldwin.baselines import run_baselines
+    from baldwin.config import load_scenario
+    from baldwin.protocol import parse_seeds
+
+    cfg = load_scenario(scenario)
+    report = run_baselines(cfg, parse_seeds(seeds))
+    if as_json:
+        print(json.dumps(report))
+        return
+    table = Table("strategy", "survival", "fitness", "mean energy",
+                  title=f"Scenario {cfg.scenario}: scripted strategies on {len(report['seeds'])} seeds")
+    for name, row in report["policies"].items():
+        table.add_row(name, f"{row['survival']:.0%}", f"{row['fitness']:.3f}", f"{row['mean_energy']:.3f}")
+    out.print(table)
+    for env, scores in report.get("environments", {}).items():
+        shown = ", ".join(f"{name} {value:.3f}" for name, value in scores.items())
+        out.print(f"{env} only: {shown}; phase-oracle plays {report['oracle'][env]} there")
 
 
 @app.command()
@@ -253,6 +278,34 @@ def reproduce(
         runner.close()
     index = write_report(out)
     log.print(f"report: {index} ({time.perf_counter() - started:.0f} s)")
+
+
+@app.command()
+def calibrate(
+    scenario: str = typer.Argument(..., help=SCENARIO_HELP),
+    out: Path = typer.Option(..., "--out", help="Study directory (Optuna SQLite study, calibration.json, best.toml); rerun to resume."),
+    trials: int = typer.Option(40, "--trials", help="Settings to evaluate in all, counting those the study already holds."),
+    campaign_trials: int = typer.Option(3, "--campaign-trials", help="GA trials of each evaluation's campaign."),
+    generations: int = typer.Option(50, "--generations", help="Generations per GA trial (the last stands for the thesis's 50)."),
+    population: int = typer.Option(100, "--population", help="Individuals per generation."),
+    seed: int = typer.Option(0, "--seed", help="Seeds the sampler, the campaigns and the checks."),
+    noise_repeats: int = typer.Option(3, "--noise-repeats", help="Extra campaign seeds for the best and the shipped setting."),
+    space: Optional[Path] = typer.Option(None, "--space", help="A TOML file replacing the built-in search space (docs/calibration.md)."),
+    fix: Optional[list[str]] = typer.Option(None, "--fix", help="Pin a scenario key, key=value (repeatable); it is not searched."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary (calibration.json) as one JSON object."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress lines."),
+):
+    """Fit a scenario's open constants to the thesis's eight shared numbers (Optuna, resumable)."""
+    from baldwin.calibration import Budget, calibrate as run_calibration, render
+
+    log = Console(stderr=True, soft_wrap=True)
+    budget = Budget(trials=trials, campaign_trials=campaign_trials, generations=generations, population=population,
+                    seed=seed, noise_repeats=noise_repeats)
+    summary = run_calibration(scenario, out, budget, space, fix or [], on_event=None if quiet else log.print)
+    if as_json:
+        print(json.dumps(summary))
+    else:
+        render(summary, Console())
 
 
 def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: int):

@@ -18,6 +18,9 @@ from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
 from baldwin.simulate import MAX_SEED, count_names
+
+TEST_SEEDS = "1000-1029"
+"""The thesis's test seeds (4.2.1), never used in training."""
 from baldwin.store import write_atomically
 
 COHORTS = ("first", "last")  # generation 1, the last generation

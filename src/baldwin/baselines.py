@@ -1,0 +1,113 @@
+"""Scripted strategies on the test seeds, and the task design of 2.1.1 / 2.1.2 as checkable facts.
+
+`run_baselines` plays each strategy of sim/scripted.py on the same seeds through the same world
+kernels as the learners and scores it with the same fitness (eqs. 2.1-2.4). `task_design_violations`
+states what the thesis's task design says must hold between them (docs/assumptions.md [design]):
+
+  A  wait-by-pack beats search-capture in worlds of ENV2 only, and loses in worlds of ENV1 only;
+     phase-oracle beats every fixed strategy over a lifetime;
+  B  capture-rewarded beats capture-any by at least 0.5 fitness and in survival; capture-wrong dies.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from baldwin.config import ScenarioConfig, scenario_from_dict
+from baldwin.protocol import TEST_SEEDS, parse_seeds
+from baldwin.sim import scenario_a, scenario_b, scripted
+from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, seed_keys
+
+DESIGN_MARGIN_B = 0.5
+"""Fitness by which capture-rewarded must beat capture-any (issue 10, point 3)."""
+
+
+def strategies(cfg: ScenarioConfig) -> tuple[str, ...]:
+    return scripted.STRATEGIES_A if cfg.scenario == "a" else scripted.STRATEGIES_B
+
+
+def one_environment(cfg: ScenarioConfig, env: str) -> ScenarioConfig:
+    """The same world with every phase in environment `env`."""
+    data = cfg.model_dump(mode="json")
+    data["time"]["phases"] = [env] * len(cfg.time.phases)
+    return scenario_from_dict(data, f"{cfg.scenario} with {env} only")
+
+
+def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str] | None = None) -> PopulationResult:
+    """One lifetime of `strategy` per seed. A's phase-oracle plays env_strategy[env] in each env."""
+    names = strategies(cfg)
+    if strategy not in names:
+        raise ValueError(f"unknown strategy {strategy!r} for scenario {cfg.scenario}: use one of {', '.join(names)}")
+    seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
+    arena_keys, policy_keys = seed_keys(seeds)
+    outputs = lifetime_outputs(cfg, len(seeds))
+    code = names.index(strategy)
+    with numba.parallel_chunksize(1):
+        if cfg.scenario == "a":
+            table = env_strategy or {}
+            plays = np.array([names.index(table.get(env, "search-capture")) for env in cfg.env_names], dtype=np.int64)
+            give_up = max(e.reactivation_ticks for e in cfg.envs.values())
+            scripted.scripted_population_a(scenario_a.params_a(cfg), code, plays, give_up, arena_keys, policy_keys, *outputs)
+        else:
+            scripted.scripted_population_b(scenario_b.params_b(cfg), code, arena_keys, policy_keys, *outputs)
+    return population_result(cfg, *outputs)
+
+
+def summary(result: PopulationResult) -> dict[str, float]:
+    return {"survival": float(result.survived.mean()), "fitness": float(result.fitness.mean()),
+            "mean_energy": float(result.mean_energy.mean())}
+
+
+FIXED_A = ("search-capture", "wait-by-pack")
+
+
+def environment_scores(cfg: ScenarioConfig, seeds) -> dict[str, dict[str, float]]:
+    """Scenario A: mean fitness of each fixed strategy of FIXED_A in a world of each environment only."""
+    return {env: {s: summary(play(one_environment(cfg, env), s, seeds))["fitness"] for s in FIXED_A}
+            for env in cfg.env_names}
+
+
+def run_baselines(cfg: ScenarioConfig, seeds=None) -> dict:
+    """{"scenario", "seeds", "policies": {strategy: {survival, fitness, mean_energy}}}. For A also
+    "environments": each fixed strategy's fitness in one-environment worlds, and "oracle": the one
+    with the higher fitness there, which phase-oracle plays in that environment."""
+    seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
+    report: dict = {"scenario": cfg.scenario, "seeds": seeds, "policies": {}}
+    table = None
+    if cfg.scenario == "a":
+        report["environments"] = environment_scores(cfg, seeds)
+        table = report["oracle"] = {env: max(s, key=s.get) for env, s in report["environments"].items()}
+    for name in strategies(cfg):
+        report["policies"][name] = summary(play(cfg, name, seeds, table))
+    return report
+
+
+def task_design_violations(cfg: ScenarioConfig, seeds=None) -> list[str]:
+    """What of the task design (module docstring) does not hold in `cfg`; empty when all does."""
+    seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
+    report = run_baselines(cfg, seeds)
+    policies = report["policies"]
+    bad = []
+    if cfg.scenario == "a":
+        for env, winner in (("ENV1", "search-capture"), ("ENV2", "wait-by-pack")):
+            if env not in cfg.envs:
+                continue
+            scores = report["environments"][env]
+            loser = FIXED_A[1 - FIXED_A.index(winner)]
+            if not scores[winner] > scores[loser]:
+                bad.append(f"{env} only: {winner} fitness {scores[winner]:.3f} does not beat {loser} {scores[loser]:.3f}")
+        oracle = policies["phase-oracle"]["fitness"]
+        for name in ("random", "search-capture", "wait-by-pack"):
+            if not oracle > policies[name]["fitness"]:
+                bad.append(f"phase-oracle fitness {oracle:.3f} does not beat {name} {policies[name]['fitness']:.3f}")
+    else:
+        rewarded, anything = policies["capture-rewarded"], policies["capture-any"]
+        if rewarded["fitness"] - anything["fitness"] < DESIGN_MARGIN_B:
+            bad.append(f"capture-rewarded fitness {rewarded['fitness']:.3f} beats capture-any {anything['fitness']:.3f} "
+                       f"by less than {DESIGN_MARGIN_B}")
+        if not rewarded["survival"] > anything["survival"]:
+            bad.append(f"capture-rewarded survival {rewarded['survival']:.2f} is not above capture-any {anything['survival']:.2f}")
+        if policies["capture-wrong"]["survival"] > 0:
+            bad.append(f"capture-wrong survives {policies['capture-wrong']['survival']:.2f} of lifetimes")
+    return bad

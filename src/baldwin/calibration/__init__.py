@@ -1,0 +1,43 @@
+"""`baldwin calibrate a|b`: a resumable Optuna fit of a scenario's open constants to the thesis.
+
+Each Optuna trial is one setting of the open constants and categorical readings (`space.py`),
+applied to the scenario and validated like any TOML. It is checked by the constraints (the
+task-design check of `baldwin.baselines` and the β-zone check of a random generation; each skipped
+with a note where the code it needs is absent), then evaluated by a real reduced campaign
+(`run_campaign`, threads backend, default 3 GA trials x 50 generations x 100) whose statistics,
+averaged over the GA trials, are compared with the eight shared numbers of Tables 4.1 / 4.3
+(`targets.py`). Choices made here:
+
+- Objective: one number, the sum over the eight targets of ((got - aim) / tolerance)^2, minimised
+  by a seeded multivariate TPE sampler (a fresh sampler per trial, seeded by (seed, trials
+  finished), so a study resumed after a kill proposes what an uninterrupted one would have). A single objective spends the
+  budget on the summed distance; the Pareto front over (generation-1 distance, last-generation
+  distance) is computed afterwards from the trials' stored distances, which shows where the two
+  ends of evolution conflict without a two-objective search diluting the budget.
+- Constraints: each check's violation count is an Optuna constraint (`Trial.set_constraint` on
+  Optuna >= 5, `constraints_func` before), so TPE steers away from infeasible settings; the best
+  setting is the feasible one with the least distance. Infeasible settings are still evaluated
+  (the search learns from them and the report can say what feasibility costs).
+- Common random numbers: every search evaluation uses the same campaign seed, so two settings
+  differ by their constants, not by luck; the noise is then measured by re-evaluating the best and
+  the shipped setting on `--noise-repeats` further campaign seeds, and stated per target.
+- Sensitivity: Optuna's PED-ANOVA importances (they need no extra dependency; fANOVA needs
+  scikit-learn) for the summed distance and its two halves, with each key's range over the best
+  tenth of feasible settings.
+- The shipped setting is the study's first trial (enqueued), evaluated like every other.
+"""
+
+from baldwin.calibration.space import SPACES, Param, apply_setting, parse_fixes, resolve_space
+from baldwin.calibration.study import Budget, CalibrationStudy, beta_zone_violations, default_constraints
+from baldwin.calibration.summary import render
+from baldwin.calibration.targets import OBJECTIVE, TARGETS, Target, distances, generation_stats, residuals
+
+__all__ = ["SPACES", "Param", "apply_setting", "parse_fixes", "resolve_space", "Budget", "CalibrationStudy",
+           "beta_zone_violations", "default_constraints", "render", "OBJECTIVE", "TARGETS", "Target", "distances",
+           "generation_stats", "residuals", "calibrate"]
+
+
+def calibrate(scenario: str, directory, budget: Budget, space_file=None, fixes=(), constraints=None,
+              on_event=None) -> dict:
+    """Run (or resume) a study to its budget; the summary that calibration.json holds."""
+    return CalibrationStudy(scenario, directory, budget, space_file, list(fixes), constraints, on_event).run()
