@@ -106,11 +106,11 @@ def test_report_has_every_table_and_figure(runs):
     run = baldwin("report", str(runs))
     assert run.returncode == 0, run.stderr
     page = (runs / "report" / "index.html").read_text()
-    assert len(re.findall(r"<img ", page)) == 6 + 7
+    assert len(re.findall(r"<img ", page)) == 7 + 8
     for needle in ("Scenario A", "Scenario B", "Mann–Whitney", "t-test p", "Tables 4.1 / 4.3", "Figures 4.17-4.19"):
         assert needle in page
-    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 7 + 8
-    assert len(list((runs / "report" / "figures").glob("*.png"))) == 13
+    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 12 + 12
+    assert len(list((runs / "report" / "figures").glob("*.png"))) == 15
 
 
 def test_export_genome_replays_the_stored_individual(runs, tmp_path):

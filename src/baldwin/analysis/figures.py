@@ -11,13 +11,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from baldwin.analysis.calibration import has_zones, zone_shares  # noqa: E402
 from baldwin.analysis.tables import RunData  # noqa: E402
 from baldwin.config import COLOURS  # noqa: E402
 from baldwin.protocol import COHORTS  # noqa: E402
-from baldwin.simulate import count_names  # noqa: E402
 
 COHORT_COLOURS = {"first": "#8c8c8c", "last": "#1f77b4"}
 COLOUR_OF = {"YELLOW": "#e6b800", "RED": "#d62728", "GREEN": "#2ca02c"}
+ZONE_STYLE = {"below_en1": ("#6baed6", "below en1 (β1)"), "en1_en2": ("#fdae6b", "en1 to en2 (β2)"),
+              "above_en2": ("#74c476", "above en2 (β3)")}
 
 
 @dataclass
@@ -136,12 +138,10 @@ def cohort_comparison(d: RunData, directory: Path) -> Figure:
 
 def behaviour_per_phase(d: RunData, directory: Path) -> Figure:
     key = f"{d.scenario}_behaviour"
-    names = count_names(d.run.scenario)
-    actions = ["SEARCH", "WAIT", "CAPTURE"] if d.scenario == "a" else ["SEARCH", "CAPTURE"]
     counts = d.tests["last"].counts
-    fig, axes = plt.subplots(1, len(actions), figsize=(4.2 * len(actions), 4))
-    for ax, action in zip(np.atleast_1d(axes), actions):
-        ax.boxplot([counts[:, p, names.index(action)] for p in range(len(d.phases))])
+    fig, axes = plt.subplots(1, len(d.actions), figsize=(4.2 * len(d.actions), 4))
+    for ax, action in zip(np.atleast_1d(axes), d.actions):
+        ax.boxplot(list(d.column(counts, action).T))
         ax.set_xticks(range(1, len(d.phases) + 1), [f"{p + 1} {env}" for p, env in enumerate(d.phases)])
         ax.set(xlabel="environment phase", ylabel="actions chosen per phase", title=action)
         ax.grid(axis="y", alpha=0.3)
@@ -153,11 +153,10 @@ def behaviour_per_phase(d: RunData, directory: Path) -> Figure:
 
 def colour_captures(d: RunData, directory: Path) -> Figure:
     key = f"{d.scenario}_colour_captures"
-    names = count_names(d.run.scenario)
     counts = d.tests["last"].counts
     fig, axes = plt.subplots(1, len(d.phases), figsize=(4.2 * len(d.phases), 4), sharey=True)
     for p, (ax, env) in enumerate(zip(np.atleast_1d(axes), d.phases)):
-        box = ax.boxplot([counts[:, p, names.index(f"CAPTURED_{c}")] for c in COLOURS], patch_artist=True)
+        box = ax.boxplot([d.column(counts, f"CAPTURED_{c}")[:, p] for c in COLOURS], patch_artist=True)
         for patch, colour in zip(box["boxes"], COLOURS):
             patch.set_facecolor(COLOUR_OF[colour])
         ax.set_xticks([1, 2, 3], [c.lower() for c in COLOURS])
@@ -170,10 +169,29 @@ def colour_captures(d: RunData, directory: Path) -> Figure:
                   "in its own phase.", _save(fig, directory, key))
 
 
+def beta_zones(d: RunData, directory: Path) -> Figure:
+    key = f"{d.scenario}_beta_zones"
+    shares = zone_shares(d)
+    fig, ax = plt.subplots(figsize=(6.5, 3.6))
+    bottom = np.zeros(len(shares))
+    for zone, (colour, label) in ZONE_STYLE.items():
+        heights = np.array([100 * s[zone] for s in shares.values()])
+        ax.bar(list(shares), heights, bottom=bottom, width=0.6, color=colour, label=label)
+        bottom += heights
+    ax.set_xlim(-0.5, 2.9)  # room on the right for the legend
+    ax.set(ylabel="decisions (%)", ylim=(0, 100), title=f"Scenario {d.scenario.upper()}: decisions per β zone")
+    ax.legend(loc="center right", frameon=False)
+    return Figure(key, f"Scenario {d.scenario.upper()}: β-zone shares of the two cohorts",
+                  "Share of the decisions of the random first generation and of the last-generation elites taken in "
+                  "each β zone of the exploration schedule.", _save(fig, directory, key))
+
+
 def all_figures(d: RunData, directory: Path) -> list[Figure]:
     directory.mkdir(parents=True, exist_ok=True)
     makers = [fitness_evolution, success_evolution, test_fitness_per_elite, test_success_per_elite,
               cohort_comparison, behaviour_per_phase]
     if d.scenario == "b":
         makers.append(colour_captures)
+    if has_zones(d):
+        makers.append(beta_zones)
     return [make(d, directory) for make in makers]

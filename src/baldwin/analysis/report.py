@@ -13,6 +13,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import baldwin
+from baldwin.analysis import calibration
 from baldwin.analysis import figures as fig_module
 from baldwin.analysis import tables as table_module
 from baldwin.errors import BaldwinError
@@ -52,6 +53,13 @@ def _table_html(table) -> str:
             f"<a href='tables/{table.key}.csv'>CSV</a></p>{table.to_html()}")
 
 
+def _present(tables: dict, figures: dict, key: str, missing: str) -> list[str]:
+    """The table and figure of `key` where the run has them, else the sentence saying why not."""
+    if key not in tables:
+        return [f"<p class='what'>{html.escape(missing)}</p>"]
+    return [_table_html(tables[key])] + ([_figure_html(figures[key])] if key in figures else [])
+
+
 def _scenario_section(directory: Path, out: Path) -> str:
     run = load_run(directory)
     if not run.complete():
@@ -59,7 +67,7 @@ def _scenario_section(directory: Path, out: Path) -> str:
     if not run.store.tested():
         raise BaldwinError(f"{directory}: no test results; run `baldwin test {directory}` first")
     data = table_module.load(run)
-    tables = {t.key.split("_", 1)[1]: t for t in table_module.all_tables(data)}
+    tables = {t.key.split("_", 1)[1]: t for t in table_module.all_tables(data) + calibration.calibration_tables(data)}
     for table in tables.values():
         table.write_csv(out / "tables")
     figures = {f.key.split("_", 1)[1]: f for f in fig_module.all_figures(data, out / "figures")}
@@ -81,10 +89,18 @@ def _scenario_section(directory: Path, out: Path) -> str:
         _figure_html(figures["test_success_per_elite"]),
         "<p>Behaviour: what the evolved learners do in each environment phase.</p>",
         _table_html(tables["behaviour"]), _figure_html(figures["behaviour"]),
+        *_present(tables, figures, "behaviour_ticks", table_module.NO_TICKS),
     ]
     if data.scenario == "b":
         parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]
-    parts.append(_replays_html(run, out))
+    parts += [
+        f"<p id='calibration-{data.scenario}'>Calibration: this run beside the training numbers the thesis shares, "
+        "where its decisions fall among the β zones, and what scripted strategies score on its test seeds.</p>",
+        _table_html(tables["thesis_training"]),
+        *_present(tables, figures, "beta_zones", calibration.NO_ZONES),
+        *(_table_html(tables[key]) for key in ("baselines", "baselines_environments") if key in tables),
+        _replays_html(run, out),
+    ]
     return "\n".join(parts)
 
 

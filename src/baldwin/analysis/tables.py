@@ -19,6 +19,7 @@ from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
 from baldwin.evolve.genome import N_META
 from baldwin.protocol import COHORTS
+from baldwin.sim import scenario_a, scenario_b
 from baldwin.simulate import count_names
 from baldwin.store import Evaluated
 
@@ -84,6 +85,19 @@ class RunData:
     @property
     def phases(self) -> list[str]:
         return list(self.run.scenario.time.phases)
+
+    @property
+    def count_names(self) -> list[str]:
+        """Columns of the stored per-phase counters."""
+        return count_names(self.run.scenario)
+
+    @property
+    def actions(self) -> list[str]:
+        return list((scenario_a if self.scenario == "a" else scenario_b).ACTION_NAMES)
+
+    def column(self, counts: np.ndarray, name: str) -> np.ndarray:
+        """One named counter of (lifetimes, phases, columns) counts: (lifetimes, phases)."""
+        return counts[:, :, self.count_names.index(name)]
 
 
 def load(run: Run) -> RunData:
@@ -203,21 +217,42 @@ def _summary(values: np.ndarray) -> list[float]:
 
 
 def behaviour(d: RunData) -> Table:
-    names = count_names(d.run.scenario)
-    actions = ["SEARCH", "WAIT", "CAPTURE"] if d.scenario == "a" else ["SEARCH", "CAPTURE"]
     last = d.tests["last"]
     t = Table(f"{d.scenario}_behaviour", f"Scenario {d.scenario.upper()}: actions per environment phase",
               "How often the last-generation elites chose each action in each phase of their test lifetimes: "
               "mean, standard deviation, median and maximum over the lifetimes (Table 4.11).",
               ["phase", "environment", "action", "mean", "std", "median", "max"])
     for p, env in enumerate(d.phases):
-        for action in actions:
-            t.rows.append([p + 1, env, action, *_summary(last.counts[:, p, names.index(action)].astype(float))])
+        for action in d.actions:
+            t.rows.append([p + 1, env, action, *_summary(d.column(last.counts, action)[:, p].astype(float))])
+    return t
+
+
+NO_TICKS = ("This run's store predates the per-action tick counters (TICKS_* columns), so the time spent in each "
+            "action is not shown; evolve and test a new run to see it.")
+
+
+def has_tick_counts(d: RunData) -> bool:
+    return all(f"TICKS_{action}" in d.count_names for action in d.actions)
+
+
+def behaviour_ticks(d: RunData) -> Table:
+    """Decisions and ticks per phase and action; an action's ticks count in the phase it started in."""
+    last = d.tests["last"]
+    ticks = np.stack([d.column(last.counts, f"TICKS_{a}").mean(axis=0) for a in d.actions])  # (actions, phases)
+    acted = ticks.sum(axis=0)
+    t = Table(f"{d.scenario}_behaviour_ticks", f"Scenario {d.scenario.upper()}: decisions and time per action and phase",
+              "For each phase of the last-generation elites' test lifetimes, the mean number of decisions for each "
+              "action, the mean ticks spent in it, and its share of the ticks spent acting in that phase.",
+              ["phase", "environment", "action", "mean decisions", "mean ticks", "tick share"])
+    for p, env in enumerate(d.phases):
+        for a, action in enumerate(d.actions):
+            share = ticks[a, p] / acted[p] if acted[p] else float("nan")
+            t.rows.append([p + 1, env, action, d.column(last.counts, action)[:, p].mean(), ticks[a, p], share])
     return t
 
 
 def colour_captures(d: RunData) -> Table:
-    names = count_names(d.run.scenario)
     last = d.tests["last"]
     rewarded = [d.run.scenario.envs[env].rewarded_colour for env in d.phases]
     t = Table(f"{d.scenario}_colour_captures", "Scenario B: captures of each colour per phase",
@@ -226,13 +261,15 @@ def colour_captures(d: RunData) -> Table:
               ["phase", "rewarded colour", "colour", "mean", "std", "median", "max"])
     for p, env in enumerate(d.phases):
         for colour in COLOURS:
-            t.rows.append([p + 1, rewarded[p], colour, *_summary(last.counts[:, p, names.index(f"CAPTURED_{colour}")].astype(float))])
+            t.rows.append([p + 1, rewarded[p], colour, *_summary(d.column(last.counts, f"CAPTURED_{colour}")[:, p].astype(float))])
     return t
 
 
 def all_tables(d: RunData) -> list[Table]:
     tables = [evolution_overall(d), evolution_per_trial(d), parameter_evolution(d), elites_table(d),
               test_per_trial(d), test_comparison(d), behaviour(d)]
+    if has_tick_counts(d):
+        tables.append(behaviour_ticks(d))
     if d.scenario == "b":
         tables.append(colour_captures(d))
     return tables
