@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -12,14 +11,13 @@ import numpy as np
 import optuna
 import pytest
 
-from baldwin.analysis.zones import beta_zone_shares, has_zone_counts
+from baldwin.analysis.zones import beta_zone_shares
 from baldwin.calibration import TARGETS, Budget, calibrate, distances, generation_stats, parse_fixes, residuals, resolve_space
 from baldwin.calibration.space import SPACES, thesis_stated_keys
 from baldwin.calibration.study import STUDY_FILE, STUDY_NAME
 from baldwin.calibration.summary import non_dominated
 from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError, ConfigError
-from baldwin.simulate import count_names
 
 TINY = Budget(trials=3, campaign_trials=1, generations=2, population=8, noise_repeats=0)
 TINY_ARGS = ["--campaign-trials", "1", "--generations", "2", "--population", "8", "--noise-repeats", "1"]
@@ -207,9 +205,7 @@ def test_cli_runs_resumes_and_refuses(tmp_path):
     assert {"scenario", "objective", "budget", "space", "fixed", "constraints", "shipped", "best", "pareto_front",
             "sensitivity", "unreached", "notes"} <= summary.keys()
     assert summary["scenario"] == "b" and summary["budget"]["finished_trials"] == 2
-    expected = {"beta_zones"} if has_zone_counts(count_names(load_scenario("b"))) else set()
-    expected |= {"task_design"} if importlib.util.find_spec("baldwin.baselines") else set()
-    assert set(summary["constraints"]) == expected  # each check active where its code exists
+    assert set(summary["constraints"]) == {"task_design", "learnability", "beta_zones"}
     best = summary["best"]
     assert len(best["targets"]) == 8 and best["noise"]["seeds"] == 2
     for row in best["targets"]:

@@ -20,9 +20,9 @@ def test_builtin_a_holds_the_thesis_values():
 
 def test_user_toml_extends_a_builtin(tmp_path):
     path = tmp_path / "mine.toml"
-    path.write_text('extends = "a"\n[packs]\ncapture_gain_units = 40.0\n')
+    path.write_text('extends = "a"\n[packs]\ncapture_gain_units = 41.5\n')
     cfg = load_scenario(str(path))
-    assert cfg.packs.capture_gain_units == 40.0 and cfg.packs.capture_radius_m == load_scenario("a").packs.capture_radius_m
+    assert cfg.packs.capture_gain_units == 41.5 and cfg.packs.capture_radius_m == load_scenario("a").packs.capture_radius_m
     assert config_digest(cfg) != config_digest(load_scenario("a"))
 
 

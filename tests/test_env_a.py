@@ -8,9 +8,11 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import baldwin  # noqa: F401  (registers the environment)
-from baldwin.config import scenario_from_dict
+from baldwin.config import load_scenario, scenario_from_dict
 from baldwin.envs.foraging_a import ForagingAEnv
 
+A = load_scenario("a")
+SCALE = A.reward.energy_scale_units  # [A-reward]
 SHORT = {
     "extends": "a",
     "time": {"lifetime_ticks": 200, "phase_ticks": 50, "phases": ["ENV1", "ENV2", "ENV1", "ENV2"]},
@@ -30,7 +32,7 @@ def test_spaces():
     obs, info = env.reset(seed=1)
     assert env.observation_space.contains(obs)
     assert obs[0] == 1.0
-    assert obs[1] == 0.5  # half the 21,600-unit capacity at birth
+    assert obs[1] == A.battery.initial_fraction  # the battery at birth / the 21,600-unit capacity
     assert info["tick"] == 0 and info["ticks"] == 0 and info["env"] == "ENV1"
 
 
@@ -79,15 +81,15 @@ def test_reward_info_and_durations():
         obs, reward, terminated, truncated, info = env.step(a)
         assert info["duration_s"] == info["ticks"] / 2
         assert info["tick"] == tick + info["ticks"]
-        assert reward == pytest.approx((info["battery"] - battery) / 16.5, abs=1e-12)
+        assert reward == pytest.approx((info["battery"] - battery) / SCALE, abs=1e-12)
         assert obs[1] == info["battery"] / 21600.0
         assert info["battery_sum"] >= energy
         if a == 0:
-            assert info["ticks"] == 2 and reward == pytest.approx(-1.5 / 16.5, abs=1e-15)
+            assert info["ticks"] == 2 and reward == pytest.approx(-1.5 / SCALE, abs=1e-15)
         if a == 1:
             assert 1 <= info["ticks"] <= 20
         if a == 2 and info["penalty"]:
-            assert info["ticks"] == 1 and reward == pytest.approx(-2.5 / 16.5, abs=1e-15)
+            assert info["ticks"] == 1 and reward == pytest.approx(-2.5 / SCALE, abs=1e-15)
         if info["captured"]:
             assert reward > 0
         assert not terminated and not truncated

@@ -11,10 +11,11 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import baldwin  # noqa: F401  (registers the environment)
-from baldwin.config import COLOURS, scenario_from_dict
+from baldwin.config import COLOURS, load_scenario, scenario_from_dict
 from baldwin.envs.colors_b import ColorsBEnv
 from baldwin.sim.scenario_b import sense
 
+SCALE = load_scenario("b").reward.energy_scale_units  # [B-reward]
 SHORT = {
     "extends": "b",
     "time": {"lifetime_ticks": 300, "phase_ticks": 100, "phases": ["TYPE1", "TYPE2", "TYPE3"]},
@@ -95,8 +96,8 @@ def test_same_seed_same_actions_same_trajectory():
         not np.array_equal(x[0], y[0]) for x, y in zip(a[1:51], c[1:]))
 
 
-def test_reward_is_the_decision_energy_over_3_and_feeds_the_average():
-    """reward.mode "outcome": the decision's energy terms / 3, which is the battery change unless a
+def test_reward_is_the_decision_energy_over_the_scale_and_feeds_the_average():
+    """reward.mode "outcome": the decision's energy terms / the reward scale, which is the battery change unless a
     capture met the clamp at capacity."""
     env = ColorsBEnv()
     obs, info = env.reset(seed=5)
@@ -107,12 +108,12 @@ def test_reward_is_the_decision_energy_over_3_and_feeds_the_average():
         action = [int(rng.random() < 0.7), int(rng.integers(0, 3))]
         obs, reward, terminated, truncated, info = env.step(action)
         if terminated:  # the battery stops at 0
-            assert reward <= (info["battery"] - battery) / 3.0
-        elif battery + 3.0 * reward < 100.0 - 1e-9:  # the clamp at capacity did not act
-            assert reward == pytest.approx((info["battery"] - battery) / 3.0, abs=1e-12)
+            assert reward <= (info["battery"] - battery) / SCALE
+        elif battery + SCALE * reward < 100.0 - 1e-9:  # the clamp at capacity did not act
+            assert reward == pytest.approx((info["battery"] - battery) / SCALE, abs=1e-12)
         else:
             kinds.add("clamped")
-            assert reward > (info["battery"] - battery) / 3.0
+            assert reward > (info["battery"] - battery) / SCALE
         average += 0.1 * (reward - average)
         assert obs[1] == pytest.approx(average, abs=1e-15)
         assert env.observation_space.contains(obs)
@@ -125,7 +126,7 @@ def test_reward_is_the_decision_energy_over_3_and_feeds_the_average():
         if info["penalty"]:
             kinds.add("penalty")
             assert action[0] == CAPTURE and info["ticks"] == 1 and info["captured"] is None
-            assert reward == pytest.approx(-0.4 / 3.0, abs=1e-12)
+            assert reward == pytest.approx(-0.4 / SCALE, abs=1e-12)
         if info["captured"] is not None:
             kinds.add("capture")
             assert info["captured"] == COLOURS[action[1]]
@@ -243,7 +244,7 @@ def test_info_of_a_capture(tick, colour, correct):
     assert info["captured"] == COLOURS[colour]
     assert info["correct"] is correct
     assert info["penalty"] is False
-    assert reward == pytest.approx((3.0 if correct else -0.4) / 3.0, abs=1e-12)
+    assert reward == pytest.approx((3.0 if correct else -0.4) / SCALE, abs=1e-12)
     assert info["battery"] == pytest.approx(53.0 if correct else 49.6, abs=1e-12)
     # a CAPTURE aimed at a colour not in view: a penalty
     env.reset(seed=3)
@@ -252,7 +253,7 @@ def test_info_of_a_capture(tick, colour, correct):
     assert env._worlds[0]["colour_d2"][other] == math.inf
     obs, reward, terminated, truncated, info = env.step([CAPTURE, other])
     assert info["penalty"] is True and info["captured"] is None and info["correct"] is None
-    assert reward == pytest.approx(-0.4 / 3.0, abs=1e-12)
+    assert reward == pytest.approx(-0.4 / SCALE, abs=1e-12)
 
 
 def test_info_correct_of_a_capture_on_the_last_tick_of_a_phase():
@@ -264,7 +265,7 @@ def test_info_correct_of_a_capture_on_the_last_tick_of_a_phase():
     _place_next_to(env, YELLOW)
     obs, reward, terminated, truncated, info = env.step([CAPTURE, YELLOW])
     assert info["tick"] == 100 and info["captured"] == "YELLOW"
-    assert reward == pytest.approx(1.0, abs=1e-12)  # +3 units: the kernel counted it correct
+    assert reward == pytest.approx(3.0 / SCALE, abs=1e-12)  # +3 units: the kernel counted it correct
     assert info["correct"] is True
 
 

@@ -85,12 +85,12 @@ def _genomes(n, seed=3):
 def test_run_population_survivors_use_eq_2_1():
     cfg = scenario_from_dict(SHORT)
     res = run_population(cfg, _genomes(6), 11, parallel=False)
-    assert res.survived.all()  # 200 ticks cost at most a few hundred units of 10,800
+    assert res.survived.all()  # 200 ticks cost at most a few hundred units of the battery at birth
     np.testing.assert_array_equal(res.ticks, 200)
     np.testing.assert_allclose(res.fitness, 1.0 + res.mean_energy, rtol=0, atol=1e-15)
     assert ((res.fitness >= 1.0) & (res.fitness <= 2.0)).all()
-    # mean battery of a lifetime that started at half capacity and lost at most a little
-    assert (np.abs(res.mean_energy - 0.5) < 0.05).all()
+    # mean battery of a lifetime that started at the birth fraction and changed by a little
+    assert (np.abs(res.mean_energy - cfg.battery.initial_fraction) < 0.05).all()
 
 
 def test_run_population_failures_use_eq_2_2():

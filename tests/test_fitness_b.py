@@ -201,6 +201,7 @@ def test_population_fitness_is_eq_2_3_2_4_of_its_own_statistics():
     c, w = res.extra["correct_per_phase"].sum(axis=1), res.extra["wrong_per_phase"].sum(axis=1)
     np.testing.assert_array_equal(score, capture_score(c, w, -1.0))
     # the whole-life mean energy and the per-phase ones come from the same battery readings
-    lived = np.clip(res.ticks[:, None] - np.arange(3)[None, :] * 300, 0, 300)
-    np.testing.assert_allclose((energy * lived).sum(axis=1) / np.maximum(res.ticks, 1), res.mean_energy,
+    # (phase_energy_over = "phase_ticks": each phase's battery sum over all its 300 ticks)
+    assert SHORT.fitness.phase_energy_over == "phase_ticks"
+    np.testing.assert_allclose((energy * 300).sum(axis=1) / np.maximum(res.ticks, 1), res.mean_energy,
                                rtol=1e-12, atol=1e-12)

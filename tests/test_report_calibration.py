@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import html
+import math
 
 import numpy as np
 import pytest
@@ -102,6 +103,9 @@ def test_tick_shares_follow_the_stored_tick_counters(report, scenario):
         ticks = {a: last[:, p - 1, names.index(f"TICKS_{a}")] for a in ACTIONS[scenario]}
         acted = sum(t.sum() for t in ticks.values())
         here = [r for r in rows if int(r["phase"]) == p]
+        if acted == 0:  # every elite died before this phase: no share to give
+            assert all(math.isnan(float(r["tick share"])) for r in here)
+            continue
         assert abs(sum(float(r["tick share"]) for r in here) - 1.0) < 1e-9
         for r in here:
             assert float(r["tick share"]) == pytest.approx(ticks[r["action"]].sum() / acted, abs=1e-12)

@@ -35,6 +35,7 @@ from baldwin.sim.scenario_a import (
 CFG = load_scenario("a")
 NEVER = 10**15  # a reactivation tick that never comes
 CAPACITY = 21600.0
+GAIN = CFG.packs.capture_gain_units  # [A-gain], calibrated
 ENV1, ENV2 = 0, 1
 ENV1_PACKS = list(range(8))
 ENV2_PACKS = [8, 9]
@@ -152,7 +153,7 @@ def test_new_world_starts_in_env1_with_its_packs_active():
     worlds = new_world_a(params[0], np.uint64(99))
     w = worlds[0]
     assert (w["tick"], w["phase"], w["env"]) == (0, 0, ENV1)
-    assert w["battery"] == 0.5 * CAPACITY
+    assert w["battery"] == CFG.battery.initial_fraction * CAPACITY
     assert list(w["pack_active"][:10]) == [1] * 8 + [0] * 2
     assert not w["died"]
 
@@ -331,7 +332,7 @@ def test_capture_drives_pays_per_metre_captures_and_reactivates(tick0, k, cost_p
         if w["counts"][phase, COUNT_CAPTURED] == 1:
             capture_tick = s0["tick"]
             assert s0["nearest_d2"] <= r_sq  # captured when within the radius at the tick's start
-            expected = min(CAPACITY, s0["battery"] + 16.5) - cost_per_m * moved
+            expected = min(CAPACITY, s0["battery"] + GAIN) - cost_per_m * moved
             assert s1["battery"] == pytest.approx(expected, abs=1e-9)
             break
         assert s0["nearest_d2"] > r_sq
@@ -361,8 +362,8 @@ def test_capture_drives_pays_per_metre_captures_and_reactivates(tick0, k, cost_p
     assert w["nearest"] == k  # in view again, right in front of the robot
 
 
-@pytest.mark.parametrize("battery, expected", [(100.0, 116.5), (CAPACITY - 1.0, CAPACITY), (CAPACITY, CAPACITY)])
-def test_capture_gain_is_16_5_clamped_at_capacity(battery, expected):
+@pytest.mark.parametrize("battery, expected", [(100.0, 100.0 + GAIN), (CAPACITY - 1.0, CAPACITY), (CAPACITY, CAPACITY)])
+def test_capture_gain_is_clamped_at_capacity(battery, expected):
     worlds, params = make_world(packs={2: (0.1, 0.0)}, battery=battery)
     assert worlds[0]["nearest"] == 2
     assert step(worlds, params, CAPTURE) == 1

@@ -47,6 +47,7 @@ PHASE_TICKS = 14_400
 CONTACT = 0.17  # 2 x 0.085 m
 CAPTURE_RADIUS = 0.25
 PENALTY = 0.4  # thesis 2.2.1 / Alg. 2 l.15
+MOVE = CFG.actions.movement_cost_per_m  # [B-motion], calibrated: energy per metre driven
 FAR = 50.0  # unused ColorBots are parked this far outside the arena: neither seen nor touched
 # indices of the built-in layout's ColorBots of each colour
 BOTS_OF = {YELLOW: [0, 3, 6, 9], RED: [1, 4, 7, 10], GREEN: [2, 5, 8, 11]}
@@ -422,17 +423,17 @@ def test_capture_drives_pays_per_metre_captures_and_reactivates(phase, tick0, ta
             assert s0["nearest_d2"] <= CAPTURE_RADIUS**2  # within 0.25 m at the tick's start
             assert moved > 0.0  # the lagged substep still moves the body on the capture tick ...
             # ... and is paid for
-            assert s1["battery"] == pytest.approx(s0["battery"] + gain - 0.1 * moved, abs=1e-12)
+            assert s1["battery"] == pytest.approx(s0["battery"] + gain - MOVE * moved, abs=1e-12)
             break
         assert s0["nearest_d2"] > CAPTURE_RADIUS**2
         assert moved > 0.0
-        assert s0["battery"] - s1["battery"] == pytest.approx(0.1 * moved, abs=1e-12)
+        assert s0["battery"] - s1["battery"] == pytest.approx(MOVE * moved, abs=1e-12)
     assert capture_tick is not None, "the ColorBot was never captured"
     assert travelled > 0.5  # it really drove there (0.72 m to the centre, 0.47 m to the capture radius)
     assert w["bot_active"][k] == 0
     assert w["bot_ready_tick"][k] == capture_tick + 100
     assert w["nearest"] == -1 and w["colour_d2"][target] == math.inf
-    assert w["battery"] == pytest.approx(50.0 + gain - 0.1 * travelled, abs=1e-9)
+    assert w["battery"] == pytest.approx(50.0 + gain - MOVE * travelled, abs=1e-9)
     counts = w["counts"][phase]
     assert counts[COUNT_CAPTURED + target] == 1
     assert counts[COUNT_CAPTURED : COUNT_CAPTURED + 3].sum() == 1
@@ -506,7 +507,7 @@ def test_capture_radius_is_inclusive():
     step(worlds, fresh_params(capture_timeout_ticks=1), CAPTURE, YELLOW)
     assert worlds[0]["counts"][0, COUNT_CAPTURED + YELLOW] == 0
     assert worlds[0]["x"] > 0.0
-    assert 50.0 - worlds[0]["battery"] == pytest.approx(0.1 * worlds[0]["x"], abs=1e-12)
+    assert 50.0 - worlds[0]["battery"] == pytest.approx(MOVE * worlds[0]["x"], abs=1e-12)
 
 
 def test_capture_times_out_after_120_ticks():
@@ -515,7 +516,7 @@ def test_capture_times_out_after_120_ticks():
     assert step(worlds, params, CAPTURE, YELLOW) == 120
     w = worlds[0]
     assert w["x"] == pytest.approx(2.0 - 0.085, abs=1e-12)
-    assert 100.0 - w["battery"] == pytest.approx(0.1 * w["x"], abs=1e-9)  # metres driven, not ticks
+    assert 100.0 - w["battery"] == pytest.approx(MOVE * w["x"], abs=1e-9)  # metres driven, not ticks
     assert w["counts"][0, COUNT_CAPTURED : COUNT_CAPTURED + 3].sum() == 0
     assert w["counts"][0, COUNT_PENALTY] == 0
 
@@ -613,7 +614,7 @@ def test_robot_driven_into_a_captured_colorbot_stops_at_contact(lateral):
         moved = math.hypot(w["x"] - x0, w["y"] - y0)
         captured = w["counts"][0, COUNT_CAPTURED + RED] == 1
         gain = -0.4 if captured else 0.0  # RED is not rewarded in TYPE1
-        assert w["battery"] - b0 == pytest.approx(gain - 0.1 * moved, abs=1e-12)  # metres actually moved
+        assert w["battery"] - b0 == pytest.approx(gain - MOVE * moved, abs=1e-12)  # metres actually moved
         if captured or w["nearest"] != 1:
             break
     assert closest == pytest.approx(CONTACT, abs=1e-3)  # it did run into it

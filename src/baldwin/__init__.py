@@ -3,7 +3,7 @@
 Importing the package registers its Gymnasium environments (`baldwin/ForagingA-v0`, `baldwin/ColorsB-v0`).
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from baldwin.envs import register_envs as _register_envs
 

@@ -41,15 +41,16 @@ SPACES: dict[str, dict[str, dict[str, Any]]] = {
         "actions.capture_timeout_ticks": {"low": 40, "high": 200},
         "sensor.recharging_packs_in_distance": {"choices": [True, False]},
     },
-    "b": {  # [B-motion], [B-reward], [B-average], [B-search], and the categorical readings of 2.2 / 3.2
+    "b": {  # [B-motion], [B-reward], [B-average], [B-search], and the categorical readings of 2.2 / 3.2;
+        # capture_rule is not searched: under "nearest" even the rewarded-colour oracle dies ([B-capture-rule])
         "actions.movement_cost_per_m": {"low": 0.0, "high": 1.0},
         "reward.energy_scale_units": {"low": 0.5, "high": 10.0, "log": True},
         "reward.average_rate": {"low": 0.01, "high": 0.5, "log": True},
         "actions.search_timeout_ticks": {"low": 24, "high": 144},
-        "actions.capture_rule": {"choices": ["target", "nearest"]},
         "learner.beta_input": {"choices": ["performance", "performance_norm", "energy"]},
         "reward.mode": {"choices": ["outcome", "battery"]},
         "actions.search_cost_per": {"choices": ["selection", "tick"]},
+        "fitness.phase_energy_over": {"choices": ["lived_ticks", "phase_ticks"]},
     },
 }
 

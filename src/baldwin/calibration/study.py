@@ -10,8 +10,6 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import hashlib
-import importlib
-import importlib.util
 import json
 import shutil
 import warnings
@@ -84,14 +82,13 @@ def beta_zone_violations(cfg: ScenarioConfig, seed: int, n: int = ZONE_GENOMES) 
 
 
 def default_constraints(cfg: ScenarioConfig, seed: int) -> tuple[dict[str, Constraint], list[str]]:
-    """The task-design check of baldwin.baselines and the β-zone check, each where available."""
-    active: dict[str, Constraint] = {}
+    """The task-design check (baldwin.baselines), the learnability check (baldwin.learnability) and
+    the β-zone check."""
+    from baldwin.baselines import task_design_violations
+    from baldwin.learnability import learnability_violations
+
+    active: dict[str, Constraint] = {"task_design": task_design_violations, "learnability": learnability_violations}
     notes = []
-    module = importlib.import_module("baldwin.baselines") if importlib.util.find_spec("baldwin.baselines") else None
-    if getattr(module, "task_design_violations", None) is None:
-        notes.append("task-design check skipped: baldwin.baselines.task_design_violations is not available")
-    else:
-        active["task_design"] = module.task_design_violations
     if has_zone_counts(count_names(cfg)):
         active["beta_zones"] = partial(beta_zone_violations, seed=seed)
     else:

@@ -117,7 +117,7 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
         raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
     targets = start.packs if scenario.scenario == "a" else start.bots
     envs = scenario.env_names
-    kinds = [envs.index(t.env) if scenario.scenario == "a" else t.colour for t in targets]
+    kinds = [(envs.index(t.env) if t.env in envs else -1) if scenario.scenario == "a" else t.colour for t in targets]
     ticks = {name: np.array(values) for name, values in recorder.ticks.items()}
     for name in ("x", "y", "heading", "battery"):
         ticks[name] = ticks[name].astype(np.float32)

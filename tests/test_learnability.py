@@ -1,0 +1,59 @@
+"""Learnability: with learning on and no evolution, the designed behaviour of 2.1.1 / 2.1.2 emerges
+in the shipped economies (baldwin.learnability, docs/assumptions.md [learnability]).
+
+Scenario B runs populations of one hand-set genome on 20 seeds through the kernel; Scenario A reads
+the learner's P(WAIT) decision by decision from the reference's trace (which the equivalence tests
+tie to the kernel).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from baldwin.config import load_scenario
+from baldwin.evolve.genome import LAYOUT_B
+from baldwin.learnability import GENOMES, captures_by_phase, explorer, learnability_violations, wait_rise
+from baldwin.sim.scenario_b import GREEN, RED, YELLOW
+from conftest import scenario_with
+
+B = load_scenario("b")
+
+
+@pytest.mark.parametrize("name", sorted(GENOMES))
+def test_b_the_rewarded_colour_comes_to_dominate_within_a_phase(name):
+    """TYPE1 throughout: by the last third of the life nearly every capture is YELLOW."""
+    captured = captures_by_phase(B, ["TYPE1"] * 3, GENOMES[name](LAYOUT_B))
+    late = captured[2]
+    assert late[YELLOW] > 100 and late[YELLOW] >= 10 * (late[RED] + late[GREEN]), captured.tolist()
+
+
+def test_b_re_adapts_after_a_switch_to_another_colour():
+    """TYPE1, then TYPE2 twice as long: the explorer unlearns YELLOW and captures RED."""
+    captured = captures_by_phase(B, ["TYPE1", "TYPE2", "TYPE2"], explorer(LAYOUT_B))
+    assert captured[0][YELLOW] > 3 * (captured[0][RED] + captured[0][GREEN]), captured.tolist()
+    late = captured[2]
+    assert late[RED] > 100 and late[RED] >= 3 * (late[YELLOW] + late[GREEN]), captured.tolist()
+
+
+def test_b_the_check_fails_where_beta_cannot_move():
+    """The check can fail: with beta driven by eq. 3.2's normalised performance at the reward scale
+    of 3 units, every decision of the explorer falls below en1 and it keeps capturing YELLOW."""
+    stuck = scenario_with("b", **{"learner.beta_input": "performance_norm", "reward.energy_scale_units": 3.0})
+    assert any("TYPE2" in v for v in learnability_violations(stuck))
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "finding [learnability]: after a capture the state [1, battery, 1.0] is the same as being lost, and "
+    "in the economy fitted to Tables 4.1 (capture gain 40 units, reward scale 14) no hand-set learner "
+    "learns to WAIT there: SEARCH wins. WAIT is learnt when a capture's reward is at most about +1 "
+    "(reward scale >= gain, gain <= 30), where random learners survive at 60-70 % (thesis: 21.8 %)"))
+def test_a_waiting_by_a_just_captured_env2_pack_rises():
+    """In ENV2 the pack comes back in 20 ticks: the patient learner learns to WAIT after a capture."""
+    early, late = wait_rise(load_scenario("a"))
+    assert late > early + 0.1, (early, late)
+
+
+def test_a_waiting_is_learnt_where_a_capture_is_worth_about_one():
+    """The same check passes with a capture's reward at +1 (gain 30 units = reward scale), so it can pass."""
+    early, late = wait_rise(scenario_with("a", **{"packs.capture_gain_units": 30.0, "reward.energy_scale_units": 30.0}))
+    assert late > early + 0.1, (early, late)
