@@ -1,9 +1,20 @@
 """User-facing errors: the CLI prints their one-line message and exits with code 2."""
 
+from __future__ import annotations
+
+import os
+
 
 class BaldwinError(Exception):
-    """A problem with the user's input (config, genome file, seed, run directory), not a bug."""
+    """A problem with the user's input (config, genome file, seed, run directory) or with the machine
+    (disk full, read-only media, a corrupt store), not a bug."""
 
 
-class ConfigError(BaldwinError):
+class ConfigError(BaldwinError, ValueError):
     """A scenario or run configuration is malformed or out of range."""
+
+
+def os_problem(action: str, path: os.PathLike | str, err: OSError) -> BaldwinError:
+    """`cannot <action> <path>: <the OS reason>` as one user-facing error."""
+    reason = err.strerror or str(err) or type(err).__name__
+    return BaldwinError(f"cannot {action} {os.fspath(path)}: {reason}")

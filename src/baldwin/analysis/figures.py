@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 
 from baldwin.analysis.tables import RunData  # noqa: E402
 from baldwin.config import COLOURS  # noqa: E402
+from baldwin.files import make_directory, write_atomically  # noqa: E402
 from baldwin.protocol import COHORTS  # noqa: E402
 from baldwin.simulate import count_names  # noqa: E402
 
@@ -29,11 +30,11 @@ class Figure:
 
 
 def _save(fig, directory: Path, key: str) -> Path:
-    path = Path(directory) / f"{key}.png"
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    try:
+        return write_atomically(Path(directory) / f"{key}.png", lambda stream: fig.savefig(stream, format="png", dpi=110))
+    finally:
+        plt.close(fig)
 
 
 def fitness_evolution(d: RunData, directory: Path) -> Figure:
@@ -171,7 +172,7 @@ def colour_captures(d: RunData, directory: Path) -> Figure:
 
 
 def all_figures(d: RunData, directory: Path) -> list[Figure]:
-    directory.mkdir(parents=True, exist_ok=True)
+    make_directory(directory)
     makers = [fitness_evolution, success_evolution, test_fitness_per_elite, test_success_per_elite,
               cohort_comparison, behaviour_per_phase]
     if d.scenario == "b":

@@ -17,6 +17,7 @@ from baldwin.analysis import figures as fig_module
 from baldwin.analysis import tables as table_module
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
+from baldwin.files import make_directory, write_atomically
 from baldwin.store import STORE_NAME
 
 STYLE = """
@@ -33,9 +34,15 @@ img { max-width: 100%; border: 1px solid #eee; }
 
 def run_directories(root: Path) -> list[Path]:
     root = Path(root)
+    if not root.is_dir():
+        reason = "does not exist" if not root.exists() else "is a file"
+        raise BaldwinError(f"{root} {reason}: give a run directory, or a directory of them (as reproduce writes)")
     if (root / STORE_NAME).is_file():
         return [root]
-    found = sorted(p.parent for p in root.glob(f"*/{STORE_NAME}"))
+    try:
+        found = sorted(p.parent for p in root.glob(f"*/{STORE_NAME}"))
+    except OSError as err:
+        raise BaldwinError(f"cannot read {root}: {err.strerror}") from None
     if not found:
         raise BaldwinError(f"{root} holds no baldwin run ({STORE_NAME} in it or in a subdirectory)")
     return found
@@ -52,12 +59,22 @@ def _table_html(table) -> str:
             f"<a href='tables/{table.key}.csv'>CSV</a></p>{table.to_html()}")
 
 
-def _scenario_section(directory: Path, out: Path) -> str:
+def _ready_run(directory: Path):
+    """The run, reopened read-only, if it is evolved and tested."""
     run = load_run(directory)
-    if not run.complete():
-        raise BaldwinError(f"{directory}: evolution is not complete; finish `baldwin evolve` first")
-    if not run.store.tested():
-        raise BaldwinError(f"{directory}: no test results; run `baldwin test {directory}` first")
+    try:
+        if not run.complete():
+            raise BaldwinError(f"{directory}: evolution is not complete; finish `baldwin evolve` first")
+        if not run.store.tested():
+            raise BaldwinError(f"{directory}: no test results; run `baldwin test {directory}` first")
+    except BaseException:
+        run.store.close()
+        raise
+    return run
+
+
+def _scenario_section(run, out: Path) -> str:
+    directory = run.directory
     data = table_module.load(run)
     tables = {t.key.split("_", 1)[1]: t for t in table_module.all_tables(data)}
     for table in tables.values():
@@ -95,7 +112,7 @@ def _replays_html(run, out: Path) -> str:
     from baldwin.replay.trace import record
 
     seed = run.store.test_seeds(None)[0]
-    (out / "replays").mkdir(exist_ok=True)
+    make_directory(out / "replays")
     links = []
     for trial in range(run.campaign.trials):
         name = f"{run.scenario.scenario}_trial{trial + 1}.html"
@@ -111,13 +128,18 @@ def _replays_html(run, out: Path) -> str:
 def write_report(root: Path) -> Path:
     root = Path(root)
     out = root / "report"
-    (out / "tables").mkdir(parents=True, exist_ok=True)
-    sections = [_scenario_section(directory, out) for directory in run_directories(root)]
+    runs = []
+    try:
+        for directory in run_directories(root):  # every run is checked before anything is written
+            runs.append(_ready_run(directory))
+        make_directory(out / "tables")
+        sections = [_scenario_section(run, out) for run in runs]
+    finally:
+        for run in runs:
+            run.store.close()
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     page = (f"<!doctype html><html><head><meta charset='utf-8'><title>baldwin results</title><style>{STYLE}</style>"
             f"</head><body><h1>Results</h1><p class='meta'>baldwin {baldwin.__version__}, written {stamp}. Every "
             "number below comes from the run's store; tables are also in tables/*.csv, figures in figures/*.png.</p>"
             + "\n".join(sections) + "</body></html>")
-    index = out / "index.html"
-    index.write_text(page, encoding="utf-8")
-    return index
+    return write_atomically(out / "index.html", page)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import html
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from baldwin.config import COLOURS
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
 from baldwin.evolve.genome import N_META
+from baldwin.files import write_atomically
 from baldwin.protocol import COHORTS
 from baldwin.simulate import count_names
 from baldwin.store import Evaluated
@@ -42,12 +44,11 @@ class Table:
     rows: list[list] = field(default_factory=list)
 
     def write_csv(self, directory: Path) -> Path:
-        path = Path(directory) / f"{self.key}.csv"
-        with path.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(self.columns)
-            writer.writerows([[_csv(v) for v in row] for row in self.rows])
-        return path
+        buffer = io.StringIO(newline="")
+        writer = csv.writer(buffer)
+        writer.writerow(self.columns)
+        writer.writerows([[_csv(v) for v in row] for row in self.rows])
+        return write_atomically(Path(directory) / f"{self.key}.csv", buffer.getvalue())
 
     def to_html(self) -> str:
         head = "".join(f"<th>{html.escape(c)}</th>" for c in self.columns)

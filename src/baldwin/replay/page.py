@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from baldwin.files import write_atomically
 from baldwin.replay.trace import Trace
 
 PACK_COLOURS = ["#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"]
@@ -64,10 +65,9 @@ def page_data(trace: Trace) -> dict:
 def write_page(trace: Trace, path: Path, title: str | None = None) -> Path:
     path = Path(path)
     title = title or f"Scenario {trace.scenario.scenario.upper()}, seed {trace.seed}: a lifetime"
-    data = json.dumps(page_data(trace))
+    data = json.dumps(page_data(trace)).replace("<", "\\u003c")  # no "</script>" from a phase name ends the script
     page = TEMPLATE.replace("__TITLE__", html.escape(title)).replace("__DATA__", data)
-    path.write_text(page, encoding="utf-8")
-    return path
+    return write_atomically(path, page)
 
 
 TEMPLATE = r"""<!doctype html>

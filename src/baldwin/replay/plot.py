@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from baldwin.files import write_atomically  # noqa: E402
 from baldwin.replay.trace import Trace  # noqa: E402
 
 
@@ -37,7 +38,7 @@ def plot_lifetime(trace: Trace, path: Path) -> Path:
     outcome = "survived" if not (trace.summary["died"] or trace.summary["non_finite"]) else f"died at tick {trace.n_ticks:,}"
     fig.suptitle(f"Scenario {cfg.scenario.upper()}, seed {trace.seed}: battery, β and δ over one lifetime ({outcome})")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    try:
+        return write_atomically(Path(path), lambda stream: fig.savefig(stream, format="png", dpi=120))
+    finally:
+        plt.close(fig)

@@ -1,0 +1,67 @@
+"""The one way baldwin writes a file: a temporary file in the same directory, then a rename.
+
+Readers never see half a file, and a full disk or a killed process leaves the previous version (or
+nothing) in place. Every page, figure, table, trace, genome and CSV the project writes goes through
+`write_atomically`; OS failures become one-line errors naming the path and the reason.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import BinaryIO, Callable, Union
+
+from baldwin.errors import BaldwinError, os_problem
+
+Content = Union[str, bytes, Callable[[BinaryIO], None]]
+"""Text (written as UTF-8), bytes, or a function that writes into a binary file object."""
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_atomically(target: Path | str, content: Content) -> Path:
+    """Write `content` to `target` via a temporary file in its directory and a rename."""
+    target = Path(target)
+    if target.is_dir():
+        raise BaldwinError(f"{target} is a directory: give a file name inside it, e.g. {target / 'out'}")
+    parent = target.parent
+    if not parent.is_dir():
+        reason = "is not a directory" if parent.exists() else "does not exist"
+        raise BaldwinError(f"cannot write {target}: directory {parent} {reason}")
+    try:
+        handle, temporary = tempfile.mkstemp(dir=parent, prefix=f".{target.name}.", suffix=".tmp")
+    except OSError as err:
+        raise os_problem("write", target, err) from None
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            if isinstance(content, str):
+                stream.write(content.encode("utf-8"))
+            elif isinstance(content, bytes):
+                stream.write(content)
+            else:
+                content(stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; a written file gets the usual mode
+        os.replace(temporary, target)
+    except BaseException as err:
+        Path(temporary).unlink(missing_ok=True)
+        if isinstance(err, OSError):
+            raise os_problem("write", target, err) from None
+        raise
+    return target
+
+
+def make_directory(path: Path | str) -> Path:
+    """Create a directory (and its parents) or raise one line naming it and the OS reason."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise os_problem("create directory", path, err) from None
+    return path
