@@ -3,6 +3,10 @@
 A scenario is named by a built-in id (`a`, `b`) or by a path to a TOML file. A user's TOML may hold
 a whole scenario, or `extends = "a"` plus only the keys it changes (deep-merged onto the built-in).
 Every field carries its unit in its name; derived values are properties, never stored defaults.
+
+Every number is checked where it enters: finite, of the right kind (an integer where the kernels
+count, never a bool or a string) and inside a stated range, and sizes (lifetime, phases, targets)
+are bounded, so a lifetime's memory and time are known before it starts.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints, ValidationError, model_validator
 
 from baldwin.errors import ConfigError
 
@@ -35,9 +39,41 @@ MAX_BOTS = 32
 MAX_ACTION_TICKS = 256
 COLOURS = ("YELLOW", "RED", "GREEN")
 
-Positive = Annotated[float, Field(gt=0)]
-NonNegative = Annotated[float, Field(ge=0)]
-PositiveInt = Annotated[int, Field(ge=1)]
+MAX_LIFETIME_TICKS = 1_000_000
+"""Longest lifetime (23 x the thesis's 43,200 ticks): bounds a lifetime's time and a trace's memory."""
+MAX_METRES = 1000.0
+MAX_UNITS = 1e9
+"""Largest energy (battery capacity, costs, gains), units."""
+
+
+def _shown(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e16 else repr(x)
+
+
+def number(low: float, high: float, *, integer: bool = False, low_open: bool = False, high_open: bool = False):
+    """A float (or int) field that must be a finite number, never a bool or a string, in the range."""
+    kind = "an integer" if integer else "a number"
+    span = f"{'(' if low_open else '['}{_shown(low)}, {_shown(high)}{')' if high_open else ']'}"
+
+    def check(value):
+        typed = isinstance(value, int) if integer else isinstance(value, (int, float))
+        if (isinstance(value, bool) or not typed or value != value or value < low or value > high
+                or (low_open and value == low) or (high_open and value == high)):
+            raise ValueError(f"must be {kind} in {span}")
+        return value
+
+    return Annotated[int if integer else float, BeforeValidator(check)]
+
+
+Positive = number(0, MAX_UNITS, low_open=True)
+NonNegative = number(0, MAX_UNITS)
+PositiveInt = number(1, MAX_LIFETIME_TICKS, integer=True)
+Metres = number(0, MAX_METRES, low_open=True)
+"""A length, metres."""
+Coordinate = number(-MAX_METRES, MAX_METRES)
+Speed = number(0, 1000, low_open=True)
+"""cm/s."""
+Name = Annotated[str, StringConstraints(min_length=1, max_length=64)]
 
 
 class Section(BaseModel):
@@ -45,13 +81,13 @@ class Section(BaseModel):
 
 
 class TimeConfig(Section):
-    ticks_per_second: PositiveInt
+    ticks_per_second: number(1, 100, integer=True)
     """Simulation ticks per simulated second."""
     lifetime_ticks: PositiveInt
     """Length of one lifetime in ticks (MAX_STEPS)."""
     phase_ticks: PositiveInt
     """Ticks between environment switches."""
-    phases: list[str] = Field(min_length=1, max_length=MAX_PHASES)
+    phases: list[Name] = Field(min_length=1, max_length=MAX_PHASES)
     """Environment name of each phase, in order."""
 
     @property
@@ -70,45 +106,45 @@ class TimeConfig(Section):
 
 
 class PhysicsConfig(Section):
-    substeps_per_tick: Annotated[int, Field(ge=1, le=1000)]
+    substeps_per_tick: number(1, 1000, integer=True)
     """Physics-engine iterations per tick (ARGoS dynamics2d: 10)."""
-    wheel_base_m: Positive
+    wheel_base_m: number(0.01, 10)
     """Distance between the wheels, metres."""
-    body_radius_m: Positive
+    body_radius_m: number(0.01, 10)
     """Robot body radius, metres."""
 
 
 class ArenaConfig(Section):
-    width_m: Positive
+    width_m: number(0.1, MAX_METRES)
     """Arena extent along x, metres (origin at the centre)."""
-    length_m: Positive
+    length_m: number(0.1, MAX_METRES)
     """Arena extent along y, metres."""
 
 
 class SensorConfig(Section):
-    range_m: Positive
+    range_m: number(0.01, MAX_METRES)
     """Range-and-bearing reception range, metres (strictly-less-than test)."""
-    cone_half_angle_deg: Annotated[float, Field(gt=0, lt=90)]
+    cone_half_angle_deg: number(0, 90, low_open=True, high_open=True)
     """Half-angle of the forward field of view, degrees."""
 
 
 class BatteryConfig(Section):
     capacity_units: Positive
     """Battery capacity MAX_BATTERY, energy units."""
-    initial_fraction: Annotated[float, Field(gt=0, le=1)]
+    initial_fraction: number(0, 1, low_open=True)
     """Battery at birth as a fraction of capacity."""
 
 
 class MotionConfig(Section):
-    search_wheel_speed_cm_s: Positive
+    search_wheel_speed_cm_s: Speed
     """Wheel speed while rotating in SEARCH (left backwards, right forwards), cm/s."""
-    forward_speed_cm_s: Positive
+    forward_speed_cm_s: Speed
     """Forward wheel speed during CAPTURE, cm/s."""
-    steering_gain_cm_s_per_rad: NonNegative
+    steering_gain_cm_s_per_rad: number(0, 1000)
     """Differential wheel-speed term per radian of target bearing during CAPTURE, cm/s/rad."""
 
 
-ActionTicks = Annotated[int, Field(ge=1, le=MAX_ACTION_TICKS)]
+ActionTicks = number(1, MAX_ACTION_TICKS, integer=True)
 
 
 class ScenarioAActions(Section):
@@ -134,24 +170,24 @@ class EnvironmentA(Section):
 
 
 class PackPlacement(Section):
-    env: str
+    env: Name
     """Environment in which this pack is active."""
-    x_m: float
-    y_m: float
+    x_m: Coordinate
+    y_m: Coordinate
 
 
 class PacksConfig(Section):
-    capture_radius_m: Positive
+    capture_radius_m: Metres
     """Centre-to-centre distance at which a CAPTURE takes the pack, metres."""
     capture_gain_units: NonNegative
     """Battery restored by one capture (clamped at capacity), units."""
-    position_jitter_m: NonNegative
+    position_jitter_m: number(0, MAX_METRES)
     """Per-seed uniform offset of each pack position, per axis, metres."""
     layout: list[PackPlacement] = Field(min_length=1, max_length=MAX_PACKS)
 
 
 class StartConfig(Section):
-    wall_margin_m: NonNegative
+    wall_margin_m: number(0, MAX_METRES)
     """Clearance between the start position and every wall, metres."""
 
 
@@ -190,7 +226,7 @@ class ScenarioBase(Section):
 class ScenarioAConfig(ScenarioBase):
     scenario: Literal["a"]
     actions: ScenarioAActions
-    envs: dict[str, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
+    envs: dict[Name, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
     packs: PacksConfig
     start: StartConfig
     reward: RewardConfig
@@ -227,35 +263,35 @@ class EnvironmentB(Section):
 
 
 class CaptureRewardsB(Section):
-    correct_units: float
+    correct_units: number(-MAX_UNITS, MAX_UNITS)
     """Battery change of capturing the rewarded colour, units."""
-    wrong_units: float
+    wrong_units: number(-MAX_UNITS, MAX_UNITS)
     """Battery change of capturing another colour, units."""
 
 
 class BotPlacement(Section):
     colour: Literal["YELLOW", "RED", "GREEN"]
-    x_m: float
-    y_m: float
+    x_m: Coordinate
+    y_m: Coordinate
 
 
 class BotsConfig(Section):
-    capture_radius_m: Positive
+    capture_radius_m: Metres
     """Centre-to-centre distance at which a CAPTURE takes the ColorBot, metres."""
     reactivation_ticks: PositiveInt
     """Ticks a captured ColorBot stays inactive (LEDs off; it stays in place as an obstacle)."""
-    position_jitter_m: NonNegative
+    position_jitter_m: number(0, MAX_METRES)
     """Per-seed uniform offset of each ColorBot position, per axis, metres."""
     layout: list[BotPlacement] = Field(min_length=1, max_length=MAX_BOTS)
 
 
 class StartRegionConfig(Section):
-    half_extent_m: Positive
+    half_extent_m: Metres
     """The start position is uniform in the centred square of this half-side, metres."""
 
 
 class ScenarioBReward(RewardConfig):
-    average_rate: Annotated[float, Field(gt=0, le=1)]
+    average_rate: number(0, 1, low_open=True)
     """Running average of the reward (state s1, performance metric): avg += rate (r - avg)."""
 
 
@@ -266,7 +302,7 @@ class LearnerBConfig(Section):
 
 
 class FitnessBConfig(Section):
-    no_capture_score: Annotated[float, Field(ge=-1, le=1)]
+    no_capture_score: number(-1, 1)
     """S_total_norm of a lifetime without any capture."""
 
 
@@ -274,7 +310,7 @@ class ScenarioBConfig(ScenarioBase):
     scenario: Literal["b"]
     actions: ScenarioBActions
     captures: CaptureRewardsB
-    envs: dict[str, EnvironmentB] = Field(min_length=1, max_length=MAX_ENVS)
+    envs: dict[Name, EnvironmentB] = Field(min_length=1, max_length=MAX_ENVS)
     bots: BotsConfig
     start: StartRegionConfig
     reward: ScenarioBReward
@@ -312,12 +348,21 @@ def _deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any
     return merged
 
 
+MAX_TOML_BYTES = 1_000_000
+
+
+def _brief(value: Any, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _format_validation_error(source: str, err: ValidationError) -> str:
     first = err.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"] if not str(p).startswith("function-after"))
+    parts = [p for p in first["loc"] if not str(p).startswith("function-after")]
+    loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in parts).lstrip(".")
     value = first.get("input")
     msg = first["msg"].removeprefix("Value error, ")
-    shown = "" if isinstance(value, dict) or value is None else f" = {value!r}"
+    shown = "" if isinstance(value, dict) or value is None else f" = {_brief(value)}"
     where = f"{loc}{shown}: " if loc else ""
     more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
     return f"{source}: {where}{msg}{more}"
@@ -325,16 +370,18 @@ def _format_validation_error(source: str, err: ValidationError) -> str:
 
 def scenario_from_dict(data: dict[str, Any], source: str = "config") -> ScenarioConfig:
     """Validate a scenario mapping; raises ConfigError with one line naming the field."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: a scenario must be a table of sections, got {_brief(data)}")
     if "extends" in data:
         base_id = data["extends"]
-        if base_id not in BUILTIN_SCENARIOS:
-            raise ConfigError(f"{source}: extends = {base_id!r}: must be one of {', '.join(BUILTIN_SCENARIOS)}")
+        if not isinstance(base_id, str) or base_id not in BUILTIN_SCENARIOS:
+            raise ConfigError(f"{source}: extends = {_brief(base_id)}: must be one of {', '.join(BUILTIN_SCENARIOS)}")
         override = {k: v for k, v in data.items() if k != "extends"}
         data = _deep_merge(tomllib.loads(_builtin_text(base_id)), override)
     kind = data.get("scenario")
     models = {"a": ScenarioAConfig, "b": ScenarioBConfig}
-    if kind not in models:
-        raise ConfigError(f"{source}: scenario = {kind!r}: must be one of {', '.join(sorted(models))}")
+    if not isinstance(kind, str) or kind not in models:
+        raise ConfigError(f"{source}: scenario = {_brief(kind)}: must be one of {', '.join(sorted(models))}")
     try:
         return models[kind].model_validate(data)
     except ValidationError as err:
@@ -343,20 +390,39 @@ def scenario_from_dict(data: dict[str, Any], source: str = "config") -> Scenario
 
 def load_scenario(spec: str) -> ScenarioConfig:
     """A built-in scenario id (`a`, `b`) or a path to a scenario TOML file."""
+    if not isinstance(spec, (str, Path)):
+        raise ConfigError(f"scenario must be an id ({', '.join(BUILTIN_SCENARIOS)}) or a path to a .toml file, "
+                          f"got {_brief(spec)}")
     if spec in BUILTIN_SCENARIOS:
         text, source = _builtin_text(spec), f"scenario {spec}"
     else:
         path = Path(spec)
         if not path.suffix == ".toml" or not path.is_file():
             raise ConfigError(
-                f"unknown scenario {spec!r}: use one of {', '.join(BUILTIN_SCENARIOS)} or a path to a scenario .toml file"
+                f"unknown scenario {str(spec)!r}: use one of {', '.join(BUILTIN_SCENARIOS)} or a path to a scenario .toml file"
             )
-        text, source = path.read_text("utf-8"), str(path)
+        text, source = _read_toml_text(path), str(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{source}: malformed TOML: {err}") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: malformed TOML: nested too deeply") from None
     return scenario_from_dict(data, source)
+
+
+def _read_toml_text(path: Path) -> str:
+    try:
+        with path.open("rb") as handle:
+            raw = handle.read(MAX_TOML_BYTES + 1)
+    except OSError as err:
+        raise ConfigError(f"cannot read scenario {path}: {err.strerror}") from None
+    if len(raw) > MAX_TOML_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_TOML_BYTES:,} bytes; a scenario is a few kilobytes of TOML")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {err.start}); save the scenario as UTF-8") from None
 
 
 def config_digest(cfg: BaseModel) -> str:
