@@ -163,24 +163,66 @@ class GenomeLayout:
             raise BaldwinError(f"{source}: {what}")
         genome = np.empty(self.size)
         for block in self.blocks:
+            value = genes[block.name]
+            if not _numbers(value):
+                raise BaldwinError(f"{source}: gene {block.name} = {_brief(value)} must be numeric (JSON numbers, "
+                                   "not strings or booleans)")
             try:
-                values = np.asarray(genes[block.name], dtype=np.float64)
-            except (TypeError, ValueError):
-                raise BaldwinError(f"{source}: gene {block.name} must be numeric") from None
+                values = np.asarray(value, dtype=np.float64)
+            except (TypeError, ValueError, OverflowError):
+                raise BaldwinError(f"{source}: gene {block.name} must be numbers of shape {list(block.shape)}") from None
             if values.shape != block.shape:
                 raise BaldwinError(f"{source}: gene {block.name} has shape {list(values.shape)}, expected {list(block.shape)}")
             genome[self.slices[block.name]] = values.ravel()
         return self.check(genome, source)
 
     def load(self, path: str | Path) -> np.ndarray:
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text("utf-8"))
-        except FileNotFoundError:
-            raise BaldwinError(f"genome file {path} does not exist") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-            raise BaldwinError(f"genome file {path}: not valid JSON ({err})") from None
-        return self.from_dict(data, str(path))
+        return self.from_dict(read_genome_json(path), str(path))
+
+
+def _numbers(value: Any) -> bool:
+    """A JSON number or nested lists of them (a bool or a string is not a gene value)."""
+    if isinstance(value, list):
+        return all(_numbers(v) for v in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _brief(value: Any, limit: int = 40) -> str:
+    text = json.dumps(value) if isinstance(value, (str, bool)) else repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+MAX_GENOME_FILE_BYTES = 10_000_000
+
+
+def read_genome_json(path: str | Path) -> dict:
+    """The JSON object of a genome file; one-line errors for a missing, unreadable or malformed file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as handle:
+            raw = handle.read(MAX_GENOME_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise BaldwinError(f"genome file {path} does not exist") from None
+    except OSError as err:
+        raise BaldwinError(f"cannot read genome file {path}: {err.strerror}") from None
+    if len(raw) > MAX_GENOME_FILE_BYTES:
+        raise BaldwinError(f"genome file {path}: larger than {MAX_GENOME_FILE_BYTES:,} bytes; a genome is a few kilobytes")
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as err:
+        raise BaldwinError(f"genome file {path}: not valid JSON ({type(err).__name__})") from None
+    if not isinstance(data, dict):
+        raise BaldwinError(f'genome file {path}: expected a JSON object {{"scenario": ..., "genes": {{...}}}}')
+    return data
+
+
+def load_genome(path: str | Path) -> tuple[str, np.ndarray]:
+    """A genome file of either scenario (its "scenario" key, "a" when absent): (scenario id, genome)."""
+    data = read_genome_json(path)
+    scenario = data.get("scenario", "a")
+    if not isinstance(scenario, str) or scenario not in LAYOUTS:
+        raise BaldwinError(f"genome file {path}: scenario = {_brief(scenario)} must be one of {', '.join(LAYOUTS)}")
+    return scenario, LAYOUTS[scenario].from_dict(data, str(path))
 
 
 LAYOUT_A = GenomeLayout("a", n_state=3, n_actor_out=3)

@@ -4,13 +4,16 @@ action, target colour, probabilities, beta, V(s) and TD error delta.
 A trace is recorded by the reference implementation, which the equivalence tests show to agree
 with the compiled kernel bit for bit; `record` re-checks that agreement for the recorded lifetime.
 The kernels themselves carry no tracing code, so recording cannot slow them. Traces are saved as
-compressed npz (numpy.load, or pandas via `Trace.ticks_frame`).
+compressed npz (numpy.load, or pandas via `Trace.ticks_frame`) that states its format in
+`meta["format"]`; loading checks every array before anything uses it.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,12 +21,18 @@ import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig, scenario_from_dict
 from baldwin.errors import BaldwinError
+from baldwin.files import write_atomically
+from baldwin.limits import require_memory
 from baldwin.reference import scenario_a as reference_a
 from baldwin.reference import scenario_b as reference_b
 from baldwin.simulate import check_seed, decision_log, layout_for
 
 TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
 DECISION_FIELDS = ("tick", "action", "target", "beta", "value", "delta", "reward")
+TARGET_FIELDS = ("x", "y", "kind")
+FORMAT = "baldwin-trace-1"
+RECORD_BYTES_PER_TICK = 600
+"""Memory of recording one tick in the reference (Python lists of tick and decision fields)."""
 
 
 class Recorder:
@@ -75,24 +84,40 @@ class Trace:
         return len(self.ticks["x"]) - 1
 
     def save(self, path: Path) -> Path:
+        """Write the trace (atomically) to `path`, with `.npz` appended if it lacks it, as numpy does."""
         path = Path(path)
+        target = path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
         arrays = {f"tick_{k}": v for k, v in self.ticks.items()}
         arrays.update({f"decision_{k}": v for k, v in self.decisions.items()})
         arrays.update({f"target_{k}": v for k, v in self.targets.items()})
-        meta = {"scenario": self.scenario.model_dump(mode="json"), "seed": self.seed, "summary": self.summary}
-        np.savez_compressed(path, probs=self.probs, genome=self.genome, meta=np.array(json.dumps(meta)), **arrays)
-        return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+        meta = {"format": FORMAT, "scenario": self.scenario.model_dump(mode="json"), "seed": self.seed,
+                "summary": self.summary}
+        return write_atomically(target, lambda stream: np.savez_compressed(
+            stream, probs=self.probs, genome=self.genome, meta=np.array(json.dumps(meta)), **arrays))
 
     @classmethod
     def load(cls, path: Path) -> "Trace":
+        """Read and check a saved trace; anything malformed is one line naming the file and the problem."""
+        data = None
         try:
             data = np.load(path, allow_pickle=False)
-            meta = json.loads(str(data["meta"]))
-        except (OSError, ValueError, KeyError) as err:
+            if not isinstance(data, np.lib.npyio.NpzFile):
+                raise ValueError("a single array, not an npz archive")
+            require_memory(f"trace {path}", sum(i.file_size for i in data.zip.infolist()), "is it a baldwin trace?")
+            missing = sorted(set(_ARRAYS) - set(data.files))
+            if missing:
+                raise ValueError(f"it lacks the arrays {', '.join(missing[:4])}")
+            arrays = {name: data[name] for name in _ARRAYS}
+        except BaldwinError:
+            raise
+        except FileNotFoundError:
+            raise BaldwinError(f"trace {path} does not exist") from None
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as err:
             raise BaldwinError(f"{path} is not a baldwin trace ({err})") from None
-        pick = lambda prefix: {k[len(prefix):]: data[k] for k in data.files if k.startswith(prefix)}  # noqa: E731
-        return cls(scenario_from_dict(meta["scenario"], str(path)), int(meta["seed"]), data["genome"],
-                   pick("tick_"), pick("decision_"), data["probs"], pick("target_"), meta["summary"])
+        finally:
+            if isinstance(data, np.lib.npyio.NpzFile):
+                data.close()
+        return _checked_trace(path, arrays)
 
     def ticks_frame(self):
         """The per-tick arrays as a pandas DataFrame (pandas is not a dependency of baldwin)."""
@@ -101,10 +126,57 @@ class Trace:
         return pd.DataFrame(self.ticks)
 
 
+_ARRAYS = (("meta", "genome", "probs") + tuple(f"tick_{k}" for k in TICK_FIELDS)
+           + tuple(f"decision_{k}" for k in DECISION_FIELDS) + tuple(f"target_{k}" for k in TARGET_FIELDS))
+
+
+def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
+    def bad(problem: str) -> BaldwinError:
+        return BaldwinError(f"{path} is not a valid baldwin trace: {problem}; record it again with "
+                            "`baldwin simulate --trace`")
+
+    try:
+        meta = json.loads(str(arrays["meta"])) if arrays["meta"].shape == () else None
+    except ValueError:
+        meta = None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise bad(f"its meta does not state the format {FORMAT}")
+    summary, seed = meta.get("summary"), meta.get("seed")
+    scenario = scenario_from_dict(meta.get("scenario"), f"{path} (meta.scenario)")
+    check_seed(seed, f"{path}: meta.seed")
+    for name, array in arrays.items():
+        if name != "meta" and (array.ndim != (2 if name == "probs" else 1) or array.dtype.kind not in "iuf"):
+            raise bad(f"array {name} must be {'2-D' if name == 'probs' else '1-D'} numbers, got {array.dtype} {array.shape}")
+    pick = lambda prefix: {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}  # noqa: E731
+    ticks, decisions, targets = pick("tick_"), pick("decision_"), pick("target_")
+    kinds = scenario.env_names if scenario.scenario == "a" else list(COLOURS)
+    for group, what in ((ticks, "tick"), (decisions, "decision"), (targets, "target")):
+        if len({len(v) for v in group.values()}) != 1:
+            raise bad(f"the {what}_* arrays differ in length")
+    n_probs = 3 if scenario.scenario == "a" else 5
+    if not 1 <= len(ticks["x"]) <= scenario.time.lifetime_ticks + 1:
+        raise bad(f"it holds {len(ticks['x'])} ticks, the scenario's lifetime {scenario.time.lifetime_ticks}")
+    if arrays["probs"].shape != (len(decisions["tick"]), n_probs):
+        raise bad(f"probs has shape {arrays['probs'].shape}, expected ({len(decisions['tick'])}, {n_probs})")
+    if not all(np.isfinite(v).all() for v in (ticks["x"], ticks["y"], ticks["heading"], ticks["battery"],
+                                              targets["x"], targets["y"])):
+        raise bad("a position, heading or battery is not finite")
+    if not (np.all((0 <= ticks["phase"]) & (ticks["phase"] < len(scenario.time.phases)))
+            and np.all((0 <= targets["kind"]) & (targets["kind"] < len(kinds)))):
+        raise bad("a phase or target kind is out of range")
+    if not (isinstance(summary, dict) and summary.get("target_kinds") == kinds and isinstance(summary.get("ticks"), int)
+            and isinstance(summary.get("died"), bool) and isinstance(summary.get("non_finite"), bool)):
+        raise bad("its meta.summary is malformed")
+    genome = layout_for(scenario).check(arrays["genome"], f"{path}: genome")
+    return Trace(scenario, seed, genome, ticks, decisions, arrays["probs"], targets, summary)
+
+
 def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
     """Trace one lifetime; raises if the reference and the kernel ever disagreed on it."""
     check_seed(seed)
     genome = layout_for(scenario).check(genome)
+    require_memory(f"recording a lifetime of {scenario.time.lifetime_ticks:,} ticks",
+                   scenario.time.lifetime_ticks * RECORD_BYTES_PER_TICK, "record a shorter lifetime")
     reference = reference_a if scenario.scenario == "a" else reference_b
     recorder = Recorder(3 if scenario.scenario == "a" else 5)
     start = reference.World(scenario, seed)
