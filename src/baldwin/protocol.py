@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from pathlib import Path
 
 import numpy as np
@@ -17,28 +18,33 @@ from baldwin.backends import Backend
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
-from baldwin.simulate import MAX_SEED, count_names
-from baldwin.store import write_atomically
+from baldwin.files import write_atomically
+from baldwin.limits import require_memory
+from baldwin.simulate import MAX_SEED, count_names, require_lifetimes
 
 COHORTS = ("first", "last")  # generation 1, the last generation
 TESTS_CSV = "tests.csv"
+SEED_BYTES = 120
+"""Memory of one parsed seed (a Python int in a set and a list)."""
+_SEED_PART = re.compile(r"\s*([0-9]{1,40})\s*(?:-\s*([0-9]{1,40})\s*)?")
 
 
 def parse_seeds(text: str) -> list[int]:
-    """'1000-1029' or '1000,1003,1010' -> a sorted list of distinct seeds."""
-    seeds: set[int] = set()
-    try:
-        for part in text.split(","):
-            low, _, high = part.strip().partition("-")
-            first, last = int(low), int(high or low)
-            if first > last:
-                raise ValueError
-            seeds.update(range(first, last + 1))
-    except ValueError:
-        raise BaldwinError(f"--seeds {text!r}: use a range such as 1000-1029 or a list such as 1000,1005") from None
-    if not seeds or min(seeds) < 0 or max(seeds) > MAX_SEED:
-        raise BaldwinError(f"--seeds {text!r}: seeds must be integers in [0, {MAX_SEED}]")
-    return sorted(seeds)
+    """'1000-1029' or '1000,1003,1010' (or both: '1000-1009,2000') -> a sorted list of distinct seeds.
+
+    Every part is a seed or a closed range of them; the size is bounded before a seed is listed."""
+    ranges = []
+    for part in text.split(","):
+        match = _SEED_PART.fullmatch(part)
+        if match is None or (match[2] is not None and int(match[1]) > int(match[2])):
+            raise BaldwinError(f"--seeds {text!r}: use a range such as 1000-1029 or a list such as 1000,1005")
+        first, last = int(match[1]), int(match[2] or match[1])
+        if last > MAX_SEED:
+            raise BaldwinError(f"--seeds {text!r}: seeds must be integers in [0, {MAX_SEED}]")
+        ranges.append((first, last))
+    count = sum(last - first + 1 for first, last in ranges)
+    require_memory(f"--seeds {text!r} ({count:,} seeds)", count * SEED_BYTES, "test on fewer seeds")
+    return sorted({seed for first, last in ranges for seed in range(first, last + 1)})
 
 
 def elite(run: Run, trial: int, cohort: str) -> tuple[int, np.ndarray]:
@@ -49,20 +55,26 @@ def elite(run: Run, trial: int, cohort: str) -> tuple[int, np.ndarray]:
 
 
 def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
-    """Test every trial's first and last elite on `seeds`; skips what the store already holds."""
-    run = load_run(directory)
-    if not run.complete():
-        raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
-    seeds = run.store.test_seeds(seeds)
-    done = run.store.tested()
-    for trial in range(run.campaign.trials):
-        for cohort in COHORTS:
-            if (trial, cohort) not in done:
-                generation, genome = elite(run, trial, cohort)
-                rows = np.repeat(genome[None, :], len(seeds), axis=0)
-                result = evaluate_pairs(run.scenario, rows, np.array(seeds), backend)
-                run.store.commit_tests(trial, cohort, generation, genome, seeds, result)
-    write_tests_csv(run)
+    """Test every trial's first and last elite on `seeds`; skips what the store already holds.
+    Returns the run with its store open (the caller closes it)."""
+    run = load_run(directory, command="test")
+    try:
+        if not run.complete():
+            raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
+        require_lifetimes(run.scenario, len(seeds), f"testing on {len(seeds):,} seeds", "test on fewer seeds")
+        seeds = run.store.test_seeds(seeds)
+        done = run.store.tested()
+        for trial in range(run.campaign.trials):
+            for cohort in COHORTS:
+                if (trial, cohort) not in done:
+                    generation, genome = elite(run, trial, cohort)
+                    rows = np.repeat(genome[None, :], len(seeds), axis=0)
+                    result = evaluate_pairs(run.scenario, rows, np.array(seeds), backend)
+                    run.store.commit_tests(trial, cohort, generation, genome, seeds, result)
+        write_tests_csv(run)
+    except BaseException:
+        run.store.close()
+        raise
     return run
 
 

@@ -13,6 +13,7 @@ from baldwin.config import COLOURS, ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.evolve.genome import LAYOUTS, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
+from baldwin.limits import require_memory
 from baldwin.sim import lifetime_a, lifetime_b, scenario_a, scenario_b
 
 MAX_SEED = 2**63 - 1
@@ -72,6 +73,20 @@ def count_names(cfg: ScenarioConfig) -> list[str]:
     return list((scenario_a if cfg.scenario == "a" else scenario_b).COUNT_NAMES)
 
 
+def lifetime_bytes(cfg: ScenarioConfig) -> int:
+    """Memory one lifetime of a population costs, estimated generously: its genome, counts and results
+    in a few copies (kernel outputs, concatenated chunks, per-seed means) and its row in the store."""
+    module = scenario_a if cfg.scenario == "a" else scenario_b
+    n_phases = len(cfg.time.phases)
+    arrays = 8 * (layout_for(cfg).size + n_phases * (module.N_COUNTS + 4) + 16)
+    return 3 * arrays + 1024
+
+
+def require_lifetimes(cfg: ScenarioConfig, n: int, what: str, fix: str) -> None:
+    """Refuse `what` (n lifetimes held at once) before anything is allocated if it would not fit in memory."""
+    require_memory(what, n * lifetime_bytes(cfg), fix)
+
+
 def check_seed(seed: int, name: str = "seed") -> int:
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or not 0 <= seed <= MAX_SEED:
         raise BaldwinError(f"{name} must be an integer in [0, {MAX_SEED}], got {seed!r}")
@@ -98,6 +113,8 @@ def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds) -> tuple[np.ndarra
 
 def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True) -> PopulationResult:
     """Run one lifetime per genome row; `seeds` is one simulation seed or one per genome."""
+    n_rows = np.shape(genomes)[0] if np.ndim(genomes) == 2 else 1
+    require_lifetimes(cfg, n_rows, f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds)
     n, n_phases = genomes.shape[0], len(cfg.time.phases)
     ticks = np.zeros(n, dtype=np.int64)

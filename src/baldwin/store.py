@@ -1,26 +1,37 @@
 """The SQLite experiment store of a run directory: config, every individual, statistics, GA state.
 
-One transaction per generation (WAL journal): a run killed at any moment leaves the store at its
-last complete generation, and resuming recomputes nothing that was stored. Stored values are
-deterministic (no wall-clock times), so an interrupted and resumed run ends with the same store as
-an uninterrupted one. Arrays are stored as raw little-endian bytes with their dtype and shape fixed
-by the scenario.
+One transaction per generation (WAL journal while a writer runs): a run killed at any moment leaves
+the store at its last complete generation, and resuming recomputes nothing that was stored. Stored
+values are deterministic (no wall-clock times), so an interrupted and resumed run ends with the same
+store as an uninterrupted one. Arrays are stored as raw little-endian bytes with their dtype and
+shape fixed by the scenario.
+
+Every open checks the file first through a read-only connection (its seal, SQLite's `quick_check`
+and the store's format: sqlite_file.py), so a corrupt or foreign file is refused and left exactly as
+found. Readers never write; one writer at a time holds the run directory's lock (lock.py), and seals
+a finished store as a single self-contained file when it closes. SQLite errors (a full disk, say)
+become one-line errors.
 """
 
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
-import os
 import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
 from baldwin.errors import BaldwinError
+from baldwin.files import make_directory, write_atomically
+from baldwin.lock import FILES as LOCK_FILES
+from baldwin.lock import RunLock
+from baldwin.sqlite_file import (SEAL_SUFFIX, checked_reader, close_writer, is_empty, sqlite_problem, unseal,
+                                 writer)
 
 STORE_NAME = "store.sqlite"
 FORMAT = "baldwin-store-1"
@@ -83,73 +94,154 @@ def config_differences(stored: dict, wanted: dict) -> list[str]:
     return [f"{k} ({a.get(k, 'absent')} != {b.get(k, 'absent')})" for k in keys if a.get(k) != b.get(k)]
 
 
-class Store:
-    """A run directory's store. Open with `Store.open(directory, run_config)`."""
+def _guarded(method):
+    """SQLite errors and unreadable stored values of a store method become one-line errors."""
+    @functools.wraps(method)
+    def guarded(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except BaldwinError:
+            raise
+        except sqlite3.DatabaseError as err:
+            raise sqlite_problem(self.path, err) from None
+        except (ValueError, TypeError, KeyError, IndexError) as err:
+            raise BaldwinError(f"{self.path}: stored values do not match the run's configuration ({err}): "
+                               "a corrupt store? restore it from a copy") from None
+    return guarded
 
-    def __init__(self, path: Path, connection: sqlite3.Connection):
+
+def _holds_other_files(directory: Path) -> bool:
+    try:
+        return any(entry.name not in LOCK_FILES + (STORE_NAME + SEAL_SUFFIX,) for entry in directory.iterdir())
+    except OSError as err:
+        raise BaldwinError(f"cannot read run directory {directory}: {err.strerror}") from None
+
+
+def _checked_store(path: Path) -> sqlite3.Connection:
+    """A read-only connection to a sound store of this format (see sqlite_file.checked_reader)."""
+    db = checked_reader(path)
+    try:
+        tables = {row[0] for row in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        meta = dict(db.execute("SELECT key, value FROM meta")) if "meta" in tables else {}
+    except sqlite3.DatabaseError as err:
+        db.close()
+        raise sqlite_problem(path, err) from None
+    if meta.get("format") != FORMAT or "config" not in meta:
+        db.close()
+        raise BaldwinError(f"{path} is not a baldwin store of format {FORMAT}; it is left as found: choose a new --out")
+    return db
+
+
+class Store:
+    """A run directory's store. `Store.open` creates or resumes it (the writer, holding the run
+    directory's lock); `Store.read` opens an existing one, read-only unless a writer command is named."""
+
+    def __init__(self, path: Path, connection: sqlite3.Connection, lock: RunLock | None = None):
         self.path = path
         self.db = connection
+        self.lock = lock
 
     # --- opening ---------------------------------------------------------------------------
 
     @classmethod
-    def open(cls, directory: Path, run_config: dict, code_version: str) -> "Store":
+    def open(cls, directory: Path, run_config: dict, code_version: str, command: str = "evolve") -> "Store":
         """Create the store in an empty or new directory, or reopen one made with the same config."""
         directory = Path(directory)
         path = directory / STORE_NAME
         if directory.exists() and not directory.is_dir():
             raise BaldwinError(f"{directory} is a file, not a run directory: choose another --out")
-        if not path.exists() and directory.exists() and any(directory.iterdir()):
+        if not path.exists() and directory.is_dir() and _holds_other_files(directory):
             raise BaldwinError(f"{directory} is not empty and holds no baldwin run ({STORE_NAME}): choose a new or empty --out")
-        directory.mkdir(parents=True, exist_ok=True)
-        fresh = not path.exists()
+        lock = RunLock(make_directory(directory), command).acquire()
         try:
-            db = sqlite3.connect(path, isolation_level=None)
-            db.execute("PRAGMA journal_mode=WAL")
-            db.execute("PRAGMA synchronous=NORMAL")
-            if fresh:
-                db.executescript(SCHEMA)
-                with _transaction(db):
-                    db.executemany("INSERT INTO meta VALUES (?, ?)", [
-                        ("format", FORMAT), ("config", json.dumps(run_config, sort_keys=True)),
-                        ("code_version", code_version)])
-            meta = dict(db.execute("SELECT key, value FROM meta"))
-        except sqlite3.DatabaseError as err:
-            raise BaldwinError(f"{path} is not a valid baldwin store ({err}): choose a new --out") from None
-        if meta.get("format") != FORMAT or "config" not in meta:
-            raise BaldwinError(f"{path} is not a baldwin store of format {FORMAT}: choose a new --out")
-        stored = json.loads(meta["config"])
-        differences = config_differences(stored, json.loads(json.dumps(run_config)))
+            if is_empty(path):
+                store = cls(path, writer(path), lock)
+                store._create(run_config, code_version)
+            else:
+                store = cls._existing(path, lock)
+            differences = config_differences(store.run_config, json.loads(json.dumps(run_config)))
+        except BaseException:
+            lock.release()
+            raise
         if differences:
+            store.close()
             raise BaldwinError(f"{directory} holds a run with a different configuration: {'; '.join(differences)}; "
                                "rerun with the same options or choose a new --out")
-        return cls(path, db)
+        return store
 
     @classmethod
-    def read(cls, directory: Path) -> "Store":
-        """Open an existing store for the test protocol and the analysis."""
+    def read(cls, directory: Path, command: str | None = None) -> "Store":
+        """Open an existing store: read-only (never written, readable on read-only media), or, when
+        `command` names the writing command (e.g. "test"), writable and holding the run directory's lock."""
         path = Path(directory) / STORE_NAME
         if not path.is_file():
             raise BaldwinError(f"{directory} holds no baldwin run ({STORE_NAME} is missing)")
+        if command is None:
+            return cls(path, _checked_store(path))
+        lock = RunLock(Path(directory), command).acquire()
         try:
-            db = sqlite3.connect(path, isolation_level=None)
-            meta = dict(db.execute("SELECT key, value FROM meta"))
-            db.executescript(SCHEMA)  # stores written before a table existed gain it
-        except sqlite3.DatabaseError as err:
-            raise BaldwinError(f"{path} is not a valid baldwin store ({err})") from None
-        if meta.get("format") != FORMAT:
-            raise BaldwinError(f"{path} is not a baldwin store of format {FORMAT}")
-        return cls(path, db)
+            return cls._existing(path, lock)
+        except BaseException:
+            lock.release()
+            raise
+
+    @classmethod
+    def _existing(cls, path: Path, lock: RunLock) -> "Store":
+        """Check an existing store read-only first, so a corrupt or foreign file is left as found; then write."""
+        _checked_store(path).close()
+        unseal(path)
+        store = cls(path, writer(path), lock)
+        store._execute_script(SCHEMA)  # stores written before a table existed gain it
+        return store
+
+    @property
+    def writable(self) -> bool:
+        return self.lock is not None
 
     def close(self) -> None:
-        self.db.close()
+        """Close; a writer seals the finished file (sqlite_file.close_writer) and releases the lock."""
+        try:
+            if self.writable:
+                close_writer(self.db, self.path)
+            else:
+                self.db.close()
+        finally:
+            if self.lock is not None:
+                self.lock.release()
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     @property
     def run_config(self) -> dict:
-        return json.loads(self.db.execute("SELECT value FROM meta WHERE key = 'config'").fetchone()[0])
+        return self._run_config()
+
+    @_guarded
+    def _run_config(self) -> dict:
+        row = self.db.execute("SELECT value FROM meta WHERE key = 'config'").fetchone()
+        config = json.loads(row[0]) if row is not None else None
+        if not isinstance(config, dict):
+            raise ValueError("no config")
+        return config
+
+    @_guarded
+    def _execute_script(self, script: str) -> None:
+        self.db.executescript(script)
+
+    @_guarded
+    def _create(self, run_config: dict, code_version: str) -> None:
+        with _transaction(self.db):  # one transaction: a store has its schema and config, or nothing
+            for statement in SCHEMA.split(";")[:-1]:
+                self.db.execute(statement)
+            self.db.executemany("INSERT INTO meta VALUES (?, ?)", [
+                ("format", FORMAT), ("config", json.dumps(run_config, sort_keys=True)), ("code_version", code_version)])
 
     # --- writing ---------------------------------------------------------------------------
 
+    @_guarded
     def commit_generation(self, trial: int, generation: int, genomes: np.ndarray, result: Evaluated,
                           next_population: np.ndarray | None) -> None:
         """Store one evaluated generation, its statistics and the GA state, atomically."""
@@ -165,14 +257,16 @@ class Store:
 
     # --- reading ---------------------------------------------------------------------------
 
-    def resume_point(self, trial: int) -> tuple[int, np.ndarray | None]:
-        """(next generation to evaluate, its population), or (0, None) for a trial not begun."""
+    @_guarded
+    def resume_point(self, trial: int, shape: tuple[int, int]) -> tuple[int, np.ndarray | None]:
+        """(next generation to evaluate, its population of `shape`), or (0, None) for a trial not begun."""
         row = self.db.execute("SELECT next_generation, population FROM ga_state WHERE trial = ?", (trial,)).fetchone()
         if row is None:
             return 0, None
-        population = np.frombuffer(row[1], dtype="<f8") if row[1] else None
+        population = np.frombuffer(row[1], dtype="<f8").reshape(shape) if row[1] else None
         return int(row[0]), population
 
+    @_guarded
     def generation(self, trial: int, generation: int, n_genes: int, counts_shape: tuple[int, int],
                    n_extra: int) -> tuple[np.ndarray, Evaluated]:
         """Genomes and results of one stored generation, in individual order."""
@@ -182,11 +276,13 @@ class Store:
             raise BaldwinError(f"{self.path}: trial {trial + 1} has no generation {generation + 1}")
         return _unpack(rows, n_genes, counts_shape, n_extra)
 
+    @_guarded
     def completed_generations(self, trial: int) -> int:
         return self.db.execute("SELECT COUNT(*) FROM generations WHERE trial = ?", (trial,)).fetchone()[0]
 
     # --- the test protocol (4.2.1) ---------------------------------------------------------
 
+    @_guarded
     def test_seeds(self, wanted: list[int] | None) -> list[int]:
         """The run's test seeds: recorded by the first test run, then required to match
         (`None` only reads them)."""
@@ -203,9 +299,11 @@ class Store:
                                "rerun with the same --seeds or evolve into a new --out")
         return recorded
 
+    @_guarded
     def tested(self) -> set[tuple[int, str]]:
         return set(self.db.execute("SELECT DISTINCT trial, cohort FROM tests"))
 
+    @_guarded
     def commit_tests(self, trial: int, cohort: str, generation: int, genome: np.ndarray, seeds: list[int],
                      result: Evaluated) -> None:
         rows = [(trial, cohort, seed, generation, genome.astype("<f8").tobytes(), *_result_row(result, i))
@@ -213,6 +311,7 @@ class Store:
         with _transaction(self.db):
             self.db.executemany("INSERT INTO tests VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
 
+    @_guarded
     def tests(self, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[list[tuple], np.ndarray, Evaluated]:
         """All test lifetimes: (trial, cohort, seed, generation) keys, genomes and results."""
         rows = self.db.execute(f"SELECT trial, cohort, seed, generation, genome, {RESULT_COLUMNS} FROM tests "
@@ -221,10 +320,11 @@ class Store:
         genomes, result = _unpack([r[4:] for r in rows], n_genes, counts_shape, n_extra)
         return keys, genomes, result
 
-    def generation_rows(self) -> Iterator[tuple]:
-        yield from self.db.execute(
+    @_guarded
+    def generation_rows(self) -> list[tuple]:
+        return self.db.execute(
             "SELECT trial, generation, max_fitness, mean_fitness, min_fitness, success_rate FROM generations "
-            "ORDER BY trial, generation")
+            "ORDER BY trial, generation").fetchall()
 
     def write_generations_csv(self, directory: Path) -> Path:
         """DIR/generations.csv from the store (trials and generations numbered from 1), atomically."""
@@ -234,14 +334,6 @@ class Store:
         for trial, generation, *values in self.generation_rows():
             writer.writerow([trial + 1, generation + 1, *(repr(float(v)) for v in values)])
         return write_atomically(Path(directory) / GENERATIONS_CSV, buffer.getvalue())
-
-
-def write_atomically(target: Path, text: str) -> Path:
-    """Write via a temporary file and a rename, so readers never see half a file."""
-    temporary = target.with_name(target.name + ".tmp")
-    temporary.write_text(text)
-    os.replace(temporary, target)
-    return target
 
 
 def _result_row(result: Evaluated, i: int) -> tuple:
@@ -280,5 +372,8 @@ class _transaction:
         return self.db
 
     def __exit__(self, kind, value, traceback):
-        self.db.execute("COMMIT" if kind is None else "ROLLBACK")
+        if kind is None:
+            self.db.execute("COMMIT")
+        elif self.db.in_transaction:  # SQLite may have rolled back already (a full disk)
+            self.db.execute("ROLLBACK")
         return False

@@ -21,10 +21,13 @@ from baldwin.backends import Backend
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.evolve.ga import GAConfig, next_population, ranking
-from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for, run_population
+from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for, require_lifetimes, run_population
 from baldwin.store import Evaluated, Store
 
 TRAINING_MODES = ("fixed", "per-generation")
+MAX_TRIALS = 10_000
+MAX_GENERATIONS = 1_000_000
+MIN_POPULATION = 5
 CSV_EVERY_S = 2.0
 """generations.csv is rewritten after a trial's last generation and otherwise at most this often."""
 
@@ -44,12 +47,24 @@ class CampaignConfig:
     """Lifetimes per evaluation; fitness is their mean."""
 
     def check(self) -> None:
-        if self.trials < 1 or self.generations < 1 or self.training_seeds < 1:
-            raise BaldwinError("--trials, --generations and --training-seeds must be at least 1")
+        for name, value, top in (("--trials", self.trials, MAX_TRIALS), ("--generations", self.generations, MAX_GENERATIONS),
+                                 ("--training-seeds", self.training_seeds, MAX_TRIALS)):
+            if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= top:
+                raise BaldwinError(f"{name} must be an integer in [1, {top:,}], got {value!r}")
         if not 0 <= self.seed <= MAX_SEED:
             raise BaldwinError(f"--seed must be an integer in [0, {MAX_SEED}], got {self.seed}")
         if self.training not in TRAINING_MODES:
             raise BaldwinError(f"--training must be one of {', '.join(TRAINING_MODES)}, got {self.training!r}")
+
+
+def check_request(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig) -> None:
+    """Refuse a campaign that cannot run, or would not fit in memory, before anything is written."""
+    campaign.check()
+    if not isinstance(ga.population, int) or ga.population < MIN_POPULATION:
+        raise BaldwinError(f"--population must be an integer of at least {MIN_POPULATION}, got {ga.population!r}")
+    require_lifetimes(scenario, ga.population * campaign.training_seeds,
+                      f"a generation of --population {ga.population:,} x --training-seeds {campaign.training_seeds}",
+                      "choose a smaller --population")
 
 
 def run_config(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig) -> dict:
@@ -145,22 +160,30 @@ class GenerationReport:
 
 def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig, directory: Path,
                  backend: Backend, on_generation: Callable[[GenerationReport], None] | None = None) -> Store:
-    """Run (or resume) every trial to its last generation; returns the open store."""
-    campaign.check()
-    if ga.population < 5:
-        raise BaldwinError(f"--population must be at least 5, got {ga.population}")
+    """Run (or resume) every trial to its last generation; returns the open store (the caller closes it)."""
+    check_request(scenario, campaign, ga)
+    store = Store.open(directory, run_config(scenario, campaign, ga), baldwin.__version__)
+    try:
+        _run_trials(store, scenario, campaign, ga, directory, backend, on_generation)
+    except BaseException:
+        store.close()
+        raise
+    return store
+
+
+def _run_trials(store, scenario, campaign, ga, directory, backend, on_generation) -> None:
     layout = layout_for(scenario)
     counts_shape = (len(scenario.time.phases), len(count_names(scenario)))
-    store = Store.open(directory, run_config(scenario, campaign, ga), baldwin.__version__)
     store.write_generations_csv(directory)
     csv_written = time.perf_counter()
     for trial in range(campaign.trials):
-        generation, population = store.resume_point(trial)
+        generation, population = store.resume_point(trial, (ga.population, layout.size))
         previous = None
         if population is None and generation == 0:
             population = initial_population(campaign, scenario, ga, trial)
         elif generation < campaign.generations:
-            population = population.reshape(ga.population, layout.size)
+            if population is None:
+                raise BaldwinError(f"{store.path}: trial {trial + 1} lacks its GA state (a corrupt store?)")
             _, previous = store.generation(trial, generation - 1, layout.size, counts_shape, extra_width(scenario))
         while generation < campaign.generations:
             started = time.perf_counter()
@@ -178,7 +201,6 @@ def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfi
                                                float(result.survived.mean()), result.robot_ticks, kernel_s,
                                                time.perf_counter() - started))
             population, previous, generation = following, result, generation + 1
-    return store
 
 
 def _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend) -> Evaluated:
@@ -223,10 +245,20 @@ class Run:
         return all(self.store.completed_generations(t) == self.campaign.generations for t in range(self.campaign.trials))
 
 
-def load_run(directory: Path) -> Run:
+def load_run(directory: Path, command: str | None = None) -> Run:
+    """Reopen an evolved run directory, read-only unless `command` names the command that writes it."""
     from baldwin.config import scenario_from_dict
 
-    store = Store.read(directory)
-    config = store.run_config
-    scenario = scenario_from_dict(config["scenario"], f"{directory} (stored config)")
-    return Run(Path(directory), store, scenario, CampaignConfig(**config["campaign"]), GAConfig(**config["ga"]))
+    store = Store.read(directory, command)
+    try:
+        config = store.run_config
+        scenario = scenario_from_dict(config.get("scenario"), f"{directory} (stored config)")
+        try:
+            campaign, ga = CampaignConfig(**config["campaign"]), GAConfig(**config["ga"])
+        except (KeyError, TypeError):
+            raise BaldwinError(f"{store.path}: the stored run configuration is unreadable (a corrupt store?)") from None
+        campaign.check()
+    except BaseException:
+        store.close()
+        raise
+    return Run(Path(directory), store, scenario, campaign, ga)
