@@ -16,7 +16,7 @@ from baldwin import rng
 from baldwin.config import ScenarioConfig
 from baldwin.reference import scenario_a as reference_a
 from baldwin.reference import scenario_b as reference_b
-from baldwin.simulate import layout_for, run_population
+from baldwin.simulate import layout_for, require_lifetimes, run_population
 
 
 @dataclass
@@ -55,6 +55,7 @@ def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_life
               reference_ticks: int = 3000, repeats: int = 9, seed: int = 0) -> BenchResult:
     """Random genomes (Table 4.5 ranges), each on its own simulation seed, full lifetimes."""
     population = population or DEFAULT_POPULATION[cfg.scenario]
+    require_lifetimes(cfg, population, f"a benchmark of --population {population:,}", "benchmark fewer genomes")
     layout = layout_for(cfg)
     genomes = layout.random(rng.derive_key("bench", seed), population)
     seeds = np.arange(seed, seed + population)

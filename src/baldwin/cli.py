@@ -9,14 +9,15 @@ from pathlib import Path
 from typing import Optional
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
-from baldwin.errors import BaldwinError
+from baldwin.errors import BaldwinError, os_problem
 
 try:  # typer vendors click from 0.2x on; older releases use click itself
-    from typer._click.exceptions import ClickException
+    from typer._click.exceptions import ClickException, NoArgsIsHelpError
 except ImportError:  # pragma: no cover
-    from click.exceptions import ClickException
+    from click.exceptions import ClickException, NoArgsIsHelpError
 
 app = typer.Typer(
     add_completion=False,
@@ -31,6 +32,11 @@ BACKEND_HELP = "threads (all cores, default), serial, or ray."
 TEST_SEEDS = "1000-1029"
 """The thesis's test seeds (4.2.1), never used in training."""
 RAY_HELP = "With --backend ray: a cluster address (or 'auto'); default: RAY_ADDRESS, else a private local Ray."
+
+
+def _note(message: str) -> None:
+    """A one-line note on stderr, printed literally (a path is not rich markup) and never wrapped."""
+    Console(stderr=True, highlight=False, soft_wrap=True).print(message, markup=False)
 
 
 def _genome(layout, genome: str, genome_seed: int):
@@ -65,13 +71,13 @@ def simulate(
         from baldwin.replay.trace import record
 
         saved = record(cfg, row, seed).save(trace)
-        Console(stderr=True).print(f"trace: {saved}")
+        _note(f"trace: {saved}")
     record = {"scenario": cfg.scenario, "seed": seed, "genome": genome}
     if genome == "random":
         record["genome_seed"] = genome_seed
     record.update(result)
     if as_json:
-        print(json.dumps(record))
+        print(json.dumps(record, allow_nan=False))
         return
     verdict = "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
     out.print(f"Scenario {cfg.scenario}, seed {seed}: {verdict} after {result['ticks']:,} ticks; "
@@ -82,7 +88,7 @@ def simulate(
     columns = {**result["actions"], **captures, "penalties": result["penalties"]}
     table = Table("phase", *columns)
     for i, phase in enumerate(result["phases"]):
-        table.add_row(f"{i + 1} {phase}", *(str(v[i]) for v in columns.values()))
+        table.add_row(escape(f"{i + 1} {phase}"), *(str(v[i]) for v in columns.values()))
     out.print(table)
     if "score" in result:
         out.print(f"capture score S_total_norm {result['score']:+.3f}")
@@ -131,24 +137,24 @@ def evolve(
     """Evolve learners with the thesis's GA: independent trials, each a population over generations."""
     from baldwin.backends import get_backend
     from baldwin.config import load_scenario
-    from baldwin.evolve.campaign import CampaignConfig, run_campaign
+    from baldwin.evolve.campaign import CampaignConfig, check_request, run_campaign
     from baldwin.evolve.ga import GAConfig
 
     cfg = load_scenario(scenario)
     campaign = CampaignConfig(trials=trials, generations=generations, seed=seed, training=training,
                               training_seeds=training_seeds)
-    campaign.check()
+    ga = GAConfig(population=population)
+    check_request(cfg, campaign, ga)  # before a backend (a Ray cluster, say) starts
     runner = get_backend(backend, workers, ray_address)
     display = CampaignDisplay(trials, generations, enabled=not quiet)
     try:
         with display:
-            store = run_campaign(cfg, campaign, GAConfig(population=population), out, runner, display.update)
+            store = run_campaign(cfg, campaign, ga, out, runner, display.update)
     finally:
         runner.close()
     store.close()
-    out_console = Console(stderr=True)
     if not quiet:
-        out_console.print(display.summary(out))
+        _note(display.summary(out))
 
 
 @app.command("export-genome")
@@ -162,18 +168,20 @@ def export_genome(
     """Write one stored individual as genome JSON, for `simulate --genome` and `replay`."""
     from baldwin.evolve.campaign import load_run
     from baldwin.evolve.ga import ranking
+    from baldwin.files import write_atomically
 
     run = load_run(directory)
-    generation = run.campaign.generations if generation is None else generation
-    for name, value, top in (("--trial", trial, run.campaign.trials), ("--generation", generation, run.campaign.generations),
-                             ("--rank", rank, run.ga.population)):
-        if not 1 <= value <= top:
-            raise BaldwinError(f"{name} must be in [1, {top}] for {directory}, got {value}")
-    genomes, result = run.generation(trial - 1, generation - 1)
+    with run.store:
+        generation = run.campaign.generations if generation is None else generation
+        for name, value, top in (("--trial", trial, run.campaign.trials), ("--generation", generation, run.campaign.generations),
+                                 ("--rank", rank, run.ga.population)):
+            if not 1 <= value <= top:
+                raise BaldwinError(f"{name} must be in [1, {top}] for {directory}, got {value}")
+        genomes, result = run.generation(trial - 1, generation - 1)
     index = ranking(result.fitness)[rank - 1]
-    out.write_text(run.layout.to_json(genomes[index]))
-    Console(stderr=True).print(f"{out}: trial {trial}, generation {generation}, rank {rank} "
-                               f"(training fitness {result.fitness[index]:.4f})")
+    genome = run.layout.check(genomes[index], f"{directory}: stored genome (a corrupt store?)")
+    write_atomically(out, run.layout.to_json(genome))
+    _note(f"{out}: trial {trial}, generation {generation}, rank {rank} (training fitness {result.fitness[index]:.4f})")
 
 
 @app.command("test")
@@ -192,9 +200,10 @@ def test_command(
     runner = get_backend(backend, workers, ray_address)
     try:
         run = run_tests(directory, chosen, runner)
+        run.store.close()
     finally:
         runner.close()
-    Console(stderr=True).print(f"{directory}: {2 * run.campaign.trials * len(chosen)} test lifetimes in tests.csv")
+    _note(f"{directory}: {2 * run.campaign.trials * len(chosen)} test lifetimes in tests.csv")
 
 
 @app.command()
@@ -202,7 +211,7 @@ def report(directory: Path = typer.Argument(..., help="A run directory, or a dir
     """Tables, figures and an HTML report of evolved and tested runs -> DIR/report/index.html."""
     from baldwin.analysis.report import write_report
 
-    Console(stderr=True).print(f"report: {write_report(directory)}")
+    _note(f"report: {write_report(directory)}")
 
 
 SCALES = {  # trials, generations, population; both scales test on TEST_SEEDS
@@ -230,6 +239,8 @@ def reproduce(
     from baldwin.config import load_scenario
     from baldwin.evolve.campaign import CampaignConfig, run_campaign
     from baldwin.evolve.ga import GAConfig
+    from baldwin.files import make_directory
+    from baldwin.lock import RunLock
     from baldwin.protocol import parse_seeds, run_tests
 
     if scale not in SCALES:
@@ -237,28 +248,34 @@ def reproduce(
     if scenario not in ("a", "b", "both"):
         raise BaldwinError(f"--scenario must be a, b or both, got {scenario!r}")
     trials, generations, population = SCALES[scale]
+    campaign = CampaignConfig(trials=trials, generations=generations, seed=seed)
+    campaign.check()
     started = time.perf_counter()
+    if out.exists() and not out.is_dir():
+        raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
     runner = get_backend(backend, workers, ray_address)
-    log = Console(stderr=True)
+    lock = None
     try:
+        lock = RunLock(make_directory(out), "reproduce").acquire()
         for name in ("a", "b") if scenario == "both" else (scenario,):
-            campaign = CampaignConfig(trials=trials, generations=generations, seed=seed)
             display = CampaignDisplay(trials, generations, enabled=not quiet, label=f"scenario {name}")
             with display:
                 run_campaign(load_scenario(name), campaign, GAConfig(population=population), out / name, runner,
                              display.update).close()
             run_tests(out / name, parse_seeds(TEST_SEEDS), runner).store.close()
-            log.print(f"scenario {name}: evolved and tested in {out / name}")
+            _note(f"scenario {name}: evolved and tested in {out / name}")
+        index = write_report(out)
     finally:
         runner.close()
-    index = write_report(out)
-    log.print(f"report: {index} ({time.perf_counter() - started:.0f} s)")
+        if lock is not None:
+            lock.release()
+    _note(f"report: {index} ({time.perf_counter() - started:.0f} s)")
 
 
 def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: int):
     """A trace from a .npz trace, a genome .json, a scenario id, or a run directory's elite."""
     from baldwin.config import load_scenario
-    from baldwin.evolve.genome import LAYOUTS
+    from baldwin.evolve.genome import LAYOUTS, load_genome
     from baldwin.replay.trace import Trace, record
 
     text = str(source)
@@ -267,14 +284,8 @@ def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: i
     if text.endswith(".npz") or (source.is_file() and source.suffix not in (".json", ".toml")):
         return Trace.load(source)
     if text.endswith(".json"):
-        import json as _json
-
-        try:
-            scenario_id = _json.loads(source.read_text()).get("scenario", "a")
-        except (OSError, ValueError):
-            raise BaldwinError(f"genome file {source}: not readable JSON") from None
-        cfg = load_scenario(scenario_id)
-        return record(cfg, LAYOUTS[cfg.scenario].load(source), seed)
+        scenario_id, genome = load_genome(source)
+        return record(load_scenario(scenario_id), genome, seed)
     if text in ("a", "b") or text.endswith(".toml"):
         cfg = load_scenario(text)
         return record(cfg, _genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
@@ -282,11 +293,12 @@ def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: i
     from baldwin.protocol import COHORTS, elite
 
     run = load_run(source)
-    if not 1 <= trial <= run.campaign.trials:
-        raise BaldwinError(f"--trial must be in [1, {run.campaign.trials}] for {source}, got {trial}")
-    if cohort not in COHORTS:
-        raise BaldwinError(f"--cohort must be first or last, got {cohort!r}")
-    _, genome = elite(run, trial - 1, cohort)
+    with run.store:
+        if not 1 <= trial <= run.campaign.trials:
+            raise BaldwinError(f"--trial must be in [1, {run.campaign.trials}] for {source}, got {trial}")
+        if cohort not in COHORTS:
+            raise BaldwinError(f"--cohort must be first or last, got {cohort!r}")
+        _, genome = elite(run, trial - 1, cohort)
     return record(run.scenario, genome, seed)
 
 
@@ -305,7 +317,7 @@ def replay(
     """One self-contained HTML page replaying a lifetime: arena, robot, cone, trail, timeline."""
     from baldwin.replay.page import write_page
 
-    Console(stderr=True).print(f"replay: {write_page(_trace_from(source, seed, trial, cohort, genome_seed), out)}")
+    _note(f"replay: {write_page(_trace_from(source, seed, trial, cohort, genome_seed), out)}")
 
 
 @app.command("plot-lifetime")
@@ -320,11 +332,12 @@ def plot_lifetime_command(
     """A lifetime's battery, beta and delta over time, phases shaded, as a PNG."""
     from baldwin.replay.plot import plot_lifetime
 
-    Console(stderr=True).print(f"plot: {plot_lifetime(_trace_from(source, seed, trial, cohort, genome_seed), out)}")
+    _note(f"plot: {plot_lifetime(_trace_from(source, seed, trial, cohort, genome_seed), out)}")
 
 
 class CampaignDisplay:
-    """A rich progress bar over all generations of all trials, with the latest statistics."""
+    """A rich progress bar over all generations of all trials, with the latest statistics. It appears
+    with the first generation, so a refused run prints nothing but its error."""
 
     def __init__(self, trials: int, generations: int, enabled: bool = True, label: str = "evolving"):
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -340,15 +353,18 @@ class CampaignDisplay:
         )
         self.label = label
         self.task = self.progress.add_task(label, total=self.total, stats="")
+        self.started = False
 
     def __enter__(self):
-        self.progress.__enter__()
         return self
 
     def __exit__(self, *exc):
-        return self.progress.__exit__(*exc)
+        return self.progress.__exit__(*exc) if self.started else None
 
     def update(self, report) -> None:
+        if not self.started:
+            self.progress.__enter__()
+            self.started = True
         self.kernel_s += report.kernel_s
         self.wall_s += report.wall_s
         self.robot_ticks += report.robot_ticks
@@ -367,17 +383,36 @@ class CampaignDisplay:
                 f"GA + store {overhead:.2f} s ({overhead / self.wall_s:.1%}); generations.csv written")
 
 
-def main() -> None:
-    """Entry point: user errors print one line on stderr and exit with code 2, without a traceback."""
+def _refuse_empty_values(args: list[str]) -> None:
+    """An empty argument is never meant (`--out ""` would mean the current directory): refuse it."""
+    for i, arg in enumerate(args):
+        if arg == "" or (arg.startswith("--") and arg.endswith("=")):
+            name = arg[:-1] if arg else (args[i - 1] if i and args[i - 1].startswith("-") else "an argument")
+            raise BaldwinError(f"{name} is empty: give a value")
+
+
+def _fail(message: str) -> None:
+    """The one place a user-facing error leaves the program: one line on stderr, exit code 2."""
+    print(f"error: {' '.join(str(message).split())}", file=sys.stderr)
+    sys.exit(2)
+
+
+def main(args: Optional[list[str]] = None) -> None:
+    """Entry point: user errors, OS faults and store faults print one line on stderr and exit with
+    code 2, without a traceback."""
+    args = sys.argv[1:] if args is None else list(args)
     try:
-        app(standalone_mode=False)
+        _refuse_empty_values(args)
+        app(args=args, prog_name="baldwin", standalone_mode=False)
     except typer.Exit as stop:
         sys.exit(stop.exit_code)
     except typer.Abort:
         sys.exit(130)
+    except NoArgsIsHelpError:  # `baldwin` alone: the help was shown
+        sys.exit(0)
     except ClickException as err:
-        print(f"error: {err.format_message()}", file=sys.stderr)
-        sys.exit(2)
+        _fail(err.format_message())
     except BaldwinError as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+        _fail(str(err))
+    except OSError as err:  # a fault no command anticipated (a closed pipe, say) is still one line
+        _fail(str(os_problem("use", err.filename or "a file", err)))
