@@ -9,7 +9,8 @@ import numpy as np
 from gymnasium import spaces
 
 from baldwin import rng
-from baldwin.config import COLOURS, ScenarioBConfig, load_scenario
+from baldwin.config import COLOURS, ScenarioBConfig
+from baldwin.envs import check_reset, env_scenario
 from baldwin.sim import scenario_b
 from baldwin.simulate import MAX_SEED
 
@@ -50,9 +51,7 @@ class ColorsBEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, scenario: str | ScenarioBConfig = "b"):
-        self.cfg = load_scenario(scenario) if isinstance(scenario, str) else scenario
-        if self.cfg.scenario != "b":
-            raise ValueError("ColorsBEnv needs a Scenario B config")
+        self.cfg = env_scenario(scenario, "b", ScenarioBConfig)
         self._params = scenario_b.params_b(self.cfg)
         self.action_space = spaces.MultiDiscrete([len(scenario_b.ACTION_NAMES), len(COLOURS)])
         bound = self._reward_bound()
@@ -96,6 +95,7 @@ class ColorsBEnv(gym.Env):
         }
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        check_reset(seed, options)
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
         self._worlds = scenario_b.new_world_b(self._params[0], np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))

@@ -9,7 +9,8 @@ import numpy as np
 from gymnasium import spaces
 
 from baldwin import rng
-from baldwin.config import ScenarioAConfig, load_scenario
+from baldwin.config import ScenarioAConfig
+from baldwin.envs import check_reset, env_scenario
 from baldwin.sim import scenario_a
 from baldwin.simulate import MAX_SEED
 
@@ -47,9 +48,7 @@ class ForagingAEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, scenario: str | ScenarioAConfig = "a"):
-        self.cfg = load_scenario(scenario) if isinstance(scenario, str) else scenario
-        if self.cfg.scenario != "a":
-            raise ValueError("ForagingAEnv needs a Scenario A config")
+        self.cfg = env_scenario(scenario, "a", ScenarioAConfig)
         self._params = scenario_a.params_a(self.cfg)
         self.action_space = spaces.Discrete(scenario_a.N_ACTIONS)
         self.observation_space = spaces.Box(
@@ -81,6 +80,7 @@ class ForagingAEnv(gym.Env):
         return int(counts[:, scenario_a.COUNT_CAPTURED].sum()), int(counts[:, scenario_a.COUNT_PENALTY].sum())
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        check_reset(seed, options)
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
         key = rng.stream_key(sim_seed, rng.STREAM_ARENA)
