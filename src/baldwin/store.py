@@ -29,7 +29,7 @@ import numpy as np
 from baldwin.errors import BaldwinError
 from baldwin.files import make_directory, write_atomically
 from baldwin.lock import FILES as LOCK_FILES
-from baldwin.lock import RunLock
+from baldwin.lock import LOCK_NAME, RunLock
 from baldwin.sqlite_file import (SEAL_SUFFIX, checked_reader, close_writer, is_empty, sqlite_problem, unseal,
                                  writer)
 
@@ -152,22 +152,16 @@ class Store:
             raise BaldwinError(f"{directory} is a file, not a run directory: choose another --out")
         if not path.exists() and directory.is_dir() and _holds_other_files(directory):
             raise BaldwinError(f"{directory} is not empty and holds no baldwin run ({STORE_NAME}): choose a new or empty --out")
-        lock = RunLock(make_directory(directory), command).acquire()
+        lock = cls._lock(directory, command)
         try:
             if is_empty(path):
                 store = cls(path, writer(path), lock)
                 store._create(run_config, code_version)
-            else:
-                store = cls._existing(path, lock)
-            differences = config_differences(store.run_config, json.loads(json.dumps(run_config)))
+                return store
+            return cls._existing(path, lock, json.loads(json.dumps(run_config)))
         except BaseException:
             lock.release()
             raise
-        if differences:
-            store.close()
-            raise BaldwinError(f"{directory} holds a run with a different configuration: {'; '.join(differences)}; "
-                               "rerun with the same options or choose a new --out")
-        return store
 
     @classmethod
     def read(cls, directory: Path, command: str | None = None) -> "Store":
@@ -178,17 +172,29 @@ class Store:
             raise BaldwinError(f"{directory} holds no baldwin run ({STORE_NAME} is missing)")
         if command is None:
             return cls(path, _checked_store(path))
-        lock = RunLock(Path(directory), command).acquire()
+        lock = cls._lock(Path(directory), command)
         try:
-            return cls._existing(path, lock)
+            return cls._existing(path, lock, None)
         except BaseException:
             lock.release()
             raise
 
+    @staticmethod
+    def _lock(directory: Path, command: str) -> RunLock:
+        path = directory / STORE_NAME
+        if path.exists() and not (directory / LOCK_NAME).exists():  # (not a run made by this version)
+            _checked_store(path).close()  # a foreign or damaged file is refused before the lock file is made
+        return RunLock(make_directory(directory), command).acquire()
+
     @classmethod
-    def _existing(cls, path: Path, lock: RunLock) -> "Store":
-        """Check an existing store read-only first, so a corrupt or foreign file is left as found; then write."""
-        _checked_store(path).close()
+    def _existing(cls, path: Path, lock: RunLock, wanted: dict | None) -> "Store":
+        """Check an existing store (and its config) read-only, so a refused one is left as found; then write."""
+        reader = cls(path, _checked_store(path))
+        with reader:
+            differences = [] if wanted is None else config_differences(reader.run_config, wanted)
+        if differences:
+            raise BaldwinError(f"{path.parent} holds a run with a different configuration: {'; '.join(differences)}; "
+                               "rerun with the same options or choose a new --out")
         unseal(path)
         store = cls(path, writer(path), lock)
         store._execute_script(SCHEMA)  # stores written before a table existed gain it
