@@ -27,8 +27,9 @@ def env_scenario(scenario: Any, kind: str, config_type: type):
     return scenario
 
 
-def check_reset(seed: Any, options: Any) -> None:
-    """`reset(seed=, options=)`: a seed is an integer in [0, 2**63 - 1]; these envs take no options."""
+def check_reset(seed: Any, options: Any) -> int | None:
+    """`reset(seed=, options=)`: a seed is an integer in [0, 2**63 - 1] (returned as an int, which
+    Gymnasium's seeding needs); these envs take no options."""
     from baldwin.simulate import MAX_SEED
 
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, Integral) or not 0 <= seed <= MAX_SEED):
@@ -37,3 +38,4 @@ def check_reset(seed: Any, options: Any) -> None:
         raise TypeError(f"options must be None or a dict, got {options!r:.60}")
     if options:
         raise ValueError(f"unknown reset options {sorted(map(str, options))}: this environment takes none")
+    return None if seed is None else int(seed)

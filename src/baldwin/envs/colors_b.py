@@ -95,7 +95,7 @@ class ColorsBEnv(gym.Env):
         }
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        check_reset(seed, options)
+        seed = check_reset(seed, options)
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
         self._worlds = scenario_b.new_world_b(self._params[0], np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))

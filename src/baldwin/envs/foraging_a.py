@@ -80,7 +80,7 @@ class ForagingAEnv(gym.Env):
         return int(counts[:, scenario_a.COUNT_CAPTURED].sum()), int(counts[:, scenario_a.COUNT_PENALTY].sum())
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        check_reset(seed, options)
+        seed = check_reset(seed, options)
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
         key = rng.stream_key(sim_seed, rng.STREAM_ARENA)

@@ -98,25 +98,22 @@ class Trace:
     @classmethod
     def load(cls, path: Path) -> "Trace":
         """Read and check a saved trace; anything malformed is one line naming the file and the problem."""
-        data = None
         try:
-            data = np.load(path, allow_pickle=False)
-            if not isinstance(data, np.lib.npyio.NpzFile):
-                raise ValueError("a single array, not an npz archive")
-            require_memory(f"trace {path}", sum(i.file_size for i in data.zip.infolist()), "is it a baldwin trace?")
-            missing = sorted(set(_ARRAYS) - set(data.files))
-            if missing:
-                raise ValueError(f"it lacks the arrays {', '.join(missing[:4])}")
-            arrays = {name: data[name] for name in _ARRAYS}
+            with open(path, "rb") as handle:
+                data = np.load(handle, allow_pickle=False)
+                if not isinstance(data, np.lib.npyio.NpzFile):
+                    raise ValueError("a single array, not an npz archive")
+                require_memory(f"trace {path}", sum(i.file_size for i in data.zip.infolist()), "is it a baldwin trace?")
+                missing = sorted(set(_ARRAYS) - set(data.files))
+                if missing:
+                    raise ValueError(f"it lacks the arrays {', '.join(missing[:4])}")
+                arrays = {name: data[name] for name in _ARRAYS}
         except BaldwinError:
             raise
         except FileNotFoundError:
             raise BaldwinError(f"trace {path} does not exist") from None
         except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as err:
             raise BaldwinError(f"{path} is not a baldwin trace ({err})") from None
-        finally:
-            if isinstance(data, np.lib.npyio.NpzFile):
-                data.close()
         return _checked_trace(path, arrays)
 
     def ticks_frame(self):
