@@ -2,16 +2,29 @@
 
 from __future__ import annotations
 
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
+from hypothesis.database import DirectoryBasedExampleDatabase
 
 from baldwin.config import load_scenario, scenario_from_dict
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 """Recorded ARGoS3 traces (a copy of shared/golden/argos, see its README)."""
+
+# Fuzzing profiles (docs/guarantees.md): "ci", the default, keeps the whole fuzz suite to a couple of
+# minutes; HYPOTHESIS_PROFILE=long runs 20 times as many cases. Found cases are kept in
+# tests/.hypothesis (committed) and replayed first, and each one fixed is also an explicit example.
+_FUZZ = dict(deadline=None, database=DirectoryBasedExampleDatabase(str(Path(__file__).parent / ".hypothesis")),
+             suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
+                                    HealthCheck.data_too_large, HealthCheck.filter_too_much])
+settings.register_profile("ci", max_examples=40, **_FUZZ)
+settings.register_profile("long", max_examples=800, **_FUZZ)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def scenario_with(base: str = "a", **overrides) -> object:
@@ -34,3 +47,11 @@ def cfg_a():
 @pytest.fixture(scope="session")
 def cfg_b():
     return load_scenario("b")
+
+
+@pytest.fixture(scope="session")
+def pristine(tmp_path_factory):
+    """A sandbox of small runs, traces and genomes (tests/contract.py); copy it before writing."""
+    from contract import build_sandbox
+
+    return build_sandbox(tmp_path_factory.mktemp("pristine") / "sandbox")
