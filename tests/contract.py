@@ -74,18 +74,31 @@ def no_nan(text: str):
     return json.loads(text, parse_constant=refuse)
 
 
+def _case(outcome: Outcome) -> str:
+    return f"baldwin {' '.join(repr(a) for a in outcome.args)}"
+
+
+def check_one_line_failure(outcome: Outcome, after: dict) -> None:
+    """A command that fails (a full disk mid-run, say): exit 2, one 'error:' line, no traceback, no
+    temporary file left behind."""
+    case = _case(outcome)
+    assert "Traceback" not in outcome.stderr, f"{case}: traceback\n{outcome.stderr[-2000:]}"
+    lines = outcome.stderr.splitlines()
+    assert outcome.code == 2 and len(lines) == 1 and lines[0].startswith("error: "), f"{case}: {outcome.code} {lines}"
+    assert not outcome.warned, f"{case}: failed with warnings {outcome.warned}"
+    assert not [p for p in after if p.endswith(".tmp")], f"{case}: left temporary files"
+
+
 def check_contract(outcome: Outcome, before: dict, after: dict) -> None:
     """Assert the contract; a failure message shows the case."""
-    case = f"baldwin {' '.join(repr(a) for a in outcome.args)}"
+    case = _case(outcome)
     assert outcome.code in (0, 2), f"{case}: exit {outcome.code}\n{outcome.stderr[-2000:]}"
     assert "Traceback" not in outcome.stderr, f"{case}: traceback\n{outcome.stderr[-2000:]}"
     temporary = [p for p in after if p.endswith(".tmp")]
     assert not temporary, f"{case}: left temporary files {temporary}"
     if outcome.code == 2:
-        lines = outcome.stderr.splitlines()
-        assert len(lines) == 1 and lines[0].startswith("error: ") and len(lines[0]) > 10, f"{case}: stderr {lines}"
-        assert outcome.stdout == "", f"{case}: refused but printed {outcome.stdout[:200]!r}"
-        assert not outcome.warned, f"{case}: refused with warnings {outcome.warned}"
+        check_one_line_failure(outcome, after)
+        assert len(outcome.stderr) > 10 and outcome.stdout == "", f"{case}: refused but printed {outcome.stdout[:200]!r}"
         changed = sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))
         assert not changed, f"{case}: refused but changed {changed[:5]}"
     elif "--json" in outcome.args and "--help" not in outcome.args:

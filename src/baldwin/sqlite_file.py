@@ -30,9 +30,10 @@ SEAL_SUFFIX = ".sha256"
 def sqlite_problem(path: Path, err: sqlite3.DatabaseError) -> BaldwinError:
     """One line for a SQLite failure, saying what to do about it."""
     text = str(err)
-    if "full" in text:
-        return BaldwinError(f"{path}: {text}: free some space and rerun the same command (it resumes from the "
-                            "last stored step)")
+    if "full" in text or "disk I/O error" in text:
+        cause = "" if "full" in text else " (a full or failing disk?)"
+        return BaldwinError(f"{path}: {text}{cause}: free some space and rerun the same command (it resumes from "
+                            "the last stored step)")
     if "malformed" in text or "not a database" in text:
         return BaldwinError(f"{path} is not a valid baldwin store ({text}); it is left as found: restore it from a "
                             "copy or choose a new --out")
@@ -146,4 +147,7 @@ def close_writer(db: sqlite3.Connection, path: Path) -> None:
         finished = False
     db.close()
     if finished:
-        seal(path)
+        try:
+            seal(path)
+        except BaldwinError:  # (a full disk, say) the store stays unsealed, as after a crash
+            pass
