@@ -127,19 +127,28 @@ def checked_reader(path: Path) -> sqlite3.Connection:
 
 
 def writer(path: Path) -> sqlite3.Connection:
-    """A writing connection (WAL journal while it writes); the caller has checked and unsealed the file."""
+    """A connection that may write; it changes nothing until `begin_writing` (so a writer refused
+    after opening, or with nothing to do, leaves the file as found)."""
     try:
-        db = sqlite3.connect(path, isolation_level=None)
+        return sqlite3.connect(path, isolation_level=None)
+    except sqlite3.DatabaseError as err:
+        raise sqlite_problem(path, err) from None
+
+
+def begin_writing(db: sqlite3.Connection, path: Path) -> None:
+    """Before the first write: drop the seal, and write with a WAL journal (readers keep reading)."""
+    unseal(path)
+    try:
         db.execute("PRAGMA journal_mode=WAL")
         db.execute("PRAGMA synchronous=NORMAL")
     except sqlite3.DatabaseError as err:
         raise sqlite_problem(path, err) from None
-    return db
 
 
 def close_writer(db: sqlite3.Connection, path: Path) -> None:
-    """Return the file to a rollback journal (one self-contained file) and seal it; while another
-    process reads it the switch waits at most briefly, and the file stays in WAL mode, unsealed."""
+    """After writing: return the file to a rollback journal (one self-contained file) and seal it;
+    while another process reads it the switch waits at most briefly, and the file stays in WAL mode,
+    unsealed."""
     try:
         db.execute("PRAGMA busy_timeout = 100")
         finished = db.execute("PRAGMA journal_mode = DELETE").fetchone()[0] == "delete"

@@ -30,15 +30,20 @@ from baldwin.errors import BaldwinError
 from baldwin.files import make_directory, write_atomically
 from baldwin.lock import FILES as LOCK_FILES
 from baldwin.lock import LOCK_NAME, RunLock
-from baldwin.sqlite_file import (SEAL_SUFFIX, checked_reader, close_writer, is_empty, sqlite_problem, unseal,
-                                 writer)
+from baldwin.sqlite_file import (SEAL_SUFFIX, begin_writing, checked_reader, close_writer, is_empty,
+                                 sqlite_problem, writer)
 
 STORE_NAME = "store.sqlite"
 FORMAT = "baldwin-store-1"
 GENERATIONS_CSV = "generations.csv"
 CSV_COLUMNS = ["trial", "generation", "max_fitness", "mean_fitness", "min_fitness", "success_rate"]
 
-SCHEMA = """
+TESTS_TABLE = """CREATE TABLE IF NOT EXISTS tests (
+    trial INTEGER NOT NULL, cohort TEXT NOT NULL, seed INTEGER NOT NULL, generation INTEGER NOT NULL,
+    genome BLOB NOT NULL, fitness REAL NOT NULL, survived REAL NOT NULL, non_finite INTEGER NOT NULL,
+    ticks REAL NOT NULL, mean_energy REAL NOT NULL, counts BLOB NOT NULL, extra BLOB NOT NULL,
+    PRIMARY KEY (trial, cohort, seed))"""
+SCHEMA = [statement.strip() for statement in """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS individuals (
     trial INTEGER NOT NULL, generation INTEGER NOT NULL, idx INTEGER NOT NULL,
@@ -50,13 +55,8 @@ CREATE TABLE IF NOT EXISTS generations (
     mean_fitness REAL NOT NULL, min_fitness REAL NOT NULL, success_rate REAL NOT NULL,
     robot_ticks INTEGER NOT NULL, PRIMARY KEY (trial, generation));
 CREATE TABLE IF NOT EXISTS ga_state (
-    trial INTEGER PRIMARY KEY, next_generation INTEGER NOT NULL, population BLOB NOT NULL);
-CREATE TABLE IF NOT EXISTS tests (
-    trial INTEGER NOT NULL, cohort TEXT NOT NULL, seed INTEGER NOT NULL, generation INTEGER NOT NULL,
-    genome BLOB NOT NULL, fitness REAL NOT NULL, survived REAL NOT NULL, non_finite INTEGER NOT NULL,
-    ticks REAL NOT NULL, mean_energy REAL NOT NULL, counts BLOB NOT NULL, extra BLOB NOT NULL,
-    PRIMARY KEY (trial, cohort, seed));
-"""
+    trial INTEGER PRIMARY KEY, next_generation INTEGER NOT NULL, population BLOB NOT NULL)
+""".split(";")] + [TESTS_TABLE]
 RESULT_COLUMNS = "fitness, survived, non_finite, ticks, mean_energy, counts, extra"
 
 
@@ -140,6 +140,7 @@ class Store:
         self.path = path
         self.db = connection
         self.lock = lock
+        self.wrote = False
 
     # --- opening ---------------------------------------------------------------------------
 
@@ -192,12 +193,13 @@ class Store:
         reader = cls(path, _checked_store(path))
         with reader:
             differences = [] if wanted is None else config_differences(reader.run_config, wanted)
+            old = not reader._has_tests_table()
         if differences:
             raise BaldwinError(f"{path.parent} holds a run with a different configuration: {'; '.join(differences)}; "
                                "rerun with the same options or choose a new --out")
-        unseal(path)
         store = cls(path, writer(path), lock)
-        store._execute_script(SCHEMA)  # stores written before a table existed gain it
+        if old:  # a store written before the test protocol existed gains its table
+            store._add_tests_table()
         return store
 
     @property
@@ -207,7 +209,7 @@ class Store:
     def close(self) -> None:
         """Close; a writer seals the finished file (sqlite_file.close_writer) and releases the lock."""
         try:
-            if self.writable:
+            if self.wrote:
                 close_writer(self.db, self.path)
             else:
                 self.db.close()
@@ -234,13 +236,25 @@ class Store:
         return config
 
     @_guarded
-    def _execute_script(self, script: str) -> None:
-        self.db.executescript(script)
+    def _has_tests_table(self) -> bool:
+        return self.db.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'tests'").fetchone() is not None
+
+    @_guarded
+    def _add_tests_table(self) -> None:
+        with self._writing():
+            self.db.execute(TESTS_TABLE)
+
+    def _writing(self) -> "_transaction":
+        """A write transaction; the first one unseals the file and switches it to WAL."""
+        if not self.wrote:
+            begin_writing(self.db, self.path)
+            self.wrote = True
+        return _transaction(self.db)
 
     @_guarded
     def _create(self, run_config: dict, code_version: str) -> None:
-        with _transaction(self.db):  # one transaction: a store has its schema and config, or nothing
-            for statement in SCHEMA.split(";")[:-1]:
+        with self._writing():  # one transaction: a store has its schema and config, or nothing
+            for statement in SCHEMA:
                 self.db.execute(statement)
             self.db.executemany("INSERT INTO meta VALUES (?, ?)", [
                 ("format", FORMAT), ("config", json.dumps(run_config, sort_keys=True)), ("code_version", code_version)])
@@ -255,7 +269,7 @@ class Store:
                 for i in range(len(genomes))]
         stats = (trial, generation, float(np.max(result.fitness)), float(np.mean(result.fitness)),
                  float(np.min(result.fitness)), float(np.mean(result.survived)), int(result.robot_ticks))
-        with _transaction(self.db):
+        with self._writing():
             self.db.executemany("INSERT INTO individuals VALUES (?,?,?,?,?,?,?,?,?,?,?)", rows)
             self.db.execute("INSERT INTO generations VALUES (?,?,?,?,?,?,?)", stats)
             population = b"" if next_population is None else next_population.astype("<f8").tobytes()
@@ -296,7 +310,7 @@ class Store:
         if row is None and wanted is None:
             raise BaldwinError(f"{self.path.parent} has not been tested yet: run `baldwin test` first")
         if row is None:
-            with _transaction(self.db):
+            with self._writing():
                 self.db.execute("INSERT INTO meta VALUES ('test_seeds', ?)", (json.dumps(wanted),))
             return wanted
         recorded = json.loads(row[0])
@@ -314,7 +328,7 @@ class Store:
                      result: Evaluated) -> None:
         rows = [(trial, cohort, seed, generation, genome.astype("<f8").tobytes(), *_result_row(result, i))
                 for i, seed in enumerate(seeds)]
-        with _transaction(self.db):
+        with self._writing():
             self.db.executemany("INSERT INTO tests VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
 
     @_guarded
