@@ -80,23 +80,43 @@ def _check_seal(path: Path) -> None:
                            "baldwin); it is left as found: restore it from a copy or choose a new --out")
 
 
+def _text(raw: bytes) -> str:
+    """TEXT values: a damaged one is a database error, like any other damage."""
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise sqlite3.DatabaseError("malformed text (not UTF-8)") from None
+
+
+def _connect(target: str, **kwargs) -> sqlite3.Connection:
+    db = sqlite3.connect(target, isolation_level=None, **kwargs)
+    db.text_factory = _text
+    return db
+
+
 def _reader(path: Path) -> sqlite3.Connection:
     uri = f"file:{quote(str(path.resolve()))}"
-    db = sqlite3.connect(f"{uri}?mode=ro", uri=True, isolation_level=None)
+    db = _connect(f"{uri}?mode=ro", uri=True)
     try:
         db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
         return db
+    except UnicodeDecodeError:  # (Python decoding SQLite's message about a damaged schema)
+        db.close()
+        raise sqlite3.DatabaseError("malformed database schema (text that is not UTF-8)") from None
     except sqlite3.OperationalError:
         db.close()
         if os.access(path.parent, os.W_OK):
             raise
-    return sqlite3.connect(f"{uri}?immutable=1", uri=True, isolation_level=None)
+    return _connect(f"{uri}?immutable=1", uri=True)
 
 
 def is_empty(path: Path) -> bool:
-    """No file, or a SQLite file without a table (what a writer killed before its first commit leaves)."""
+    """No file, or an unsealed SQLite file without a table (what a writer killed before its first
+    commit leaves; SQLite also reads a file of a few bytes so)."""
     if not path.exists():
         return True
+    if seal_path(path).exists():
+        return False
     try:
         db = _reader(path)
         try:
@@ -130,7 +150,7 @@ def writer(path: Path) -> sqlite3.Connection:
     """A connection that may write; it changes nothing until `begin_writing` (so a writer refused
     after opening, or with nothing to do, leaves the file as found)."""
     try:
-        return sqlite3.connect(path, isolation_level=None)
+        return _connect(str(path))
     except sqlite3.DatabaseError as err:
         raise sqlite_problem(path, err) from None
 
