@@ -9,7 +9,7 @@ take seconds (bench, reproduce) always get one invalid value.
 
 from __future__ import annotations
 
-from hypothesis import example, given, settings
+from hypothesis import event, example, given, settings
 from hypothesis import strategies as st
 
 from contract import check_contract, fresh_copy, run_cli, snapshot
@@ -87,3 +87,4 @@ def test_every_command_line_keeps_the_contract(pristine, tmp_path_factory, args)
     before = snapshot(sandbox)
     outcome = run_cli(args, sandbox)
     check_contract(outcome, before, snapshot(sandbox))
+    event(f"{args[0]}: exit {outcome.code}")
