@@ -18,29 +18,37 @@ TEXT = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters=
 """What a shell can pass: any characters but NUL (and no lone surrogates)."""
 
 HOSTILE = ["", "-1", "0", "1e3", "1.5", "nan", "inf", "x", "٣", str(2**63), str(10**30), "--", "-", " 1"]
-SMALL = st.sampled_from(["1", "2", "5", "6"] + HOSTILE)
+
+
+def valid_or_not(valid: list[str], invalid: list[str]) -> st.SearchStrategy:
+    """Half the draws valid, half hostile."""
+    return st.one_of(st.sampled_from(valid), st.sampled_from(invalid))
+
+
+SMALL = valid_or_not(["1", "2", "5", "6"], HOSTILE)
 """Counts: valid ones small, so a valid evolve stays cheap."""
-SEED = st.one_of(st.sampled_from(["0", "1000", str(2**63 - 1)] + HOSTILE), st.integers(-3, 10**6).map(str))
-SEEDS = st.one_of(st.sampled_from(["1000-1001", "1000-", "0-9223372036854775807", "3,5", "1000-1001,7", "-4", "1-2-3",
-                                   " 1000 ", "1000-1029", "10-5", "0-99999999999"]), TEXT)
-OUT = st.one_of(st.sampled_from(["o.json", "o.html", "o.png", "o.npz", "o", "new", "nodir/o.html", "afile",
-                                 "afile/x", "adir", "adir/o.html", "run", "fresh", "/proc/baldwin/o", "é ü/o",
-                                 "x[/b]y", ".", "run/store.sqlite", "g.json", "t.npz"]), TEXT)
-SCENARIO = st.sampled_from(["tiny.toml", "tinyb.toml", "a", "b", "zz", "A", "missing.toml", "afile", "g.json",
-                            "adir", "t.npz"])
-RUN = st.sampled_from(["run", "fresh", "missing", "afile", "adir", ".", "run/store.sqlite", "t.npz"])
-SOURCE = st.sampled_from(["t.npz", "t", "g.json", "tiny.toml", "tinyb.toml", "run", "fresh", "missing", "afile",
-                          "adir", "missing.json", "missing.npz"])
+SEED = st.one_of(valid_or_not(["0", "1000", str(2**63 - 1)], HOSTILE), st.integers(-3, 10**6).map(str))
+SEEDS = st.one_of(valid_or_not(["1000-1001", "3,5", "1000-1001,7", " 1000 ", "1000-1029"],
+                               ["1000-", "0-9223372036854775807", "-4", "1-2-3", "10-5", "0-99999999999"]), TEXT)
+OUT = st.one_of(valid_or_not(["o.json", "o.html", "o.png", "o.npz", "o", "new", "adir/o.html", "é ü", "x[/b]y"],
+                             ["nodir/o.html", "afile", "afile/x", "adir", "run", "fresh", "/proc/baldwin/o", ".",
+                              "run/store.sqlite", "g.json", "t.npz"]), TEXT)
+SCENARIO = valid_or_not(["tiny.toml", "tinyb.toml", "a", "b"], ["zz", "A", "missing.toml", "afile", "g.json", "adir",
+                                                                "t.npz"])
+RUN = valid_or_not(["run", "fresh"], ["missing", "afile", "adir", ".", "run/store.sqlite", "t.npz"])
+SOURCE = valid_or_not(["t.npz", "t", "g.json", "tiny.toml", "tinyb.toml", "run"],
+                      ["fresh", "missing", "afile", "adir", "missing.json", "missing.npz"])
 BACKEND = st.sampled_from(["threads", "serial", "gpu", "", "Threads"])
 
 COMMANDS = {
     "simulate": ([SCENARIO], {"--seed": SEED, "--genome": st.sampled_from(["random", "g.json", "missing.json", "afile",
                                                                            "adir", "t.npz", "tiny.toml"]),
                               "--genome-seed": SEED, "--json": None, "--trace": OUT}, {}),
-    "evolve": ([SCENARIO], {"--out": OUT, "--seed": SEED, "--backend": BACKEND, "--workers": SMALL,
+    "evolve": ([SCENARIO], {"--seed": SEED, "--backend": BACKEND, "--workers": SMALL,
                             "--training": st.sampled_from(["fixed", "per-generation", "x", ""]),
                             "--training-seeds": SMALL, "--quiet": None},
-               {"--trials": SMALL, "--generations": SMALL, "--population": SMALL}),
+               {"--out": OUT, "--trials": SMALL, "--generations": SMALL,
+                "--population": valid_or_not(["5", "6"], ["1", "4"] + HOSTILE)}),
     "export-genome": ([RUN], {"--out": OUT, "--trial": SMALL, "--generation": SMALL, "--rank": SMALL}, {}),
     "test": ([RUN], {"--seeds": SEEDS, "--backend": BACKEND, "--workers": SMALL}, {}),
     "report": ([RUN], {}, {}),
@@ -82,6 +90,7 @@ def argv(draw) -> list[str]:
 @example(args=["simulate", "tiny.toml", "--trace", "x[/b]y"])
 @example(args=["test", "run", "--seeds", "0-9223372036854775807"])
 @example(args=["test", "run"])  # found: refused (other seeds) after opening the store to write, it resealed it
+@example(args=["simulate", "tiny.toml", "--trace", "."])  # found: Path('.').with_name raised a ValueError
 def test_every_command_line_keeps_the_contract(pristine, tmp_path_factory, args):
     sandbox = fresh_copy(pristine, tmp_path_factory.mktemp("case") / "sandbox")
     before = snapshot(sandbox)

@@ -86,7 +86,7 @@ class Trace:
     def save(self, path: Path) -> Path:
         """Write the trace (atomically) to `path`, with `.npz` appended if it lacks it, as numpy does."""
         path = Path(path)
-        target = path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+        target = path if path.suffix == ".npz" or path.is_dir() else Path(f"{path}.npz")  # (a directory is refused)
         arrays = {f"tick_{k}": v for k, v in self.ticks.items()}
         arrays.update({f"decision_{k}": v for k, v in self.decisions.items()})
         arrays.update({f"target_{k}": v for k, v in self.targets.items()})
