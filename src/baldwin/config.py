@@ -20,9 +20,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, ValidationError, model_validator
 
-from baldwin.errors import ConfigError
+from baldwin.errors import ConfigError, brief
+from baldwin.files import read_bounded
+from baldwin.ranges import number
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -44,25 +46,6 @@ MAX_LIFETIME_TICKS = 1_000_000
 MAX_METRES = 1000.0
 MAX_UNITS = 1e9
 """Largest energy (battery capacity, costs, gains), units."""
-
-
-def _shown(x: float) -> str:
-    return str(int(x)) if float(x).is_integer() and abs(x) < 1e16 else repr(x)
-
-
-def number(low: float, high: float, *, integer: bool = False, low_open: bool = False, high_open: bool = False):
-    """A float (or int) field that must be a finite number, never a bool or a string, in the range."""
-    kind = "an integer" if integer else "a number"
-    span = f"{'(' if low_open else '['}{_shown(low)}, {_shown(high)}{')' if high_open else ']'}"
-
-    def check(value):
-        typed = isinstance(value, int) if integer else isinstance(value, (int, float))
-        if (isinstance(value, bool) or not typed or value != value or value < low or value > high
-                or (low_open and value == low) or (high_open and value == high)):
-            raise ValueError(f"must be {kind} in {span}")
-        return value
-
-    return Annotated[int if integer else float, BeforeValidator(check)]
 
 
 Positive = number(0, MAX_UNITS, low_open=True)
@@ -351,18 +334,13 @@ def _deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any
 MAX_TOML_BYTES = 1_000_000
 
 
-def _brief(value: Any, limit: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
 def _format_validation_error(source: str, err: ValidationError) -> str:
     first = err.errors()[0]
     parts = [p for p in first["loc"] if not str(p).startswith("function-after")]
     loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in parts).lstrip(".")
     value = first.get("input")
     msg = first["msg"].removeprefix("Value error, ")
-    shown = "" if isinstance(value, dict) or value is None else f" = {_brief(value)}"
+    shown = "" if isinstance(value, dict) or value is None else f" = {brief(repr(value))}"
     where = f"{loc}{shown}: " if loc else ""
     more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
     return f"{source}: {where}{msg}{more}"
@@ -371,17 +349,17 @@ def _format_validation_error(source: str, err: ValidationError) -> str:
 def scenario_from_dict(data: dict[str, Any], source: str = "config") -> ScenarioConfig:
     """Validate a scenario mapping; raises ConfigError with one line naming the field."""
     if not isinstance(data, dict):
-        raise ConfigError(f"{source}: a scenario must be a table of sections, got {_brief(data)}")
+        raise ConfigError(f"{source}: a scenario must be a table of sections, got {brief(repr(data))}")
     if "extends" in data:
         base_id = data["extends"]
         if not isinstance(base_id, str) or base_id not in BUILTIN_SCENARIOS:
-            raise ConfigError(f"{source}: extends = {_brief(base_id)}: must be one of {', '.join(BUILTIN_SCENARIOS)}")
+            raise ConfigError(f"{source}: extends = {brief(repr(base_id))}: must be one of {', '.join(BUILTIN_SCENARIOS)}")
         override = {k: v for k, v in data.items() if k != "extends"}
         data = _deep_merge(tomllib.loads(_builtin_text(base_id)), override)
     kind = data.get("scenario")
     models = {"a": ScenarioAConfig, "b": ScenarioBConfig}
     if not isinstance(kind, str) or kind not in models:
-        raise ConfigError(f"{source}: scenario = {_brief(kind)}: must be one of {', '.join(sorted(models))}")
+        raise ConfigError(f"{source}: scenario = {brief(repr(kind))}: must be one of {', '.join(sorted(models))}")
     try:
         return models[kind].model_validate(data)
     except ValidationError as err:
@@ -392,7 +370,7 @@ def load_scenario(spec: str) -> ScenarioConfig:
     """A built-in scenario id (`a`, `b`) or a path to a scenario TOML file."""
     if not isinstance(spec, (str, Path)):
         raise ConfigError(f"scenario must be an id ({', '.join(BUILTIN_SCENARIOS)}) or a path to a .toml file, "
-                          f"got {_brief(spec)}")
+                          f"got {brief(repr(spec))}")
     if spec in BUILTIN_SCENARIOS:
         text, source = _builtin_text(spec), f"scenario {spec}"
     else:
@@ -412,13 +390,7 @@ def load_scenario(spec: str) -> ScenarioConfig:
 
 
 def _read_toml_text(path: Path) -> str:
-    try:
-        with path.open("rb") as handle:
-            raw = handle.read(MAX_TOML_BYTES + 1)
-    except OSError as err:
-        raise ConfigError(f"cannot read scenario {path}: {err.strerror}") from None
-    if len(raw) > MAX_TOML_BYTES:
-        raise ConfigError(f"{path}: larger than {MAX_TOML_BYTES:,} bytes; a scenario is a few kilobytes of TOML")
+    raw = read_bounded(path, MAX_TOML_BYTES, "scenario", ConfigError)
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as err:

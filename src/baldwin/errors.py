@@ -14,6 +14,11 @@ class ConfigError(BaldwinError, ValueError):
     """A scenario or run configuration is malformed or out of range."""
 
 
+def brief(text: str, limit: int = 60) -> str:
+    """A value's text as shown in a one-line message: cut short when long."""
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def os_problem(action: str, path: os.PathLike | str, err: OSError) -> BaldwinError:
     """`cannot <action> <path>: <the OS reason>` as one user-facing error."""
     reason = err.strerror or str(err) or type(err).__name__

@@ -57,6 +57,22 @@ def write_atomically(target: Path | str, content: Content) -> Path:
     return target
 
 
+def read_bounded(path: Path | str, limit: int, what: str, error: type[BaldwinError] = BaldwinError) -> bytes:
+    """The bytes of a small input file (a scenario, a genome), refusing a larger one or an OS failure
+    in one line."""
+    path = Path(path)
+    try:
+        with path.open("rb") as handle:
+            raw = handle.read(limit + 1)
+    except FileNotFoundError:
+        raise error(f"{what} {path} does not exist") from None
+    except OSError as err:
+        raise error(f"cannot read {what} {path}: {err.strerror}") from None
+    if len(raw) > limit:
+        raise error(f"{what} {path} is larger than {limit:,} bytes; is it the right file?")
+    return raw
+
+
 def make_directory(path: Path | str) -> Path:
     """Create a directory (and its parents) or raise one line naming it and the OS reason."""
     path = Path(path)

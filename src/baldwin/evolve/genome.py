@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from baldwin import rng
-from baldwin.errors import BaldwinError
+from baldwin.errors import BaldwinError, brief
+from baldwin.files import read_bounded
 
 MAX_HIDDEN = 5
 """Largest hidden layer (Table 4.5: 0-5 tanh units)."""
@@ -165,8 +166,8 @@ class GenomeLayout:
         for block in self.blocks:
             value = genes[block.name]
             if not _numbers(value):
-                raise BaldwinError(f"{source}: gene {block.name} = {_brief(value)} must be numeric (JSON numbers, "
-                                   "not strings or booleans)")
+                raise BaldwinError(f"{source}: gene {block.name} = {brief(json.dumps(value), 40)} must be numeric "
+                                   "(JSON numbers, not strings or booleans)")
             try:
                 values = np.asarray(value, dtype=np.float64)
             except (TypeError, ValueError, OverflowError):
@@ -187,26 +188,12 @@ def _numbers(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _brief(value: Any, limit: int = 40) -> str:
-    text = json.dumps(value) if isinstance(value, (str, bool)) else repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
 MAX_GENOME_FILE_BYTES = 10_000_000
 
 
 def read_genome_json(path: str | Path) -> dict:
     """The JSON object of a genome file; one-line errors for a missing, unreadable or malformed file."""
-    path = Path(path)
-    try:
-        with path.open("rb") as handle:
-            raw = handle.read(MAX_GENOME_FILE_BYTES + 1)
-    except FileNotFoundError:
-        raise BaldwinError(f"genome file {path} does not exist") from None
-    except OSError as err:
-        raise BaldwinError(f"cannot read genome file {path}: {err.strerror}") from None
-    if len(raw) > MAX_GENOME_FILE_BYTES:
-        raise BaldwinError(f"genome file {path}: larger than {MAX_GENOME_FILE_BYTES:,} bytes; a genome is a few kilobytes")
+    raw = read_bounded(path, MAX_GENOME_FILE_BYTES, "genome file")
     try:
         data = json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, ValueError, RecursionError) as err:
@@ -221,7 +208,8 @@ def load_genome(path: str | Path) -> tuple[str, np.ndarray]:
     data = read_genome_json(path)
     scenario = data.get("scenario", "a")
     if not isinstance(scenario, str) or scenario not in LAYOUTS:
-        raise BaldwinError(f"genome file {path}: scenario = {_brief(scenario)} must be one of {', '.join(LAYOUTS)}")
+        raise BaldwinError(f"genome file {path}: scenario = {brief(json.dumps(scenario), 40)} must be one of "
+                           f"{', '.join(LAYOUTS)}")
     return scenario, LAYOUTS[scenario].from_dict(data, str(path))
 
 
