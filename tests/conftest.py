@@ -22,8 +22,8 @@ GOLDEN = Path(__file__).resolve().parent / "golden"
 _FUZZ = dict(deadline=None, database=DirectoryBasedExampleDatabase(str(Path(__file__).parent / ".hypothesis")),
              suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
                                     HealthCheck.data_too_large, HealthCheck.filter_too_much])
-settings.register_profile("ci", max_examples=40, **_FUZZ)
-settings.register_profile("long", max_examples=800, **_FUZZ)
+settings.register_profile("ci", max_examples=100, **_FUZZ)
+settings.register_profile("long", max_examples=2000, **_FUZZ)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 

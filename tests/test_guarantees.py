@@ -42,12 +42,17 @@ def wait_for(condition, seconds: float = 120.0) -> None:
         time.sleep(0.05)
 
 
-def quick_check(store: Path) -> str:
+def stored(store: Path, query: str):
+    """The one value a query gives, read without writing."""
     db = sqlite3.connect(f"file:{store}?mode=ro", uri=True)
     try:
-        return db.execute("PRAGMA quick_check").fetchone()[0]
+        return db.execute(query).fetchone()[0]
     finally:
         db.close()
+
+
+def quick_check(store: Path) -> str:
+    return stored(store, "PRAGMA quick_check")
 
 
 def test_a_second_owner_is_refused_and_a_killed_owners_lock_is_taken_over(tmp_path):
@@ -142,14 +147,6 @@ def test_a_store_left_in_wal_mode_is_readable_on_read_only_media(pristine, tmp_p
         assert outcome.code == 0, outcome.stderr
 
 
-def generations_in(store: Path) -> int:
-    db = sqlite3.connect(f"file:{store}?mode=ro", uri=True)
-    try:
-        return db.execute("SELECT COUNT(*) FROM generations").fetchone()[0]
-    finally:
-        db.close()
-
-
 def test_a_full_disk_stops_evolve_with_one_line_and_the_run_resumes_exactly(tmp_path):
     args = ["evolve", "a", "--trials", "1", "--generations", "8", "--population", "60", "--seed", "4", "--quiet"]
     assert run_cli([*args, "--out", str(tmp_path / "reference")], tmp_path).code == 0
@@ -159,7 +156,7 @@ def test_a_full_disk_stops_evolve_with_one_line_and_the_run_resumes_exactly(tmp_
         check_one_line_failure(outcome, snapshot(disk))
         assert ("disk is full" in outcome.stderr or "No space left" in outcome.stderr), outcome.stderr
         store = disk / "run" / STORE_NAME
-        assert quick_check(store) == "ok" and 0 < generations_in(store) < 8, "the full disk did not land mid-run"
+        assert quick_check(store) == "ok" and 0 < stored(store, "SELECT COUNT(*) FROM generations") < 8, "the full disk did not land mid-run"
         rows = list(csv.reader((disk / "run" / "generations.csv").open()))
         assert rows[0][0] == "trial" and all(len(r) == 6 for r in rows)  # whole, never half-written
         (tmp_path / "tiny.toml").write_text(TINY_A)
@@ -194,9 +191,7 @@ def test_a_full_disk_stops_test_and_replay_with_nothing_half_written(pristine, t
         assert "fresh/tests.csv" not in after and after["t.npz"] == before["t.npz"]
         filler.unlink()  # space freed: the store is sound, holds no half of a cohort, and the test resumes
         assert quick_check(sandbox / "fresh" / STORE_NAME) == "ok"
-        db = sqlite3.connect(f"file:{sandbox / 'fresh' / STORE_NAME}?mode=ro", uri=True)
-        assert db.execute("SELECT COUNT(*) FROM tests").fetchone() == (0,)
-        db.close()
+        assert stored(sandbox / "fresh" / STORE_NAME, "SELECT COUNT(*) FROM tests") == 0
         assert run_cli(["test", "fresh", "--seeds", "1000-1030"], sandbox).code == 0
         assert len((sandbox / "fresh" / "tests.csv").read_text().splitlines()) == 1 + 2 * 31
 
