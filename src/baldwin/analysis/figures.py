@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 from baldwin.analysis.calibration import has_zones, zone_shares  # noqa: E402
 from baldwin.analysis.tables import RunData  # noqa: E402
 from baldwin.config import COLOURS  # noqa: E402
+from baldwin.files import make_directory, write_atomically  # noqa: E402
 from baldwin.protocol import COHORTS  # noqa: E402
 
 COHORT_COLOURS = {"first": "#8c8c8c", "last": "#1f77b4"}
@@ -31,11 +32,11 @@ class Figure:
 
 
 def _save(fig, directory: Path, key: str) -> Path:
-    path = Path(directory) / f"{key}.png"
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    try:
+        return write_atomically(Path(directory) / f"{key}.png", lambda stream: fig.savefig(stream, format="png", dpi=110))
+    finally:
+        plt.close(fig)
 
 
 def fitness_evolution(d: RunData, directory: Path) -> Figure:
@@ -187,7 +188,7 @@ def beta_zones(d: RunData, directory: Path) -> Figure:
 
 
 def all_figures(d: RunData, directory: Path) -> list[Figure]:
-    directory.mkdir(parents=True, exist_ok=True)
+    make_directory(directory)
     makers = [fitness_evolution, success_evolution, test_fitness_per_elite, test_success_per_elite,
               cohort_comparison, behaviour_per_phase]
     if d.scenario == "b":

@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from baldwin import rng
-from baldwin.errors import BaldwinError
+from baldwin.errors import BaldwinError, brief
+from baldwin.files import read_bounded
 
 MAX_HIDDEN = 5
 """Largest hidden layer (Table 4.5: 0-5 tanh units)."""
@@ -163,24 +164,53 @@ class GenomeLayout:
             raise BaldwinError(f"{source}: {what}")
         genome = np.empty(self.size)
         for block in self.blocks:
+            value = genes[block.name]
+            if not _numbers(value):
+                raise BaldwinError(f"{source}: gene {block.name} = {brief(json.dumps(value), 40)} must be numeric "
+                                   "(JSON numbers, not strings or booleans)")
             try:
-                values = np.asarray(genes[block.name], dtype=np.float64)
-            except (TypeError, ValueError):
-                raise BaldwinError(f"{source}: gene {block.name} must be numeric") from None
+                values = np.asarray(value, dtype=np.float64)
+            except (TypeError, ValueError, OverflowError):
+                raise BaldwinError(f"{source}: gene {block.name} must be numbers of shape {list(block.shape)}") from None
             if values.shape != block.shape:
                 raise BaldwinError(f"{source}: gene {block.name} has shape {list(values.shape)}, expected {list(block.shape)}")
             genome[self.slices[block.name]] = values.ravel()
         return self.check(genome, source)
 
     def load(self, path: str | Path) -> np.ndarray:
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text("utf-8"))
-        except FileNotFoundError:
-            raise BaldwinError(f"genome file {path} does not exist") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-            raise BaldwinError(f"genome file {path}: not valid JSON ({err})") from None
-        return self.from_dict(data, str(path))
+        return self.from_dict(read_genome_json(path), str(path))
+
+
+def _numbers(value: Any) -> bool:
+    """A JSON number or nested lists of them (a bool or a string is not a gene value)."""
+    if isinstance(value, list):
+        return all(_numbers(v) for v in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+MAX_GENOME_FILE_BYTES = 10_000_000
+
+
+def read_genome_json(path: str | Path) -> dict:
+    """The JSON object of a genome file; one-line errors for a missing, unreadable or malformed file."""
+    raw = read_bounded(path, MAX_GENOME_FILE_BYTES, "genome file")
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as err:
+        raise BaldwinError(f"genome file {path}: not valid JSON ({type(err).__name__})") from None
+    if not isinstance(data, dict):
+        raise BaldwinError(f'genome file {path}: expected a JSON object {{"scenario": ..., "genes": {{...}}}}')
+    return data
+
+
+def load_genome(path: str | Path) -> tuple[str, np.ndarray]:
+    """A genome file of either scenario (its "scenario" key, "a" when absent): (scenario id, genome)."""
+    data = read_genome_json(path)
+    scenario = data.get("scenario", "a")
+    if not isinstance(scenario, str) or scenario not in LAYOUTS:
+        raise BaldwinError(f"genome file {path}: scenario = {brief(json.dumps(scenario), 40)} must be one of "
+                           f"{', '.join(LAYOUTS)}")
+    return scenario, LAYOUTS[scenario].from_dict(data, str(path))
 
 
 LAYOUT_A = GenomeLayout("a", n_state=3, n_actor_out=3)
