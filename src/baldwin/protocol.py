@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from baldwin.backends import Backend
-from baldwin.errors import BaldwinError
+from baldwin.errors import BaldwinError, brief
 from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
 from baldwin.files import write_atomically
@@ -33,17 +33,17 @@ def parse_seeds(text: str) -> list[int]:
     """'1000-1029' or '1000,1003,1010' (or both: '1000-1009,2000') -> a sorted list of distinct seeds.
 
     Every part is a seed or a closed range of them; the size is bounded before a seed is listed."""
-    ranges = []
+    ranges, shown = [], brief(repr(text), 40)
     for part in text.split(","):
         match = _SEED_PART.fullmatch(part)
         if match is None or (match[2] is not None and int(match[1]) > int(match[2])):
-            raise BaldwinError(f"--seeds {text!r}: use a range such as 1000-1029 or a list such as 1000,1005")
+            raise BaldwinError(f"--seeds {shown}: use a range such as 1000-1029 or a list such as 1000,1005")
         first, last = int(match[1]), int(match[2] or match[1])
         if last > MAX_SEED:
-            raise BaldwinError(f"--seeds {text!r}: seeds must be integers in [0, {MAX_SEED}]")
+            raise BaldwinError(f"--seeds {shown}: seeds must be integers in [0, {MAX_SEED}]")
         ranges.append((first, last))
     count = sum(last - first + 1 for first, last in ranges)
-    require_memory(f"--seeds {text!r} ({count:,} seeds)", count * SEED_BYTES, "test on fewer seeds")
+    require_memory(f"--seeds {shown} ({count:,} seeds)", count * SEED_BYTES, "test on fewer seeds")
     return sorted({seed for first, last in ranges for seed in range(first, last + 1)})
 
 

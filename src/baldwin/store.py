@@ -202,10 +202,6 @@ class Store:
             store._add_tests_table()
         return store
 
-    @property
-    def writable(self) -> bool:
-        return self.lock is not None
-
     def close(self) -> None:
         """Close; a writer seals the finished file (sqlite_file.close_writer) and releases the lock."""
         try:
