@@ -61,6 +61,11 @@ class RunLock:
         return self
 
     def release(self) -> None:
-        if self._lock.is_locked:
-            (self.directory / OWNER_NAME).unlink(missing_ok=True)  # before the release: the next owner writes its own
+        if not self._lock.is_locked:
+            return
+        try:  # before the release: the next owner writes its own record
+            (self.directory / OWNER_NAME).unlink(missing_ok=True)
+        except OSError:
+            pass
+        finally:
             self._lock.release()
