@@ -60,7 +60,9 @@ Name = Annotated[str, StringConstraints(min_length=1, max_length=64)]
 
 
 class Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: no bool or string for a number, no float for an integer, in any field (also one without
+    # a `number` range); no NaN or infinity in any float field
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class TimeConfig(Section):
