@@ -8,7 +8,6 @@ the thesis. The study lives in `STUDY_DIR/study.sqlite`; the same command resume
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import json
 import shutil
@@ -26,6 +25,8 @@ from baldwin.calibration.space import apply_setting, lookup, parse_fixes, resolv
 from baldwin.calibration.targets import TARGETS, distances, generation_stats
 from baldwin.config import ScenarioConfig, config_digest, load_scenario
 from baldwin.errors import BaldwinError, ConfigError
+from baldwin.lock import FILES as LOCK_FILES
+from baldwin.lock import RunLock
 from baldwin.simulate import MAX_SEED, count_names, layout_for, run_population
 from baldwin.store import config_differences
 
@@ -105,12 +106,12 @@ def _optuna():
 
 @contextlib.contextmanager
 def _exclusive(directory: Path) -> Iterator[None]:
-    with open(directory / ".lock", "w") as lock:
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise BaldwinError(f"{directory}: another `baldwin calibrate` is using this study") from None
+    """The study directory's owner lock (the same as a run directory's, baldwin.lock)."""
+    lock = RunLock(directory, "calibrate").acquire()
+    try:
         yield
+    finally:
+        lock.release()
 
 
 class CalibrationStudy:
@@ -144,7 +145,7 @@ class CalibrationStudy:
         if directory.exists() and not directory.is_dir():
             raise BaldwinError(f"{directory} is a file, not a study directory: choose another --out")
         if directory.is_dir() and not (directory / STUDY_FILE).exists() and any(
-                p.name != ".lock" for p in directory.iterdir()):
+                p.name not in LOCK_FILES for p in directory.iterdir()):
             raise BaldwinError(f"{directory} is not empty and holds no calibration study ({STUDY_FILE}): "
                                "choose a new or empty --out")
         directory.mkdir(parents=True, exist_ok=True)
