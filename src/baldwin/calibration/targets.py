@@ -16,8 +16,9 @@ from typing import Iterable
 
 import numpy as np
 
+from baldwin.thesis import STATISTICS, TOLERANCES, TRAINING_ROWS
+
 GROUPS = ("gen1", "last")
-STATISTICS = ("max", "mean", "min", "success")
 OBJECTIVE = ("sum over the eight targets of ((got - aim) / tolerance)^2; aim = the thesis value "
              "(Scenario B generation-1 success: the centre 1.1 % of the accepted band [0.2 %, 2 %])")
 
@@ -62,8 +63,6 @@ used as the distance's scale (`stated` false)."""
 
 def _targets(scenario: str) -> tuple[Target, ...]:
     """The thesis's training rows and agreement bands (baldwin.thesis) as distance terms."""
-    from baldwin.thesis import TOLERANCES, TRAINING_ROWS
-
     made = []
     for group, generation in zip(GROUPS, sorted(TRAINING_ROWS[scenario])):
         for statistic in STATISTICS:
