@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from baldwin.config import ScenarioConfig, scenario_from_dict
+from baldwin.config import ScenarioConfig, with_schedule
 from baldwin.protocol import TEST_SEEDS, parse_seeds
 from baldwin.sim import scenario_a, scenario_b, scripted
 from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, seed_keys
@@ -29,9 +29,7 @@ def strategies(cfg: ScenarioConfig) -> tuple[str, ...]:
 
 def one_environment(cfg: ScenarioConfig, env: str) -> ScenarioConfig:
     """The same world with every phase in environment `env`."""
-    data = cfg.model_dump(mode="json")
-    data["time"]["phases"] = [env] * len(cfg.time.phases)
-    return scenario_from_dict(data, f"{cfg.scenario} with {env} only")
+    return with_schedule(cfg, [env] * len(cfg.time.phases))
 
 
 def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str] | None = None) -> PopulationResult:

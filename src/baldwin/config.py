@@ -423,6 +423,16 @@ def _read_toml_text(path: Path) -> str:
         raise ConfigError(f"{path}: not UTF-8 text (byte {err.start}); save the scenario as UTF-8") from None
 
 
+def with_schedule(cfg: ScenarioConfig, phases: list[str], phase_ticks: int | None = None) -> ScenarioConfig:
+    """The same world with other phases: the same lifetime and phase length, or, with `phase_ticks`,
+    phases of that length filling the lifetime. Validated like any scenario."""
+    data = cfg.model_dump(mode="json")
+    data["time"]["phases"] = list(phases)
+    if phase_ticks is not None:
+        data["time"].update(lifetime_ticks=phase_ticks * len(phases), phase_ticks=phase_ticks)
+    return scenario_from_dict(data, f"{cfg.scenario} with phases {phases}")
+
+
 def config_digest(cfg: BaseModel) -> str:
     """Stable hash of a resolved config (canonical JSON), for run directories and caches."""
     canonical = json.dumps(cfg.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from baldwin.config import ScenarioConfig, scenario_from_dict
+from baldwin.config import ScenarioConfig, with_schedule
 from baldwin.evolve import genome as g
 from baldwin.evolve.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.replay.trace import record
@@ -61,22 +61,16 @@ def explorer(layout: GenomeLayout) -> np.ndarray:
 GENOMES = {"midpoint": midpoint, "patient": patient, "explorer": explorer}
 
 
-def _schedule(cfg: ScenarioConfig, phases: list[str], phase_ticks: int) -> ScenarioConfig:
-    data = cfg.model_dump(mode="json")
-    data["time"].update(lifetime_ticks=phase_ticks * len(phases), phase_ticks=phase_ticks, phases=phases)
-    return scenario_from_dict(data, f"{cfg.scenario} with phases {phases}")
-
-
 def captures_by_phase(cfg: ScenarioConfig, phases: list[str], genome: np.ndarray) -> np.ndarray:
     """Scenario B: (phase, colour) captures summed over B_SEEDS in a world of these 7,200-tick phases."""
-    world = _schedule(cfg, phases, B_PHASE_TICKS)
+    world = with_schedule(cfg, phases, B_PHASE_TICKS)
     result = run_population(world, np.tile(genome, (len(B_SEEDS), 1)), B_SEEDS)
     return result.counts[:, :, COUNT_CAPTURED : COUNT_CAPTURED + 3].sum(axis=0)
 
 
 def p_wait_after_captures(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> np.ndarray:
     """Scenario A: P(WAIT) at each decision that follows a capture, in a 10,800-tick life of ENV2 only."""
-    trace = record(_schedule(cfg, ["ENV2"] * 4, 2700), genome, seed)
+    trace = record(with_schedule(cfg, ["ENV2"] * 4, 2700), genome, seed)
     actions, rewards = np.asarray(trace.decisions["action"]), np.asarray(trace.decisions["reward"])
     gain = cfg.packs.capture_gain_units / cfg.reward.energy_scale_units
     captured = (actions[:-1] == CAPTURE) & (rewards[:-1] > 0.5 * gain)

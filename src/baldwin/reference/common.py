@@ -195,9 +195,10 @@ class ActorCritic:
             return m["beta2"] + (m["beta3"] - m["beta2"]) * ((x - m["en1"]) / (m["en2"] - m["en1"]))
         return m["beta3"]
 
-    def beta_zone(self, x: float) -> int:
-        """Which segment of that schedule x falls in: 0 up to en1, 1 up to en2, 2 above."""
-        return 0 if x <= self.meta["en1"] else 1 if x <= self.meta["en2"] else 2
+    def beta_zone(self, x: float) -> str:
+        """The counter of the schedule's segment x falls in: up to en1, up to en2, above."""
+        zone = 0 if x <= self.meta["en1"] else 1 if x <= self.meta["en2"] else 2
+        return ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")[zone]
 
     def value(self, s) -> float:
         """V(s) with the current weights."""

@@ -17,7 +17,6 @@ from baldwin.evolve.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
-BETA_ZONES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
 
 
 @dataclass
@@ -89,7 +88,8 @@ class World(LifetimeClock):
             if not pack.active and pack.env == self.env and pack.ready_tick <= self.tick:
                 pack.active = True
         self.sighting = self.nearest_visible()  # hasBattery, distance and angle of Alg. 1 l.2
-        self.distance_sighting = self.nearest_visible(self.cfg.sensor.recharging_packs_in_distance)
+        recharging = self.cfg.sensor.recharging_packs_in_distance
+        self.distance_sighting = self.nearest_visible(True) if recharging else self.sighting
 
     def observation(self) -> list[float]:
         """bias, battery / MAX, distance to the nearest pack in view / range, 1.0 if none (3.1)."""
@@ -203,7 +203,7 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
         probs, hidden = chosen
         action = sample(probs, u)
         decisions.append((world.tick, action))
-        world.counts[BETA_ZONES[agent.beta_zone(s[1])]][world.phase] += 1
+        world.counts[agent.beta_zone(s[1])][world.phase] += 1
         if recorder is not None:
             recorder.decision(world, action, -1, probs, agent.beta(s[1]), agent.value(s))
         before = world.battery

@@ -15,7 +15,6 @@ from baldwin.evolve.genome import LAYOUT_B
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, CAPTURE = 0, 1
-BETA_ZONES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
 
 
 @dataclass
@@ -248,7 +247,7 @@ def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None 
         p_action, p_target, hidden = chosen
         action, target = sample(p_action, u_action), sample(p_target, u_target)
         decisions.append((world.tick, action, target))
-        world.counts[BETA_ZONES[agent.beta_zone(x)]][world.phase] += 1
+        world.counts[agent.beta_zone(x)][world.phase] += 1
         if recorder is not None:
             recorder.decision(world, action, target, p_action + p_target, agent.beta(x), agent.value(s))
         before = world.battery
