@@ -63,6 +63,7 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"reward.mode": "battery"},
     {"reward.mode": "outcome"},
     {"actions.search_cost_per": "tick"},
+    {"actions.search_ends": "after_turn"},
 ]
 
 

@@ -245,6 +245,10 @@ class ScenarioBActions(Section):
     search_cost_per: Literal["selection", "tick"]
     """When SEARCH pays search_cost_units: once per selection (2.2.1) or on every tick it runs
     (APPLYSEARCHCOST inside Alg. 2's per-tick execution, l.11)."""
+    search_ends: Literal["in_view", "after_turn"]
+    """When SEARCH ends on the prioritised colour: 'in_view' on the first tick that starts with it in
+    the cone, standing still (also at once when it is in view at the selection); 'after_turn' every
+    tick turns and the SEARCH ends once a turn leaves it in the cone."""
     capture_rule: Literal["target", "nearest"]
     """Alg. 2 l.14 'detectedColor != targetColor': 'target' approaches the nearest ColorBot of the
     target colour in view and is penalised when none is; 'nearest' approaches the nearest ColorBot

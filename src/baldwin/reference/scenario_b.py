@@ -131,7 +131,7 @@ class World(LifetimeClock):
                 if ticks == 1 or a.search_cost_per == "tick":
                     self.battery -= a.search_cost_units
                     self.outcome -= a.search_cost_units
-                if self.nearest_of[target] is not None:
+                if self.nearest_of[target] is not None and a.search_ends == "in_view":
                     ended = True
                 else:
                     speed = cfg.motion.search_wheel_speed_cm_s / 100.0
@@ -170,6 +170,8 @@ class World(LifetimeClock):
             over = self.end_tick()
             if not over:
                 self.start_tick()
+                if action == SEARCH and a.search_ends == "after_turn" and self.nearest_of[target] is not None:
+                    ended = True
             if over or ended:
                 self.counts[f"TICKS_{name}"][start_phase] += ticks
                 return ticks

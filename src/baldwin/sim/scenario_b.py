@@ -77,6 +77,7 @@ PARAMS_B = np.dtype(
         ("average_rate", np.float64),
         ("beta_input", np.int64),  # one of BETA_INPUTS
         ("search_cost_every_tick", np.bool_),  # else once per selection
+        ("search_turns_first", np.bool_),  # search_ends "after_turn", else "in_view"
         ("capture_nearest_only", np.bool_),  # capture_rule "nearest", else "target"
         ("reward_from_outcome", np.bool_),  # reward.mode "outcome", else "battery"
     ],
@@ -133,6 +134,7 @@ def params_b(cfg: ScenarioBConfig) -> np.ndarray:
     p["average_rate"] = cfg.reward.average_rate
     p["beta_input"] = BETA_INPUTS.index(cfg.learner.beta_input)
     p["search_cost_every_tick"] = a.search_cost_per == "tick"
+    p["search_turns_first"] = a.search_ends == "after_turn"
     p["capture_nearest_only"] = a.capture_rule == "nearest"
     p["reward_from_outcome"] = cfg.reward.mode == "outcome"
     return params
@@ -284,7 +286,7 @@ def run_action_b(w, p, action, target):
             if ticks_done == 1 or p.search_cost_every_tick:
                 w.battery -= p.search_cost
                 w.energy_flow -= p.search_cost
-            if w.colour_d2[target] < math.inf:
+            if w.colour_d2[target] < math.inf and not p.search_turns_first:
                 ended = True
             else:
                 v_left = -p.search_speed_m_s
@@ -328,6 +330,8 @@ def run_action_b(w, p, action, target):
             break
         enter_tick(w, p)
         sense(w, p)
+        if action == SEARCH and p.search_turns_first and w.colour_d2[target] < math.inf:
+            ended = True  # the turn brought (or kept) the prioritised colour in the cone
         if ended:
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
