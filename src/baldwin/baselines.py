@@ -16,7 +16,7 @@ import numpy as np
 
 from baldwin.config import ScenarioConfig, with_schedule
 from baldwin.protocol import TEST_SEEDS, parse_seeds
-from baldwin.sim import scenario_a, scenario_b, scripted
+from baldwin.sim.registry import world
 from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, seed_keys
 
 DESIGN_MARGIN_B = 0.5
@@ -24,7 +24,7 @@ DESIGN_MARGIN_B = 0.5
 
 
 def strategies(cfg: ScenarioConfig) -> tuple[str, ...]:
-    return scripted.STRATEGIES_A if cfg.scenario == "a" else scripted.STRATEGIES_B
+    return world(cfg).strategies
 
 
 def one_environment(cfg: ScenarioConfig, env: str) -> ScenarioConfig:
@@ -40,15 +40,8 @@ def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str]
     seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
     arena_keys, policy_keys = seed_keys(seeds)
     outputs = lifetime_outputs(cfg, len(seeds))
-    code = names.index(strategy)
     with numba.parallel_chunksize(1):
-        if cfg.scenario == "a":
-            table = env_strategy or {}
-            plays = np.array([names.index(table.get(env, "search-capture")) for env in cfg.env_names], dtype=np.int64)
-            give_up = max(e.reactivation_ticks for e in cfg.envs.values())
-            scripted.scripted_population_a(scenario_a.params_a(cfg), code, plays, give_up, arena_keys, policy_keys, *outputs)
-        else:
-            scripted.scripted_population_b(scenario_b.params_b(cfg), code, arena_keys, policy_keys, *outputs)
+        world(cfg).play(cfg, names.index(strategy), env_strategy, arena_keys, policy_keys, outputs)
     return population_result(cfg, *outputs)
 
 
@@ -58,6 +51,7 @@ def summary(result: PopulationResult) -> dict[str, float]:
 
 
 FIXED_A = ("search-capture", "wait-by-pack")
+ORACLE = "phase-oracle"
 
 
 def environment_scores(cfg: ScenarioConfig, seeds) -> dict[str, dict[str, float]]:
@@ -73,7 +67,7 @@ def run_baselines(cfg: ScenarioConfig, seeds=None) -> dict:
     seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
     report: dict = {"scenario": cfg.scenario, "seeds": seeds, "policies": {}}
     table = None
-    if cfg.scenario == "a":
+    if ORACLE in strategies(cfg):  # it plays, in each environment, the fixed strategy that scores best there
         report["environments"] = environment_scores(cfg, seeds)
         table = report["oracle"] = {env: max(s, key=s.get) for env, s in report["environments"].items()}
     for name in strategies(cfg):
@@ -84,28 +78,37 @@ def run_baselines(cfg: ScenarioConfig, seeds=None) -> dict:
 def task_design_violations(cfg: ScenarioConfig, seeds=None) -> list[str]:
     """What of the task design (module docstring) does not hold in `cfg`; empty when all does."""
     seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
-    report = run_baselines(cfg, seeds)
-    policies = report["policies"]
-    bad = []
-    if cfg.scenario == "a":
-        for env, winner in (("ENV1", "search-capture"), ("ENV2", "wait-by-pack")):
-            if env not in cfg.envs:
-                continue
-            scores = report["environments"][env]
-            loser = FIXED_A[1 - FIXED_A.index(winner)]
-            if not scores[winner] > scores[loser]:
-                bad.append(f"{env} only: {winner} fitness {scores[winner]:.3f} does not beat {loser} {scores[loser]:.3f}")
-        oracle = policies["phase-oracle"]["fitness"]
-        for name in ("random", "search-capture", "wait-by-pack"):
-            if not oracle > policies[name]["fitness"]:
-                bad.append(f"phase-oracle fitness {oracle:.3f} does not beat {name} {policies[name]['fitness']:.3f}")
-    else:
-        rewarded, anything = policies["capture-rewarded"], policies["capture-any"]
-        if rewarded["fitness"] - anything["fitness"] < DESIGN_MARGIN_B:
-            bad.append(f"capture-rewarded fitness {rewarded['fitness']:.3f} beats capture-any {anything['fitness']:.3f} "
-                       f"by less than {DESIGN_MARGIN_B}")
-        if not rewarded["survival"] > anything["survival"]:
-            bad.append(f"capture-rewarded survival {rewarded['survival']:.2f} is not above capture-any {anything['survival']:.2f}")
-        if policies["capture-wrong"]["survival"] > 0:
-            bad.append(f"capture-wrong survives {policies['capture-wrong']['survival']:.2f} of lifetimes")
+    return DESIGN[cfg.scenario](run_baselines(cfg, seeds))
+
+
+def _design_a(report: dict) -> list[str]:
+    policies, bad = report["policies"], []
+    for env, winner in (("ENV1", "search-capture"), ("ENV2", "wait-by-pack")):
+        if env not in report["environments"]:
+            continue
+        scores = report["environments"][env]
+        loser = FIXED_A[1 - FIXED_A.index(winner)]
+        if not scores[winner] > scores[loser]:
+            bad.append(f"{env} only: {winner} fitness {scores[winner]:.3f} does not beat {loser} {scores[loser]:.3f}")
+    oracle = policies[ORACLE]["fitness"]
+    for name in ("random", "search-capture", "wait-by-pack"):
+        if not oracle > policies[name]["fitness"]:
+            bad.append(f"{ORACLE} fitness {oracle:.3f} does not beat {name} {policies[name]['fitness']:.3f}")
     return bad
+
+
+def _design_b(report: dict) -> list[str]:
+    policies, bad = report["policies"], []
+    rewarded, anything = policies["capture-rewarded"], policies["capture-any"]
+    if rewarded["fitness"] - anything["fitness"] < DESIGN_MARGIN_B:
+        bad.append(f"capture-rewarded fitness {rewarded['fitness']:.3f} beats capture-any {anything['fitness']:.3f} "
+                   f"by less than {DESIGN_MARGIN_B}")
+    if not rewarded["survival"] > anything["survival"]:
+        bad.append(f"capture-rewarded survival {rewarded['survival']:.2f} is not above capture-any {anything['survival']:.2f}")
+    if policies["capture-wrong"]["survival"] > 0:
+        bad.append(f"capture-wrong survives {policies['capture-wrong']['survival']:.2f} of lifetimes")
+    return bad
+
+
+DESIGN = {"a": _design_a, "b": _design_b}
+"""The task design of each world kind (module docstring), as checks of a run_baselines report."""

@@ -14,8 +14,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import ScenarioConfig
-from baldwin.reference import scenario_a as reference_a
-from baldwin.reference import scenario_b as reference_b
+from baldwin.sim.registry import world
 from baldwin.simulate import layout_for, require_lifetimes, run_population
 
 
@@ -71,7 +70,7 @@ def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_life
         raise RuntimeError("parallel and serial kernels disagree: please report this bug")
 
     def reference_run():
-        reference = reference_a if cfg.scenario == "a" else reference_b
+        reference = world(cfg).reference_module()
         return sum(reference.run_lifetime(cfg, genomes[i], int(seeds[i]), max_ticks=reference_ticks).ticks
                    for i in range(min(reference_lifetimes, population)))
 

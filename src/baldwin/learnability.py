@@ -90,13 +90,19 @@ def wait_rise(cfg: ScenarioConfig) -> tuple[float, float]:
 
 def learnability_violations(cfg: ScenarioConfig) -> list[str]:
     """What of the module docstring's checks does not hold in `cfg`; empty when all does."""
+    return CHECKS[cfg.scenario](cfg)
+
+
+def _violations_a(cfg: ScenarioConfig) -> list[str]:
+    early, late = wait_rise(cfg)
+    if not late > early + 0.1:
+        return [f"ENV2 only: the patient learner's P(WAIT) after a capture goes {early:.2f} -> {late:.2f}, "
+                "it does not rise by 0.1"]
+    return []
+
+
+def _violations_b(cfg: ScenarioConfig) -> list[str]:
     bad = []
-    if cfg.scenario == "a":
-        early, late = wait_rise(cfg)
-        if not late > early + 0.1:
-            bad.append(f"ENV2 only: the patient learner's P(WAIT) after a capture goes {early:.2f} -> {late:.2f}, "
-                       "it does not rise by 0.1")
-        return bad
     for name, make in GENOMES.items():
         late = captures_by_phase(cfg, ["TYPE1"] * 3, make(LAYOUT_B))[2]
         if not (late[YELLOW] > 100 and late[YELLOW] >= 10 * (late[RED] + late[GREEN])):
@@ -105,3 +111,7 @@ def learnability_violations(cfg: ScenarioConfig) -> list[str]:
     if not (late[RED] > 100 and late[RED] >= 3 * (late[YELLOW] + late[GREEN])):
         bad.append(f"TYPE1 then TYPE2: the explorer captures {late.tolist()} (Y, R, G) late in TYPE2")
     return bad
+
+
+CHECKS = {"a": _violations_a, "b": _violations_b}
+"""The learnability checks of each world kind (module docstring)."""

@@ -20,6 +20,7 @@ from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
 from baldwin.files import write_atomically
 from baldwin.limits import require_memory
+from baldwin.sim.registry import world
 from baldwin.simulate import MAX_SEED, count_names, require_lifetimes
 
 TEST_SEEDS = "1000-1029"
@@ -87,9 +88,7 @@ def csv_columns(run: Run) -> list[str]:
     names = count_names(run.scenario)
     columns = ["scenario", "trial", "cohort", "seed", "fitness", "survived", "ticks", "mean_energy"]
     columns += [f"{name.lower()}_{p}" for name in names for p in phases]
-    if run.scenario.scenario == "b":
-        columns += [f"correct_{p}" for p in phases] + [f"wrong_{p}" for p in phases] + ["score"]
-    return columns
+    return columns + world(run.scenario).extra.csv_columns(len(phases))
 
 
 def write_tests_csv(run: Run) -> Path:
@@ -97,15 +96,13 @@ def write_tests_csv(run: Run) -> Path:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(csv_columns(run))
-    n_phases = len(run.scenario.time.phases)
+    columns = world(run.scenario).extra
+    extra = columns.split(result.extra, len(run.scenario.time.phases))
     for i, (trial, cohort, seed, _generation) in enumerate(keys):
         row = [run.scenario.scenario, trial + 1, cohort, seed, repr(float(result.fitness[i])),
                int(result.survived[i]), int(result.ticks[i]), repr(float(result.mean_energy[i]))]
         row += [int(v) for v in result.counts[i].T.ravel()]
-        if run.scenario.scenario == "b":
-            extra = result.extra[i]
-            correct, wrong = extra[1 + n_phases : 1 + 2 * n_phases], extra[1 + 2 * n_phases :]
-            row += [int(v) for v in correct] + [int(v) for v in wrong] + [repr(float(extra[0]))]
+        row += columns.csv_values(extra, i)
         writer.writerow(row)
     return write_atomically(run.directory / TESTS_CSV, buffer.getvalue())
 

@@ -9,12 +9,11 @@ import numba
 import numpy as np
 
 from baldwin import rng
-from baldwin.config import COLOURS, ScenarioConfig
+from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
-from baldwin.evolve.genome import LAYOUTS, GenomeLayout
-from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
+from baldwin.evolve.genome import GenomeLayout
 from baldwin.limits import require_memory
-from baldwin.sim import lifetime_a, lifetime_b, scenario_a, scenario_b
+from baldwin.sim.registry import world
 
 MAX_SEED = 2**63 - 1
 
@@ -47,38 +46,24 @@ class PopulationResult:
             "mean_energy": float(self.mean_energy[i]),
             "phases": list(self.phases),
         }
-        if self.scenario == "a":
-            record["actions"] = {name: self.per_phase(i, name) for name in scenario_a.ACTION_NAMES}
-            record["captures"] = self.per_phase(i, "CAPTURED")
-            record["penalties"] = self.per_phase(i, "PENALTY")
-        else:
-            record["actions"] = {name: self.per_phase(i, name) for name in scenario_b.ACTION_NAMES}
-            record["targets"] = {c: self.per_phase(i, f"TARGET_{c}") for c in COLOURS}
-            captures = {c: self.per_phase(i, f"CAPTURED_{c}") for c in COLOURS}
-            captures["correct"] = [int(v) for v in self.extra["correct_per_phase"][i]]
-            captures["wrong"] = [int(v) for v in self.extra["wrong_per_phase"][i]]
-            record["captures"] = captures
-            record["penalties"] = self.per_phase(i, "PENALTY")
-            record["score"] = float(self.extra["score"][i])
-            record["phase_energy"] = [float(v) for v in self.extra["phase_energy"][i]]
+        record.update(world(self.scenario).describe(self, i))
         return record
 
 
 def layout_for(cfg: ScenarioConfig) -> GenomeLayout:
-    return LAYOUTS[cfg.scenario]
+    return world(cfg).layout
 
 
 def count_names(cfg: ScenarioConfig) -> list[str]:
     """Columns of a lifetime's per-phase counters."""
-    return list((scenario_a if cfg.scenario == "a" else scenario_b).COUNT_NAMES)
+    return list(world(cfg).count_names)
 
 
 def lifetime_bytes(cfg: ScenarioConfig) -> int:
     """Memory one lifetime of a population costs, estimated generously: its genome, counts and results
     in a few copies (kernel outputs, concatenated chunks, per-seed means) and its row in the store."""
-    module = scenario_a if cfg.scenario == "a" else scenario_b
     n_phases = len(cfg.time.phases)
-    arrays = 8 * (layout_for(cfg).size + n_phases * (module.N_COUNTS + 4) + 16)
+    arrays = 8 * (layout_for(cfg).size + n_phases * (world(cfg).n_counts + 4) + 16)
     return 3 * arrays + 1024
 
 
@@ -117,42 +102,37 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     require_lifetimes(cfg, n_rows, f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds)
     outputs = lifetime_outputs(cfg, genomes.shape[0])
-    if cfg.scenario == "a":
-        params = scenario_a.params_a(cfg)
-        kernel = lifetime_a.population_a_parallel if parallel else lifetime_a.population_a_serial
-    else:
-        params = scenario_b.params_b(cfg)
-        kernel = lifetime_b.population_b_parallel if parallel else lifetime_b.population_b_serial
+    kind = world(cfg)
+    kernel = kind.population_parallel if parallel else kind.population_serial
     # lifetimes differ in length (early deaths): hand them out one at a time to whichever core is
     # free (a lifetime takes milliseconds, the hand-out microseconds)
     with numba.parallel_chunksize(1):
-        kernel(params, genomes, arena_keys, policy_keys, *outputs)
+        kernel(kind.params(cfg), genomes, arena_keys, policy_keys, *outputs)
     return population_result(cfg, *outputs)
 
 
 def lifetime_outputs(cfg: ScenarioConfig, n: int) -> list[np.ndarray]:
     """Zeroed output arrays of n lifetimes, in the order the population kernels fill them: ticks,
-    died, non_finite, battery_sum, counts (n, phases, columns), and in B phase_battery."""
+    died, non_finite, battery_sum, counts (n, phases, columns), and where the world reports it the
+    battery summed per phase (n, phases)."""
     n_phases = len(cfg.time.phases)
-    module = scenario_a if cfg.scenario == "a" else scenario_b
+    kind = world(cfg)
     outputs = [np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_), np.zeros(n),
-               np.zeros((n, n_phases, module.N_COUNTS), dtype=np.int64)]
-    if cfg.scenario == "b":
+               np.zeros((n, n_phases, kind.n_counts), dtype=np.int64)]
+    if kind.per_phase_battery:
         outputs.append(np.zeros((n, n_phases)))
     return outputs
 
 
 def population_result(cfg: ScenarioConfig, ticks, died, non_finite, battery_sum, counts, phase_battery=None) -> PopulationResult:
     """Survival, mean energy and fitness (eqs. 2.1-2.4) of raw lifetime outputs."""
-    module = scenario_a if cfg.scenario == "a" else scenario_b
-    lifetime_ticks = cfg.time.lifetime_ticks
-    capacity = cfg.battery.capacity_units
-    mean_energy = battery_sum / (np.maximum(ticks, 1) * capacity)
-    survived = ~died & ~non_finite & (ticks >= lifetime_ticks)
+    kind = world(cfg)
+    mean_energy = battery_sum / (np.maximum(ticks, 1) * cfg.battery.capacity_units)
+    survived = ~died & ~non_finite & (ticks >= cfg.time.lifetime_ticks)
     result = PopulationResult(
         scenario=cfg.scenario,
         phases=list(cfg.time.phases),
-        count_names=list(module.COUNT_NAMES),
+        count_names=list(kind.count_names),
         ticks=ticks,
         survived=survived,
         non_finite=non_finite,
@@ -160,17 +140,7 @@ def population_result(cfg: ScenarioConfig, ticks, died, non_finite, battery_sum,
         fitness=np.empty(0),
         counts=counts,
     )
-    if cfg.scenario == "a":
-        result.fitness = fitness_a(survived, ticks, lifetime_ticks, mean_energy)
-        return result
-    captured = counts[:, :, scenario_b.COUNT_CAPTURED : scenario_b.COUNT_CAPTURED + scenario_b.N_COLOURS]
-    rewarded = np.array([COLOURS.index(cfg.envs[name].rewarded_colour) for name in cfg.time.phases])
-    correct = np.take_along_axis(captured, rewarded[None, :, None], axis=2)[:, :, 0]
-    wrong = captured.sum(axis=2) - correct
-    energy = phase_energy(phase_battery, ticks, cfg.time.phase_ticks, capacity, cfg.fitness.phase_energy_over)
-    score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score)
-    result.fitness = fitness_b(survived, ticks, lifetime_ticks, energy.mean(axis=1), score)
-    result.extra = {"correct_per_phase": correct, "wrong_per_phase": wrong, "score": score, "phase_energy": energy}
+    kind.finish(cfg, result, phase_battery)
     return result
 
 
@@ -180,19 +150,11 @@ def decision_log(cfg: ScenarioConfig, genome: np.ndarray, seed: int, max_decisio
     `decisions` rows are (start tick, action) in A and (start tick, action, target) in B.
     """
     genomes, arena_keys, policy_keys = _checked(cfg, genome, check_seed(seed))
-    n_phases = len(cfg.time.phases)
-    if cfg.scenario == "a":
-        counts = np.zeros((n_phases, scenario_a.N_COUNTS), dtype=np.int64)
-        log = np.zeros((max_decisions, 2), dtype=np.int64)
-        out = lifetime_a.lifetime_a(scenario_a.params_a(cfg)[0], genomes[0], arena_keys[0], policy_keys[0], counts, log)
-        extra = {}
-    else:
-        counts = np.zeros((n_phases, scenario_b.N_COUNTS), dtype=np.int64)
-        phase_battery = np.zeros(n_phases)
-        log = np.zeros((max_decisions, 3), dtype=np.int64)
-        out = lifetime_b.lifetime_b(scenario_b.params_b(cfg)[0], genomes[0], arena_keys[0], policy_keys[0],
-                                    counts, phase_battery, log)
-        extra = {"phase_battery": phase_battery}
+    n_phases, kind = len(cfg.time.phases), world(cfg)
+    counts = np.zeros((n_phases, kind.n_counts), dtype=np.int64)
+    log = np.zeros((max_decisions, kind.decision_width), dtype=np.int64)
+    extra = {"phase_battery": np.zeros(n_phases)} if kind.per_phase_battery else {}
+    out = kind.lifetime(kind.params(cfg)[0], genomes[0], arena_keys[0], policy_keys[0], counts, *extra.values(), log)
     ticks, died, non_finite, battery_sum, n = out
     return {
         "ticks": int(ticks),

@@ -49,7 +49,7 @@ def fitness_evolution(d: RunData, directory: Path) -> Figure:
         ax.plot(gens, d.generations[:, :, column].mean(axis=0), color="#08519c", lw=2.2, label="mean of trials")
         ax.set_title(f"{label} fitness of the population")
         ax.set_xlabel("generation")
-        ax.set_ylabel("fitness (eq. 2.1/2.2)" if d.scenario == "a" else "fitness (eq. 2.3/2.4)")
+        ax.set_ylabel(f"fitness ({d.world.fitness_equations})")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="lower right")
     fig.suptitle(f"Scenario {d.scenario.upper()}: fitness over the generations (thin: each trial)")
@@ -191,7 +191,7 @@ def all_figures(d: RunData, directory: Path) -> list[Figure]:
     make_directory(directory)
     makers = [fitness_evolution, success_evolution, test_fitness_per_elite, test_success_per_elite,
               cohort_comparison, behaviour_per_phase]
-    if d.scenario == "b":
+    if d.world.target_names:
         makers.append(colour_captures)
     if has_zones(d):
         makers.append(beta_zones)

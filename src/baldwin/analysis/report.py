@@ -108,7 +108,7 @@ def _scenario_section(run, out: Path) -> str:
         _table_html(tables["behaviour"]), _figure_html(figures["behaviour"]),
         *_present(tables, figures, "behaviour_ticks", table_module.NO_TICKS),
     ]
-    if data.scenario == "b":
+    if "colour_captures" in tables:
         parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]
     parts += [
         f"<p id='calibration-{data.scenario}'>Calibration: this run beside the training numbers the thesis shares, "

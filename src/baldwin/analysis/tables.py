@@ -15,13 +15,12 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from baldwin.config import COLOURS
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
 from baldwin.evolve.genome import N_META
 from baldwin.files import write_atomically
 from baldwin.protocol import COHORTS
-from baldwin.sim import scenario_a, scenario_b
+from baldwin.sim.registry import WorldKind, world
 from baldwin.simulate import count_names
 from baldwin.store import Evaluated
 
@@ -94,7 +93,11 @@ class RunData:
 
     @property
     def actions(self) -> list[str]:
-        return list((scenario_a if self.scenario == "a" else scenario_b).ACTION_NAMES)
+        return list(self.world.action_names)
+
+    @property
+    def world(self) -> WorldKind:
+        return world(self.run.scenario)
 
     def column(self, counts: np.ndarray, name: str) -> np.ndarray:
         """One named counter of (lifetimes, phases, columns) counts: (lifetimes, phases)."""
@@ -255,13 +258,13 @@ def behaviour_ticks(d: RunData) -> Table:
 
 def colour_captures(d: RunData) -> Table:
     last = d.tests["last"]
-    rewarded = [d.run.scenario.envs[env].rewarded_colour for env in d.phases]
+    rewarded = d.world.rewarded(d.run.scenario)
     t = Table(f"{d.scenario}_colour_captures", "Scenario B: captures of each colour per phase",
               "ColorBots of each colour captured by the last-generation elites in each phase of their test lifetimes, "
               "with the phase's rewarded colour: mean, standard deviation, median and maximum (Figures 4.17-4.19).",
               ["phase", "rewarded colour", "colour", "mean", "std", "median", "max"])
     for p, env in enumerate(d.phases):
-        for colour in COLOURS:
+        for colour in d.world.target_names:
             t.rows.append([p + 1, rewarded[p], colour, *_summary(d.column(last.counts, f"CAPTURED_{colour}")[:, p].astype(float))])
     return t
 
@@ -271,6 +274,6 @@ def all_tables(d: RunData) -> list[Table]:
               test_per_trial(d), test_comparison(d), behaviour(d)]
     if has_tick_counts(d):
         tables.append(behaviour_ticks(d))
-    if d.scenario == "b":
+    if d.world.target_names:
         tables.append(colour_captures(d))
     return tables

@@ -21,6 +21,7 @@ from baldwin.backends import Backend
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.evolve.ga import GAConfig, next_population, ranking
+from baldwin.sim.registry import world
 from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for, require_lifetimes, run_population
 from baldwin.store import Evaluated, Store
 
@@ -93,16 +94,12 @@ def initial_population(campaign: CampaignConfig, scenario: ScenarioConfig, ga: G
 
 
 def extra_width(scenario: ScenarioConfig) -> int:
-    return 0 if scenario.scenario == "a" else 1 + 3 * len(scenario.time.phases)
+    return world(scenario).extra.width(len(scenario.time.phases))
 
 
 def extra_columns(result: PopulationResult) -> np.ndarray:
-    """Scenario-specific per-lifetime floats kept in the store: none in A; in B the capture score,
-    then energy, correct and wrong captures per phase."""
-    if result.scenario == "a":
-        return np.zeros((len(result.fitness), 0))
-    e = result.extra
-    return np.column_stack([e["score"], e["phase_energy"], e["correct_per_phase"], e["wrong_per_phase"]]).astype(float)
+    """The world's per-lifetime extra floats kept in the store (sim/registry.py: ExtraColumns)."""
+    return world(result.scenario).extra.pack(result.extra, len(result.fitness))
 
 
 def evaluate_chunk(chunk: tuple, parallel: bool) -> PopulationResult:

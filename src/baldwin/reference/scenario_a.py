@@ -58,6 +58,11 @@ class World(LifetimeClock):
         self.counts = {name: [0] * n_phases for name in names}
         self.start_tick()
 
+    def target_marks(self) -> list[tuple[float, float, int]]:
+        """(x, y, kind) of every pack for a replay: kind is the index of its environment (-1: none)."""
+        envs = self.cfg.env_names
+        return [(p.x, p.y, envs.index(p.env) if p.env in envs else -1) for p in self.packs]
+
     # --- sensing ---------------------------------------------------------------------------
 
     def rab_reading(self, pack: Pack) -> tuple[float, float] | None:

@@ -53,6 +53,10 @@ class World(LifetimeClock):
         self.counts = {name: [0] * n for name in names}
         self.start_tick()
 
+    def target_marks(self) -> list[tuple[float, float, int]]:
+        """(x, y, kind) of every ColorBot for a replay: kind is its colour index."""
+        return [(b.x, b.y, b.colour) for b in self.bots]
+
     @property
     def phase(self) -> int:
         return self.tick // self.cfg.time.phase_ticks

@@ -17,6 +17,7 @@ import numpy as np
 
 from baldwin.files import write_atomically
 from baldwin.replay.trace import Trace
+from baldwin.sim.registry import world
 
 PACK_COLOURS = ["#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"]
 BOT_COLOURS = {"YELLOW": "#e6b800", "RED": "#d62728", "GREEN": "#2ca02c"}
@@ -28,7 +29,7 @@ def _b64(array: np.ndarray) -> str:
 
 def page_data(trace: Trace) -> dict:
     cfg = trace.scenario
-    a = cfg.scenario == "a"
+    kind = world(cfg)
     kinds = trace.summary["target_kinds"]
     return {
         "scenario": cfg.scenario,
@@ -37,17 +38,17 @@ def page_data(trace: Trace) -> dict:
         "lifetimeTicks": cfg.time.lifetime_ticks,
         "phaseTicks": cfg.time.phase_ticks,
         "phases": list(cfg.time.phases),
-        "rewarded": [] if a else [cfg.envs[e].rewarded_colour for e in cfg.time.phases],
+        "rewarded": kind.rewarded(cfg),
         "arena": [cfg.arena.width_m, cfg.arena.length_m],
         "bodyRadius": cfg.physics.body_radius_m,
-        "targetRadius": 0.06 if a else cfg.physics.body_radius_m,
+        "targetRadius": kind.drawn_target_radius_m(cfg),
         "range": cfg.sensor.range_m,
         "cone": cfg.sensor.cone_half_angle_deg,
         "capacity": cfg.battery.capacity_units,
-        "actions": ["SEARCH", "WAIT", "CAPTURE"] if a else ["SEARCH", "CAPTURE"],
-        "colours": [] if a else ["YELLOW", "RED", "GREEN"],
+        "actions": list(kind.action_names),
+        "colours": list(kind.target_names),
         "targets": [{"x": float(x), "y": float(y), "label": kinds[int(k)],
-                     "colour": PACK_COLOURS[int(k) % len(PACK_COLOURS)] if a else BOT_COLOURS[kinds[int(k)]]}
+                     "colour": BOT_COLOURS.get(kinds[int(k)], PACK_COLOURS[int(k) % len(PACK_COLOURS)])}
                     for x, y, k in zip(trace.targets["x"], trace.targets["y"], trace.targets["kind"])],
         "pose": _b64(np.column_stack([trace.ticks[k] for k in ("x", "y", "heading", "battery")]).astype("<f4")),
         "phase": _b64(trace.ticks["phase"].astype("i1")),

@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 
 from baldwin.files import write_atomically  # noqa: E402
 from baldwin.replay.trace import Trace  # noqa: E402
+from baldwin.sim.registry import world  # noqa: E402
 
 
 def plot_lifetime(trace: Trace, path: Path) -> Path:
@@ -24,8 +25,7 @@ def plot_lifetime(trace: Trace, path: Path) -> Path:
             ax.axvspan(hours(i * cfg.time.phase_ticks), hours((i + 1) * cfg.time.phase_ticks),
                        color="#e4ecf7" if i % 2 == 0 else "#f2f2f2", zorder=0)
         ax.grid(alpha=0.3)
-    for i, env in enumerate(cfg.time.phases):
-        label = env if cfg.scenario == "a" else f"{env} ({cfg.envs[env].rewarded_colour.lower()})"
+    for i, label in enumerate(world(cfg).phase_labels(cfg)):
         battery.text(hours(i * cfg.time.phase_ticks + 200), cfg.battery.capacity_units * 0.95, label, va="top", fontsize=9)
     battery.plot(hours(np.arange(trace.n_ticks + 1)), trace.ticks["battery"], color="#2ca02c", lw=1)
     battery.set(ylabel="battery (units)", ylim=(0, cfg.battery.capacity_units))

@@ -19,12 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from baldwin.config import COLOURS, ScenarioConfig, scenario_from_dict
+from baldwin.config import ScenarioConfig, scenario_from_dict
 from baldwin.errors import BaldwinError
 from baldwin.files import write_atomically
 from baldwin.limits import require_memory
-from baldwin.reference import scenario_a as reference_a
-from baldwin.reference import scenario_b as reference_b
+from baldwin.sim.registry import world
 from baldwin.simulate import check_seed, decision_log, layout_for
 
 TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
@@ -146,11 +145,12 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
             raise bad(f"array {name} must be {'2-D' if name == 'probs' else '1-D'} numbers, got {array.dtype} {array.shape}")
     pick = lambda prefix: {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}  # noqa: E731
     ticks, decisions, targets = pick("tick_"), pick("decision_"), pick("target_")
-    kinds = scenario.env_names if scenario.scenario == "a" else list(COLOURS)
+    kind = world(scenario)
+    kinds = kind.target_kinds(scenario)
     for group, what in ((ticks, "tick"), (decisions, "decision"), (targets, "target")):
         if len({len(v) for v in group.values()}) != 1:
             raise bad(f"the {what}_* arrays differ in length")
-    n_probs = 3 if scenario.scenario == "a" else 5
+    n_probs = kind.n_probabilities
     if not 1 <= len(ticks["x"]) <= scenario.time.lifetime_ticks + 1:
         raise bad(f"it holds {len(ticks['x'])} ticks, the scenario's lifetime {scenario.time.lifetime_ticks}")
     if arrays["probs"].shape != (len(decisions["tick"]), n_probs):
@@ -174,8 +174,9 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
     genome = layout_for(scenario).check(genome)
     require_memory(f"recording a lifetime of {scenario.time.lifetime_ticks:,} ticks",
                    scenario.time.lifetime_ticks * RECORD_BYTES_PER_TICK, "record a shorter lifetime")
-    reference = reference_a if scenario.scenario == "a" else reference_b
-    recorder = Recorder(3 if scenario.scenario == "a" else 5)
+    kind = world(scenario)
+    reference = kind.reference_module()
+    recorder = Recorder(kind.n_probabilities)
     start = reference.World(scenario, seed)
     recorder.snapshot(start)
     result = reference.run_lifetime(scenario, genome, seed, recorder=recorder)
@@ -184,9 +185,7 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
             and kernel["battery_sum"] == result.battery_sum)
     if not same:  # pragma: no cover - the equivalence tests guard against it
         raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
-    targets = start.packs if scenario.scenario == "a" else start.bots
-    envs = scenario.env_names
-    kinds = [(envs.index(t.env) if t.env in envs else -1) if scenario.scenario == "a" else t.colour for t in targets]
+    targets = start.target_marks()
     ticks = {name: np.array(values) for name, values in recorder.ticks.items()}
     for name in ("x", "y", "heading", "battery"):
         ticks[name] = ticks[name].astype(np.float32)
@@ -196,6 +195,6 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
     decisions = {name: np.array(values, dtype=np.int32 if name in ("tick", "action", "target") else np.float64)
                  for name, values in recorder.decisions.items()}
     return Trace(scenario, seed, genome, ticks, decisions, np.array(recorder.probs, dtype=np.float64).reshape(-1, recorder.n_probs),
-                 {"x": np.array([t.x for t in targets]), "y": np.array([t.y for t in targets]), "kind": np.array(kinds)},
+                 {name: np.array(values) for name, values in zip(("x", "y", "kind"), zip(*targets))},
                  {"ticks": result.ticks, "died": result.died, "non_finite": result.non_finite,
-                  "target_kinds": envs if scenario.scenario == "a" else list(COLOURS)})
+                  "target_kinds": kind.target_kinds(scenario)})

@@ -1,0 +1,205 @@
+"""What a world kind is, said once: one frozen record per kind and the registry of them.
+
+Everything outside this module and the world modules (scenario_*, lifetime_*, reference/) asks the
+record of `cfg.scenario` instead of branching on it: kernels, names, the per-lifetime extra columns,
+the fitness of 2.3.3, how a lifetime is described, which reference and Gymnasium environment belong
+to it. A new world kind is a new record here (docs/scenarios.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+
+from baldwin.config import COLOURS, ScenarioConfig
+from baldwin.evolve.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
+from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
+from baldwin.sim import lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
+
+if TYPE_CHECKING:
+    from baldwin.simulate import PopulationResult
+
+
+@dataclass(frozen=True)
+class ExtraColumns:
+    """Named per-lifetime floats a world keeps beside the common results (store, tests.csv): each
+    entry a name, whether it holds one value per phase or one per lifetime, and whether it counts."""
+
+    entries: tuple[tuple[str, bool, bool], ...] = ()
+    shown: tuple[tuple[str, str], ...] = ()  # (tests.csv column, entry) after the counts, in order
+
+    def width(self, n_phases: int) -> int:
+        return sum(n_phases if per_phase else 1 for _, per_phase, _ in self.entries)
+
+    def pack(self, extra: dict[str, np.ndarray], n: int) -> np.ndarray:
+        """(n, width) floats from a PopulationResult's `extra`, in entry order."""
+        if not self.entries:
+            return np.zeros((n, 0))
+        return np.column_stack([extra[name] for name, _, _ in self.entries]).astype(float)
+
+    def split(self, packed: np.ndarray, n_phases: int) -> dict[str, np.ndarray]:
+        """The inverse of `pack`: name -> (n,) or (n, phases) array."""
+        packed = np.atleast_2d(packed)
+        out, at = {}, 0
+        for name, per_phase, _ in self.entries:
+            width = n_phases if per_phase else 1
+            out[name] = packed[:, at : at + width] if per_phase else packed[:, at]
+            at += width
+        return out
+
+    def csv_columns(self, n_phases: int) -> list[str]:
+        per_phase = {name: p for name, p, _ in self.entries}
+        return [f"{column}_{k}" if per_phase[name] else column
+                for column, name in self.shown for k in (range(1, n_phases + 1) if per_phase[name] else [None])]
+
+    def csv_values(self, split: dict[str, np.ndarray], i: int) -> list:
+        """Row i's shown values: counts as integers, the rest as exact floats."""
+        kinds = {name: integer for name, _, integer in self.entries}
+        row = []
+        for _, name in self.shown:
+            values = np.atleast_1d(split[name][i])
+            row += [int(v) if kinds[name] else repr(float(v)) for v in values]
+        return row
+
+
+@dataclass(frozen=True)
+class WorldKind:
+    """One world kind: its genome, kernels, names and the rules that finish a lifetime's outputs."""
+
+    id: str
+    title: str
+    layout: GenomeLayout
+    params: Callable[[ScenarioConfig], np.ndarray]
+    population_parallel: Callable
+    population_serial: Callable
+    lifetime: Callable  # one lifetime with its decision log (equivalence tests, traces)
+    action_names: tuple[str, ...]
+    target_names: tuple[str, ...]  # the second head's choices; () without one
+    count_names: tuple[str, ...]
+    per_phase_battery: bool  # the kernels also report the battery summed per phase
+    extra: ExtraColumns
+    finish: Callable[[ScenarioConfig, PopulationResult, Any], None]  # fitness and extra of raw outputs
+    describe: Callable[[PopulationResult, int], dict]  # the world's part of one lifetime's record
+    fitness_equations: str
+    strategies: tuple[str, ...]  # scripted strategies (sim/scripted.py)
+    play: Callable  # (cfg, strategy index, env -> strategy, arena keys, policy keys, outputs)
+    target_kinds: Callable[[ScenarioConfig], list[str]]  # what a target marker is, by kind index
+    rewarded: Callable[[ScenarioConfig], list[str]]  # the rewarded target of each phase; [] without one
+    drawn_target_radius_m: Callable[[ScenarioConfig], float]  # a target's radius in a replay
+    reference: str  # module of the independent slow implementation
+    env_id: str  # Gymnasium id
+
+    @property
+    def n_counts(self) -> int:
+        return len(self.count_names)
+
+    @property
+    def decision_width(self) -> int:
+        """Columns of a decision-log row: start tick, action, and the target when there is one."""
+        return 2 + bool(self.target_names)
+
+    @property
+    def n_probabilities(self) -> int:
+        return len(self.action_names) + len(self.target_names)
+
+    def phase_labels(self, cfg: ScenarioConfig) -> list[str]:
+        rewarded = self.rewarded(cfg)
+        return [f"{env} ({rewarded[i].lower()})" if rewarded else env for i, env in enumerate(cfg.time.phases)]
+
+    def reference_module(self):
+        import importlib
+
+        return importlib.import_module(self.reference)
+
+
+# ---- Scenario A (2.1.1): survival foraging
+
+
+def _finish_a(cfg: ScenarioConfig, result: PopulationResult, _phase_battery) -> None:
+    result.fitness = fitness_a(result.survived, result.ticks, cfg.time.lifetime_ticks, result.mean_energy)  # eqs. 2.1-2.2
+
+
+def _describe_a(result: PopulationResult, i: int) -> dict:
+    return {"actions": {name: result.per_phase(i, name) for name in scenario_a.ACTION_NAMES},
+            "captures": result.per_phase(i, "CAPTURED"), "penalties": result.per_phase(i, "PENALTY")}
+
+
+def _play_a(cfg, strategy, env_strategy, arena_keys, policy_keys, outputs) -> None:
+    """phase-oracle plays env_strategy[env] in each environment (search-capture where unnamed)."""
+    names, table = scripted.STRATEGIES_A, env_strategy or {}
+    plays = np.array([names.index(table.get(env, "search-capture")) for env in cfg.env_names], dtype=np.int64)
+    give_up = max(e.reactivation_ticks for e in cfg.envs.values())
+    scripted.scripted_population_a(scenario_a.params_a(cfg), strategy, plays, give_up, arena_keys, policy_keys, *outputs)
+
+
+# ---- Scenario B (2.1.2): the multi-colour contextual task
+
+
+def _finish_b(cfg: ScenarioConfig, result: PopulationResult, phase_battery: np.ndarray) -> None:
+    first = scenario_b.COUNT_CAPTURED
+    captured = result.counts[:, :, first : first + scenario_b.N_COLOURS]
+    rewarded = np.array([COLOURS.index(c) for c in _rewarded_b(cfg)])
+    correct = np.take_along_axis(captured, rewarded[None, :, None], axis=2)[:, :, 0]
+    wrong = captured.sum(axis=2) - correct
+    energy = phase_energy(phase_battery, result.ticks, cfg.time.phase_ticks, cfg.battery.capacity_units,
+                          cfg.fitness.phase_energy_over)
+    score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score)
+    result.fitness = fitness_b(result.survived, result.ticks, cfg.time.lifetime_ticks, energy.mean(axis=1), score)  # eqs. 2.3-2.4
+    result.extra = {"score": score, "phase_energy": energy, "correct_per_phase": correct, "wrong_per_phase": wrong}
+
+
+def _describe_b(result: PopulationResult, i: int) -> dict:
+    captures = {c: result.per_phase(i, f"CAPTURED_{c}") for c in COLOURS}
+    captures["correct"] = [int(v) for v in result.extra["correct_per_phase"][i]]
+    captures["wrong"] = [int(v) for v in result.extra["wrong_per_phase"][i]]
+    return {"actions": {name: result.per_phase(i, name) for name in scenario_b.ACTION_NAMES},
+            "targets": {c: result.per_phase(i, f"TARGET_{c}") for c in COLOURS},
+            "captures": captures, "penalties": result.per_phase(i, "PENALTY"),
+            "score": float(result.extra["score"][i]),
+            "phase_energy": [float(v) for v in result.extra["phase_energy"][i]]}
+
+
+def _play_b(cfg, strategy, _env_strategy, arena_keys, policy_keys, outputs) -> None:
+    scripted.scripted_population_b(scenario_b.params_b(cfg), strategy, arena_keys, policy_keys, *outputs)
+
+
+def _rewarded_b(cfg: ScenarioConfig) -> list[str]:
+    return [cfg.envs[env].rewarded_colour for env in cfg.time.phases]
+
+
+WORLDS: dict[str, WorldKind] = {
+    "a": WorldKind(
+        id="a", title="Scenario A: energy survival foraging", layout=LAYOUT_A, params=scenario_a.params_a,
+        population_parallel=lifetime_a.population_a_parallel, population_serial=lifetime_a.population_a_serial,
+        lifetime=lifetime_a.lifetime_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
+        count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
+        finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
+        strategies=scripted.STRATEGIES_A, play=_play_a,
+        target_kinds=lambda cfg: list(cfg.env_names), rewarded=lambda cfg: [],
+        drawn_target_radius_m=lambda cfg: 0.06,  # a battery pack of about 0.065 m [A-capture]
+        reference="baldwin.reference.scenario_a", env_id="baldwin/ForagingA-v0"),
+    "b": WorldKind(
+        id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
+        population_parallel=lifetime_b.population_b_parallel, population_serial=lifetime_b.population_b_serial,
+        lifetime=lifetime_b.lifetime_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
+        count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
+        extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),
+                            ("correct_per_phase", True, True), ("wrong_per_phase", True, True)),
+                           shown=(("correct", "correct_per_phase"), ("wrong", "wrong_per_phase"), ("score", "score"))),
+        finish=_finish_b, describe=_describe_b, fitness_equations="eq. 2.3/2.4",
+        strategies=scripted.STRATEGIES_B, play=_play_b,
+        target_kinds=lambda cfg: list(COLOURS), rewarded=_rewarded_b,
+        drawn_target_radius_m=lambda cfg: cfg.physics.body_radius_m,  # ColorBots are foot-bots
+        reference="baldwin.reference.scenario_b", env_id="baldwin/ColorsB-v0"),
+}
+
+
+def world(cfg_or_id: ScenarioConfig | str) -> WorldKind:
+    """The record of a scenario config (by its `scenario` kind) or of a kind id."""
+    kind = cfg_or_id if isinstance(cfg_or_id, str) else cfg_or_id.scenario
+    try:
+        return WORLDS[kind]
+    except KeyError:
+        raise ValueError(f"unknown world kind {kind!r}: use one of {', '.join(WORLDS)}") from None
