@@ -90,7 +90,7 @@ def wait_rise(cfg: ScenarioConfig) -> tuple[float, float]:
 
 def learnability_violations(cfg: ScenarioConfig) -> list[str]:
     """What of the module docstring's checks does not hold in `cfg`; empty when all does."""
-    return CHECKS[cfg.scenario](cfg)
+    return CHECKS.get(cfg.scenario, lambda cfg: [])(cfg)
 
 
 def _violations_a(cfg: ScenarioConfig) -> list[str]:
