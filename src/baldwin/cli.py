@@ -328,7 +328,7 @@ def calibrate(
 def _trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: int):
     """A trace from a .npz trace, a genome .json, a scenario id, or a run directory's elite."""
     from baldwin.config import load_scenario
-    from baldwin.evolve.genome import LAYOUTS, load_genome
+    from baldwin.genome import LAYOUTS, load_genome
     from baldwin.replay.trace import Trace, record
 
     text = str(source)

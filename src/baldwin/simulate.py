@@ -11,7 +11,7 @@ import numpy as np
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioConfig
 from baldwin.errors import BaldwinError
-from baldwin.evolve.genome import LAYOUTS, GenomeLayout
+from baldwin.genome import LAYOUTS, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
 from baldwin.limits import require_memory
 from baldwin.sim import lifetime_a, lifetime_b, scenario_a, scenario_b

@@ -18,7 +18,7 @@ from scipy import stats
 from baldwin.config import COLOURS
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
-from baldwin.evolve.genome import N_META
+from baldwin.genome import N_META
 from baldwin.files import write_atomically
 from baldwin.protocol import COHORTS
 from baldwin.sim import scenario_a, scenario_b

@@ -2,7 +2,7 @@
 
 A learner is one numba record: its meta-parameters, a private copy of the genome's initial weights
 (evolution keeps the innate ones; learning changes the copy), its action-sampling stream and
-scratch vectors. The weight fields follow the genome's block order (evolve/genome.py).
+scratch vectors. The weight fields follow the genome's block order (genome.py).
 """
 
 import math
@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 
 from baldwin.config import MAX_ACTION_TICKS
-from baldwin.evolve import genome as g
+from baldwin import genome as g
 from baldwin.learn.network import net_forward, net_learn
 
 H = g.MAX_HIDDEN

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from baldwin import rng
-from baldwin.evolve.genome import MAX_HIDDEN, N_META, GenomeLayout
+from baldwin.genome import MAX_HIDDEN, N_META, GenomeLayout
 
 
 class SplitMix64:

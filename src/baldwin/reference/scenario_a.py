@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
-from baldwin.evolve.genome import LAYOUT_A
+from baldwin.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
-from baldwin.evolve.genome import LAYOUT_B
+from baldwin.genome import LAYOUT_B
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 
 SEARCH, CAPTURE = 0, 1
