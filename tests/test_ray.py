@@ -22,13 +22,14 @@ from baldwin.backends.ray_backend import RayBackend  # noqa: E402
 from baldwin.config import load_scenario  # noqa: E402
 from baldwin.evolve.campaign import evaluate_pairs  # noqa: E402
 from baldwin.evolve.genome import LAYOUT_A  # noqa: E402
+from baldwin.evolve.runners import warm_up_kernels  # noqa: E402
 from baldwin.store import STORE_NAME  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def backend():
     os.environ.pop("RAY_ADDRESS", None)
-    runner = RayBackend()
+    runner = RayBackend(warm_up=warm_up_kernels)
     yield runner
     runner.close()
 

@@ -160,7 +160,7 @@ def evolve(
     quiet: bool = typer.Option(False, "--quiet", help="No progress display."),
 ):
     """Evolve learners with the thesis's GA: independent trials, each a population over generations."""
-    from baldwin.backends import get_backend
+    from baldwin.evolve.runners import open_backend
     from baldwin.config import load_scenario
     from baldwin.evolve.campaign import CampaignConfig, check_request, run_campaign
     from baldwin.evolve.ga import GAConfig
@@ -170,7 +170,7 @@ def evolve(
                               training_seeds=training_seeds)
     ga = GAConfig(population=population)
     check_request(cfg, campaign, ga)  # before a backend (a Ray cluster, say) starts
-    runner = get_backend(backend, workers, ray_address)
+    runner = open_backend(backend, workers, ray_address)
     display = CampaignDisplay(trials, generations, enabled=not quiet)
     try:
         with display:
@@ -218,11 +218,11 @@ def test_command(
     ray_address: Optional[str] = typer.Option(None, "--ray-address", help=RAY_HELP),
 ):
     """Test protocol (4.2.1): every trial's first- and last-generation elite on unseen seeds -> DIR/tests.csv."""
-    from baldwin.backends import get_backend
+    from baldwin.evolve.runners import open_backend
     from baldwin.protocol import parse_seeds, run_tests
 
     chosen = parse_seeds(seeds)
-    runner = get_backend(backend, workers, ray_address)
+    runner = open_backend(backend, workers, ray_address)
     try:
         run = run_tests(directory, chosen, runner)
         run.store.close()
@@ -260,7 +260,7 @@ def reproduce(
     import time
 
     from baldwin.analysis.report import write_report
-    from baldwin.backends import get_backend
+    from baldwin.evolve.runners import open_backend
     from baldwin.config import load_scenario
     from baldwin.evolve.campaign import CampaignConfig, run_campaign
     from baldwin.evolve.ga import GAConfig
@@ -278,7 +278,7 @@ def reproduce(
     started = time.perf_counter()
     if out.exists() and not out.is_dir():
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
-    runner = get_backend(backend, workers, ray_address)
+    runner = open_backend(backend, workers, ray_address)
     lock = None
     try:
         lock = RunLock(make_directory(out), "reproduce").acquire()

@@ -30,7 +30,10 @@ class Backend(Protocol):
 BACKENDS = ("threads", "serial", "ray")
 
 
-def get_backend(name: str, workers: int | None = None, ray_address: str | None = None) -> Backend:
+def get_backend(name: str, workers: int | None = None, ray_address: str | None = None,
+                warm_up: Callable[[], None] | None = None) -> Backend:
+    """The backend called `name`. `warm_up` runs once on every worker of a Ray cluster before any task
+    (the campaign layer passes one that loads the compiled kernels); the local backends need none."""
     from baldwin.backends.local import SerialBackend, ThreadsBackend
 
     if ray_address is not None and name != "ray":
@@ -42,5 +45,5 @@ def get_backend(name: str, workers: int | None = None, ray_address: str | None =
     if name == "ray":
         from baldwin.backends.ray_backend import RayBackend
 
-        return RayBackend(ray_address)
+        return RayBackend(ray_address, warm_up)
     raise BaldwinError(f"unknown backend {name!r}: use one of {', '.join(BACKENDS)}")

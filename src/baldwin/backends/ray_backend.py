@@ -1,5 +1,6 @@
 """The Ray backend: chunks of tens of genomes as Ray tasks, each run by the same compiled kernel.
 
+The caller may hand it a warm-up function, run once on every worker before any task.
 Without an address (and no RAY_ADDRESS) it starts a private local Ray with no dashboard, which
 accepts only callers holding its authentication token (Ray's default since 2.5x; Ray maps a
 loopback node address to the host's reachable one, so its core servers are not confined to
@@ -37,7 +38,7 @@ class RayBackend:
     name = "ray"
     kernel_parallel = False  # one CPU per task: the cluster's parallelism is across tasks
 
-    def __init__(self, address: str | None = None):
+    def __init__(self, address: str | None = None, warm_up: Callable[[], None] | None = None):
         ray = _import_ray()
         self.ray = ray
         address = address or os.environ.get("RAY_ADDRESS") or None
@@ -54,10 +55,9 @@ class RayBackend:
                 where = f"at {address}" if address else "locally"
                 raise BaldwinError(f"could not start or join Ray {where}: {str(err).splitlines()[0]}") from None
         self._remote = ray.remote(num_cpus=1, max_retries=TASK_RETRIES, retry_exceptions=False)(_run_task)
-        # one task per CPU loads the compiled kernels (numba's cache, or a compile) into every worker
-        # before the first generation, so that no generation waits for it
-        warm = ray.remote(num_cpus=1)(_warm_up)
-        ray.get([warm.remote() for _ in range(self.cpus)])
+        if warm_up is not None:  # the caller's warm-up (loading the compiled kernels, say) on every
+            warm = ray.remote(num_cpus=1)(warm_up)  # worker before the first generation, which then waits for none
+            ray.get([warm.remote() for _ in range(self.cpus)])
 
     @property
     def cpus(self) -> int:
@@ -78,12 +78,3 @@ class RayBackend:
 
 def _run_task(fn: Callable, chunk):
     return fn(chunk)
-
-
-def _warm_up() -> None:
-    from baldwin.config import load_scenario
-    from baldwin.evolve.genome import LAYOUTS
-    from baldwin.simulate import run_population
-
-    for scenario in ("a", "b"):
-        run_population(load_scenario(scenario), LAYOUTS[scenario].random(0, 1), 0, parallel=False)
