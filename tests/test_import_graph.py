@@ -28,9 +28,9 @@ LAYERS = [
     {"envs", "bench", "replay.trace"},
     {"evolve"},
     {"protocol"},
-    {"baselines", "learnability", "replay"},
+    {"evolve.scales", "baselines", "learnability", "replay"},  # a reproduction's scales name its test seeds
     {"analysis", "calibration"},
-    {"cli", "__main__"},
+    {"cli", "cli_options", "__main__"},
 ]
 """Low to high; a name stands for a module or a package (the longest name that fits decides)."""
 

@@ -1,0 +1,75 @@
+"""Which lifetime a command shows: a genome ('random' or a file), one stored individual of a run
+(trial, generation, rank), or a trace from any source `replay` and `plot-lifetime` accept."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.errors import BaldwinError
+from baldwin.replay.trace import Trace
+
+
+def chosen_genome(layout, genome: str, genome_seed: int) -> np.ndarray:
+    """`--genome random` (drawn from `--genome-seed`) or a genome JSON file of `layout`'s scenario."""
+    from baldwin import rng
+    from baldwin.simulate import check_seed
+
+    if genome == "random":
+        check_seed(genome_seed, "--genome-seed")
+        return layout.random(rng.derive_key("genome", genome_seed), 1)[0]
+    return layout.load(Path(genome))
+
+
+def _within(name: str, value: int, top: int, directory: Path) -> None:
+    if not 1 <= value <= top:
+        raise BaldwinError(f"{name} must be in [1, {top}] for {directory}, got {value}")
+
+
+def stored_individual(directory: Path, trial: int, generation: int | None, rank: int):
+    """(layout, genome, training fitness, generation) of the `rank`-th best individual (from 1) of a
+    run's `generation` (from 1; None: the last) in `trial` (from 1)."""
+    from baldwin.evolve.campaign import load_run
+    from baldwin.evolve.ga import ranking
+
+    run = load_run(directory)
+    with run.store:
+        generation = run.campaign.generations if generation is None else generation
+        _within("--trial", trial, run.campaign.trials, directory)
+        _within("--generation", generation, run.campaign.generations, directory)
+        _within("--rank", rank, run.ga.population, directory)
+        genomes, result = run.generation(trial - 1, generation - 1)
+    index = ranking(result.fitness)[rank - 1]
+    genome = run.layout.check(genomes[index], f"{directory}: stored genome (a corrupt store?)")
+    return run.layout, genome, float(result.fitness[index]), generation
+
+
+def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: int) -> Trace:
+    """A trace from a .npz trace, a genome .json, a scenario id or TOML (a random genome), or a run
+    directory's elite of the `cohort` (first or last) generation in `trial` (from 1)."""
+    from baldwin.config import load_scenario
+    from baldwin.genome import LAYOUTS, load_genome
+    from baldwin.replay.trace import record
+
+    text = str(source)
+    if not source.exists() and Path(text + ".npz").is_file():  # numpy added the suffix on save
+        source, text = Path(text + ".npz"), text + ".npz"
+    if text.endswith(".npz") or (source.is_file() and source.suffix not in (".json", ".toml")):
+        return Trace.load(source)
+    if text.endswith(".json"):
+        scenario_id, genome = load_genome(source)
+        return record(load_scenario(scenario_id), genome, seed)
+    if text in ("a", "b") or text.endswith(".toml"):
+        cfg = load_scenario(text)
+        return record(cfg, chosen_genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
+    from baldwin.evolve.campaign import load_run
+    from baldwin.protocol import COHORTS, elite
+
+    run = load_run(source)
+    with run.store:
+        _within("--trial", trial, run.campaign.trials, source)
+        if cohort not in COHORTS:
+            raise BaldwinError(f"--cohort must be first or last, got {cohort!r}")
+        _, genome = elite(run, trial - 1, cohort)
+    return record(run.scenario, genome, seed)
