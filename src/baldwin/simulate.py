@@ -11,7 +11,7 @@ import numpy as np
 from baldwin import rng
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
-from baldwin.evolve.genome import GenomeLayout
+from baldwin.genome import GenomeLayout
 from baldwin.limits import require_memory
 from baldwin.sim.registry import world
 

@@ -17,7 +17,7 @@ from scipy import stats
 
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
-from baldwin.evolve.genome import N_META
+from baldwin.genome import N_META
 from baldwin.files import write_atomically
 from baldwin.protocol import COHORTS
 from baldwin.sim.registry import WorldKind, world

@@ -9,17 +9,16 @@ to it. A new world kind is a new record here (docs/scenarios.md).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable
 
 import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig
-from baldwin.evolve.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
+from baldwin.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
 from baldwin.sim import lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
 
-if TYPE_CHECKING:
-    from baldwin.simulate import PopulationResult
+PopulationResult = Any  # simulate.PopulationResult, which sits above this module
 
 
 @dataclass(frozen=True)
