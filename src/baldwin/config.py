@@ -11,6 +11,7 @@ are bounded, so a lifetime's memory and time are known before it starts.
 
 from __future__ import annotations
 
+import bisect
 import copy
 import hashlib
 import json
@@ -20,7 +21,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StringConstraints, ValidationError, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, ValidationError,
+                      model_validator)
 
 from baldwin.errors import ConfigError, brief
 from baldwin.files import read_bounded
@@ -65,13 +67,35 @@ class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
+def _check_phase_ticks(value):
+    """One phase length for all phases, or one per phase; each an integer number of ticks."""
+    if isinstance(value, list):
+        if not 1 <= len(value) <= MAX_PHASES:
+            raise ValueError(f"time.phase_ticks: a list of phase lengths must have 1 to {MAX_PHASES} entries")
+        for i, ticks in enumerate(value):
+            try:
+                _check_tick_count(ticks)
+            except ValueError as err:
+                raise ValueError(f"time.phase_ticks[{i}] = {brief(repr(ticks))}: {err}") from None
+        return value
+    return _check_tick_count(value)
+
+
+def _check_tick_count(value):
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_LIFETIME_TICKS:
+        raise ValueError(f"must be an integer in [1, {MAX_LIFETIME_TICKS}]")
+    return value
+
+
 class TimeConfig(Section):
     ticks_per_second: number(1, 100, integer=True)
     """Simulation ticks per simulated second."""
     lifetime_ticks: PositiveInt
     """Length of one lifetime in ticks (MAX_STEPS)."""
-    phase_ticks: PositiveInt
-    """Ticks between environment switches."""
+    phase_ticks: Annotated[int | list[int], BeforeValidator(_check_phase_ticks)]
+    """Length of the phases, ticks: one integer (every phase this long; `phases` has
+    ceil(lifetime_ticks / phase_ticks) entries and the last one ends with the lifetime), or a list of
+    one length per phase, summing to lifetime_ticks exactly."""
     phases: list[Name] = Field(min_length=1, max_length=MAX_PHASES)
     """Environment name of each phase, in order."""
 
@@ -79,14 +103,45 @@ class TimeConfig(Section):
     def tick_s(self) -> float:
         return 1.0 / self.ticks_per_second
 
+    @property
+    def declared_phase_ticks(self) -> tuple[int, ...]:
+        """`phase_ticks` as one length per phase (the last may reach past the lifetime)."""
+        if isinstance(self.phase_ticks, int):
+            return (self.phase_ticks,) * len(self.phases)
+        return tuple(self.phase_ticks)
+
+    @property
+    def phase_starts(self) -> tuple[int, ...]:
+        """First tick of each phase."""
+        declared = self.declared_phase_ticks
+        return tuple(sum(declared[:i]) for i in range(len(self.phases)))
+
+    @property
+    def phase_lengths(self) -> tuple[int, ...]:
+        """Ticks of each phase inside the lifetime (with one `phase_ticks`, the last may be shorter)."""
+        ends = self.phase_starts[1:] + (self.lifetime_ticks,)
+        return tuple(max(0, min(end, self.lifetime_ticks) - start) for start, end in zip(self.phase_starts, ends))
+
+    def phase_at(self, tick: int) -> int:
+        """The phase that tick `tick` belongs to (the last one for ticks at or after its start)."""
+        return max(0, bisect.bisect_right(self.phase_starts, tick) - 1)
+
     @model_validator(mode="after")
     def _phases_cover_lifetime(self) -> TimeConfig:
-        needed = math.ceil(self.lifetime_ticks / self.phase_ticks)
-        if len(self.phases) != needed:
-            raise ValueError(
-                f"time.phases has {len(self.phases)} entries but lifetime_ticks / phase_ticks "
-                f"needs {needed}"
-            )
+        if isinstance(self.phase_ticks, int):
+            needed = math.ceil(self.lifetime_ticks / self.phase_ticks)
+            if len(self.phases) != needed:
+                raise ValueError(
+                    f"time.phases has {len(self.phases)} entries but lifetime_ticks / phase_ticks "
+                    f"needs {needed}"
+                )
+            return self
+        if len(self.phase_ticks) != len(self.phases):
+            raise ValueError(f"time.phase_ticks has {len(self.phase_ticks)} lengths but time.phases has "
+                             f"{len(self.phases)} entries: give one length per phase")
+        if sum(self.phase_ticks) != self.lifetime_ticks:
+            raise ValueError(f"time.phase_ticks sums to {sum(self.phase_ticks)} ticks but time.lifetime_ticks is "
+                             f"{self.lifetime_ticks}: the phases must cover the lifetime exactly")
         return self
 
 
@@ -155,6 +210,10 @@ class ScenarioAActions(Section):
 
 
 class EnvironmentA(Section):
+    """One environment of Scenario A: a phase names it (time.phases); its packs are those of
+    packs.layout whose `env` names it. `extends = "OTHER"` in its TOML section takes every key it does
+    not set from environment OTHER."""
+
     movement_cost_per_m: NonNegative
     """Energy per metre driven during CAPTURE, units/m."""
     reactivation_ticks: PositiveInt
@@ -162,10 +221,15 @@ class EnvironmentA(Section):
 
 
 class PackPlacement(Section):
-    env: Name
-    """Environment in which this pack is active."""
+    env: Name | Annotated[list[Name], Field(min_length=1, max_length=MAX_ENVS)]
+    """Environment in which this pack is active, or a list of them."""
     x_m: Coordinate
     y_m: Coordinate
+
+    @property
+    def envs(self) -> tuple[str, ...]:
+        """The environments in which this pack is active."""
+        return (self.env,) if isinstance(self.env, str) else tuple(self.env)
 
 
 class PacksConfig(Section):
@@ -198,10 +262,39 @@ class ScenarioBase(Section):
     battery: BatteryConfig
     motion: MotionConfig
 
+    @model_validator(mode="before")
+    @classmethod
+    def _resolve_env_extends(cls, data: Any) -> Any:
+        """`[envs.NAME] extends = "OTHER"`: the keys NAME does not set come from OTHER (chains allowed)."""
+        envs = data.get("envs") if isinstance(data, dict) else None
+        if not isinstance(envs, dict) or not any(isinstance(t, dict) and "extends" in t for t in envs.values()):
+            return data
+        resolved: dict[str, Any] = {}
+
+        def resolve(name: str, chain: tuple[str, ...]) -> Any:
+            table = envs[name]
+            if name in resolved or not isinstance(table, dict) or "extends" not in table:
+                return resolved.setdefault(name, table)
+            base = table["extends"]
+            if not isinstance(base, str) or base not in envs:
+                raise ValueError(f"envs.{name}.extends = {brief(repr(base))}: unknown environment "
+                                 f"(known: {', '.join(envs)})")
+            if base in chain:
+                raise ValueError(f"envs.{name}.extends: environments extend each other in a cycle "
+                                 f"({' -> '.join(chain + (base,))})")
+            parent = resolve(base, chain + (base,))
+            own = {k: v for k, v in table.items() if k != "extends"}
+            resolved[name] = {**parent, **own} if isinstance(parent, dict) else own
+            return resolved[name]
+
+        for name in envs:
+            resolve(name, (name,))
+        return {**data, "envs": resolved}
+
     def _check_phases(self, envs: dict) -> None:
         for i, name in enumerate(self.time.phases):
             if name not in envs:
-                raise ValueError(f"time.phases[{i}] = {name!r} is not one of envs {sorted(envs)}")
+                raise ValueError(f"time.phases[{i}]: unknown environment {name!r} (known: {', '.join(envs)})")
 
     def _check_inside_arena(self, placements: list, what: str) -> None:
         half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
@@ -229,8 +322,10 @@ class ScenarioAConfig(ScenarioBase):
         self._check_phases(self.envs)
         self._check_inside_arena(self.packs.layout, "packs.layout")
         for i, pack in enumerate(self.packs.layout):
-            if pack.env not in self.envs:
-                raise ValueError(f"packs.layout[{i}].env = {pack.env!r} is not one of envs {sorted(self.envs)}")
+            for name in pack.envs:
+                if name not in self.envs:
+                    raise ValueError(f"packs.layout[{i}].env: unknown environment {name!r} "
+                                     f"(known: {', '.join(self.envs)})")
         clearance = self.start.wall_margin_m + self.physics.body_radius_m
         if 2 * clearance >= min(self.arena.width_m, self.arena.length_m):
             raise ValueError("start.wall_margin_m leaves no room for the robot in the arena")
@@ -262,8 +357,15 @@ class ScenarioBActions(Section):
 
 
 class EnvironmentB(Section):
+    """One environment of Scenario B: a phase names it (time.phases). `extends = "OTHER"` in its TOML
+    section takes every key it does not set from environment OTHER."""
+
     rewarded_colour: Literal["YELLOW", "RED", "GREEN"]
     """The colour whose capture is rewarded in this environment."""
+    correct_units: number(-MAX_UNITS, MAX_UNITS) | None = None
+    """Battery change of capturing the rewarded colour here, units (default: captures.correct_units)."""
+    wrong_units: number(-MAX_UNITS, MAX_UNITS) | None = None
+    """Battery change of capturing another colour here, units (default: captures.wrong_units)."""
 
 
 class CaptureRewardsB(Section):
@@ -330,6 +432,13 @@ class ScenarioBConfig(ScenarioBase):
     learner: LearnerBConfig
     fitness: FitnessBConfig
 
+    def capture_units(self, env: str) -> tuple[float, float]:
+        """(correct, wrong) battery change of a capture in environment `env`, units."""
+        e = self.envs[env]
+        correct = self.captures.correct_units if e.correct_units is None else e.correct_units
+        wrong = self.captures.wrong_units if e.wrong_units is None else e.wrong_units
+        return correct, wrong
+
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioBConfig:
         self._check_phases(self.envs)
@@ -371,7 +480,7 @@ def _format_validation_error(source: str, err: ValidationError) -> str:
     value = first.get("input")
     msg = first["msg"].removeprefix("Value error, ")
     shown = "" if isinstance(value, dict) or value is None else f" = {brief(repr(value))}"
-    where = f"{loc}{shown}: " if loc else ""
+    where = f"{loc}{shown}: " if loc and not msg.startswith(loc) else ""  # a message may name its own field
     more = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
     return f"{source}: {where}{msg}{more}"
 

@@ -9,18 +9,20 @@ def fitness_a(survived: np.ndarray, ticks: np.ndarray, lifetime_ticks: int, mean
     return np.where(survived, 1.0 + mean_energy, 0.5 * t_norm + 0.49 * mean_energy)
 
 
-def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_ticks: int, capacity: float,
+def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_lengths, capacity: float,
                  over: str = "lived_ticks") -> np.ndarray:
     """Mean battery / capacity in each phase, 0 for a phase never reached: over the ticks lived in it
     (`over="lived_ticks"`), or over all its ticks, those after a death reading 0 (`"phase_ticks"`).
 
-    phase_battery: (n, phases) battery summed over each phase's lived ticks; ticks: (n,) ticks lived.
+    phase_battery: (n, phases) battery summed over each phase's lived ticks; ticks: (n,) ticks lived;
+    phase_lengths: each phase's length in ticks (TimeConfig.phase_lengths), or one length for all.
     """
     n_phases = phase_battery.shape[1]
-    starts = np.arange(n_phases) * phase_ticks
-    lived = np.clip(np.asarray(ticks)[:, None] - starts[None, :], 0, phase_ticks)
+    lengths = np.broadcast_to(np.asarray(phase_lengths, dtype=np.int64), (n_phases,))
+    starts = np.concatenate(([0], np.cumsum(lengths)[:-1]))
+    lived = np.clip(np.asarray(ticks)[:, None] - starts[None, :], 0, lengths[None, :])
     if over == "phase_ticks":
-        return phase_battery / (phase_ticks * capacity)
+        return phase_battery / (lengths * capacity)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = phase_battery / (lived * capacity)
     return np.where(lived > 0, mean, 0.0)

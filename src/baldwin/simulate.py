@@ -167,7 +167,7 @@ def population_result(cfg: ScenarioConfig, ticks, died, non_finite, battery_sum,
     rewarded = np.array([COLOURS.index(cfg.envs[name].rewarded_colour) for name in cfg.time.phases])
     correct = np.take_along_axis(captured, rewarded[None, :, None], axis=2)[:, :, 0]
     wrong = captured.sum(axis=2) - correct
-    energy = phase_energy(phase_battery, ticks, cfg.time.phase_ticks, capacity, cfg.fitness.phase_energy_over)
+    energy = phase_energy(phase_battery, ticks, cfg.time.phase_lengths, capacity, cfg.fitness.phase_energy_over)
     score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score)
     result.fitness = fitness_b(survived, ticks, lifetime_ticks, energy.mean(axis=1), score)
     result.extra = {"correct_per_phase": correct, "wrong_per_phase": wrong, "score": score, "phase_energy": energy}

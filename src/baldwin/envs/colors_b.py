@@ -67,8 +67,9 @@ class ColorsBEnv(gym.Env):
         cfg, a = self.cfg, self.cfg.actions
         longest_drive_m = a.capture_timeout_ticks * cfg.time.tick_s * cfg.motion.forward_speed_cm_s / 100.0 * 1.5
         searches = a.search_timeout_ticks if a.search_cost_per == "tick" else 1
-        energy = (a.search_cost_units * searches + a.capture_penalty_units + abs(cfg.captures.correct_units)
-                  + abs(cfg.captures.wrong_units) + a.movement_cost_per_m * longest_drive_m)
+        energy = max(a.search_cost_units * searches + a.capture_penalty_units + abs(correct)
+                     + abs(wrong) + a.movement_cost_per_m * longest_drive_m
+                     for correct, wrong in map(cfg.capture_units, cfg.envs))
         return energy / cfg.reward.energy_scale_units
 
     def _observation(self) -> np.ndarray:

@@ -23,7 +23,7 @@ SEARCH, WAIT, CAPTURE = 0, 1, 2
 class Pack:
     x: float
     y: float
-    env: str
+    envs: tuple[str, ...]  # the environments in which it is active
     active: bool = False
     ready_tick: int = 0
 
@@ -47,7 +47,7 @@ class World(LifetimeClock):
         for spot in cfg.packs.layout:
             x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
             y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
-            self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.env))
+            self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.envs))
         margin = cfg.physics.body_radius_m + cfg.start.wall_margin_m
         self.robot = start_pose(arena, half_w - margin, half_l - margin)
         self.phase = -1
@@ -69,7 +69,7 @@ class World(LifetimeClock):
         recharging packs (they stand where they were)."""
         best = None
         for pack in self.packs:
-            seen = pack.active or (recharging_too and pack.env == self.env)
+            seen = pack.active or (recharging_too and self.env in pack.envs)
             reading = self.robot.sees(pack.x, pack.y, self.cfg) if seen else None
             if reading is not None and (best is None or reading[0] < best.distance):
                 best = Sighting(pack, *reading)
@@ -77,15 +77,15 @@ class World(LifetimeClock):
 
     def start_tick(self) -> None:
         """Phase switch, reactivation and sensing at the start of self.tick."""
-        phase = self.tick // self.cfg.time.phase_ticks
+        phase = self.cfg.time.phase_at(self.tick)
         if phase != self.phase:
             self.phase = phase
             self.env = self.cfg.time.phases[phase]
             for pack in self.packs:
-                pack.active = pack.env == self.env
+                pack.active = self.env in pack.envs
                 pack.ready_tick = 0
         for pack in self.packs:
-            if not pack.active and pack.env == self.env and pack.ready_tick <= self.tick:
+            if not pack.active and self.env in pack.envs and pack.ready_tick <= self.tick:
                 pack.active = True
         self.sighting = self.nearest_visible()  # hasBattery, distance and angle of Alg. 1 l.2
         recharging = self.cfg.sensor.recharging_packs_in_distance

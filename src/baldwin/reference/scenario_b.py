@@ -55,11 +55,16 @@ class World(LifetimeClock):
 
     @property
     def phase(self) -> int:
-        return self.tick // self.cfg.time.phase_ticks
+        return self.cfg.time.phase_at(self.tick)
 
     @property
     def rewarded_colour(self) -> int:
         return COLOURS.index(self.cfg.envs[self.cfg.time.phases[self.phase]].rewarded_colour)
+
+    @property
+    def capture_units(self) -> tuple[float, float]:
+        """(correct, wrong) battery change of a capture in the current phase's environment."""
+        return self.cfg.capture_units(self.cfg.time.phases[self.phase])
 
     def start_tick(self) -> None:
         """Reactivation and sensing at the start of self.tick."""
@@ -145,7 +150,8 @@ class World(LifetimeClock):
                     self.counts["PENALTY"][phase] += 1
                     ended = True
                 elif seen.distance <= cfg.bots.capture_radius_m:
-                    gain = cfg.captures.correct_units if target == self.rewarded_colour else cfg.captures.wrong_units
+                    correct, wrong = self.capture_units
+                    gain = correct if target == self.rewarded_colour else wrong
                     self.battery = min(cfg.battery.capacity_units, self.battery + gain)
                     self.outcome += gain
                     seen.bot.active = False

@@ -35,7 +35,7 @@ def page_data(trace: Trace) -> dict:
         "seed": trace.seed,
         "ticksPerSecond": cfg.time.ticks_per_second,
         "lifetimeTicks": cfg.time.lifetime_ticks,
-        "phaseTicks": cfg.time.phase_ticks,
+        "phaseStarts": list(cfg.time.phase_starts),
         "phases": list(cfg.time.phases),
         "rewarded": [] if a else [cfg.envs[e].rewarded_colour for e in cfg.time.phases],
         "arena": [cfg.arena.width_m, cfg.arena.length_m],
@@ -182,9 +182,10 @@ function drawStatic() {
   g.fillStyle = "#fff"; g.fillRect(0, 0, staticLayer.width, staticLayer.height);
   D.phases.forEach((p, i) => {
     g.fillStyle = i % 2 ? "#f2f2f2" : "#e4ecf7";
-    g.fillRect(tickToX(i * D.phaseTicks), TL.top, tickToX((i + 1) * D.phaseTicks) - tickToX(i * D.phaseTicks), H);
+    const start = D.phaseStarts[i], end = i + 1 < D.phaseStarts.length ? D.phaseStarts[i + 1] : D.lifetimeTicks;
+    g.fillRect(tickToX(start), TL.top, tickToX(end) - tickToX(start), H);
     g.fillStyle = "#555"; g.font = "11px sans-serif";
-    g.fillText(p + (D.rewarded.length ? " (" + D.rewarded[i].toLowerCase() + ")" : ""), tickToX(i * D.phaseTicks) + 4, TL.top + 12);
+    g.fillText(p + (D.rewarded.length ? " (" + D.rewarded[i].toLowerCase() + ")" : ""), tickToX(start) + 4, TL.top + 12);
   });
   let y0 = TL.top;
   for (const [name, share] of TL.bands) {
@@ -211,7 +212,7 @@ function drawStatic() {
   }
   g.fillStyle = "#333";
   g.textAlign = "center";
-  for (let s = 0; s <= D.lifetimeTicks; s += D.phaseTicks) g.fillText((s / D.ticksPerSecond / 3600).toFixed(1) + " h", Math.min(tickToX(s), timeline.width - 20), timeline.height - 5);
+  for (const s of [...D.phaseStarts, D.lifetimeTicks]) g.fillText((s / D.ticksPerSecond / 3600).toFixed(1) + " h", Math.min(tickToX(s), timeline.width - 20), timeline.height - 5);
   g.textAlign = "start";
 }
 let cursorX = 0;

@@ -20,13 +20,13 @@ def plot_lifetime(trace: Trace, path: Path) -> Path:
     fig, (battery, beta, delta) = plt.subplots(3, 1, figsize=(11, 6.5), sharex=True,
                                                gridspec_kw={"height_ratios": [1.3, 1, 1]})
     for ax in (battery, beta, delta):
-        for i, env in enumerate(cfg.time.phases):
-            ax.axvspan(hours(i * cfg.time.phase_ticks), hours((i + 1) * cfg.time.phase_ticks),
+        for i, (start, length) in enumerate(zip(cfg.time.phase_starts, cfg.time.phase_lengths)):
+            ax.axvspan(hours(start), hours(start + length),
                        color="#e4ecf7" if i % 2 == 0 else "#f2f2f2", zorder=0)
         ax.grid(alpha=0.3)
     for i, env in enumerate(cfg.time.phases):
         label = env if cfg.scenario == "a" else f"{env} ({cfg.envs[env].rewarded_colour.lower()})"
-        battery.text(hours(i * cfg.time.phase_ticks + 200), cfg.battery.capacity_units * 0.95, label, va="top", fontsize=9)
+        battery.text(hours(cfg.time.phase_starts[i] + 200), cfg.battery.capacity_units * 0.95, label, va="top", fontsize=9)
     battery.plot(hours(np.arange(trace.n_ticks + 1)), trace.ticks["battery"], color="#2ca02c", lw=1)
     battery.set(ylabel="battery (units)", ylim=(0, cfg.battery.capacity_units))
     ticks = trace.decisions["tick"]

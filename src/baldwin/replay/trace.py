@@ -51,7 +51,7 @@ class Recorder:
         r = world.robot
         mask = sum(1 << k for k, t in enumerate(self._targets(world)) if t.active)
         for name, value in zip(TICK_FIELDS, (r.x, r.y, r.heading, world.battery,
-                                             min(world.tick, world.cfg.time.lifetime_ticks - 1) // world.cfg.time.phase_ticks,
+                                             world.cfg.time.phase_at(min(world.tick, world.cfg.time.lifetime_ticks - 1)),
                                              action, target, mask)):
             self.ticks[name].append(value)
 
@@ -186,7 +186,8 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
         raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
     targets = start.packs if scenario.scenario == "a" else start.bots
     envs = scenario.env_names
-    kinds = [(envs.index(t.env) if t.env in envs else -1) if scenario.scenario == "a" else t.colour for t in targets]
+    kinds = [next((envs.index(e) for e in t.envs if e in envs), -1) if scenario.scenario == "a" else t.colour
+             for t in targets]
     ticks = {name: np.array(values) for name, values in recorder.ticks.items()}
     for name in ("x", "y", "heading", "battery"):
         ticks[name] = ticks[name].astype(np.float32)

@@ -45,8 +45,8 @@ COMMON_PARAM_FIELDS = [  # kernel units: m, m/s, s, ticks, energy units
     ("tick_s", np.float64),
     ("ticks_per_second", np.float64),
     ("lifetime_ticks", np.int64),
-    ("phase_ticks", np.int64),
     ("n_phases", np.int64),
+    ("phase_start", np.int64, (MAX_PHASES + 1,)),  # first tick of each phase, then the last one's end
     ("phase_env", np.int64, (MAX_PHASES,)),  # env index of each phase
     ("substep_s", np.float64),  # h: one physics substep
     ("late_substeps_s", np.float64),  # (n - 1) h
@@ -81,8 +81,9 @@ def fill_common_params(p, cfg, start_half_width_m: float, start_half_length_m: f
     p["tick_s"] = t.tick_s
     p["ticks_per_second"] = t.ticks_per_second
     p["lifetime_ticks"] = t.lifetime_ticks
-    p["phase_ticks"] = t.phase_ticks
     p["n_phases"] = len(t.phases)
+    p["phase_start"][: len(t.phases)] = t.phase_starts
+    p["phase_start"][len(t.phases)] = t.phase_starts[-1] + t.declared_phase_ticks[-1]  # >= lifetime_ticks
     p["phase_env"][: len(t.phases)] = [envs.index(name) for name in t.phases]
     p["substep_s"] = substep
     p["late_substeps_s"] = (cfg.physics.substeps_per_tick - 1) * substep
@@ -111,6 +112,18 @@ def place_robot(w, p, state):
     w.cos_h = math.cos(w.heading)
     w.sin_h = math.sin(w.heading)
     w.battery = p.initial_battery
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def switch_phase(w, p):
+    """At a phase's first tick (w.tick >= w.next_phase_tick): the phase that w.tick lies in, its
+    environment and the next switch. Runs once per phase; the tick loops only compare."""
+    phase = 0
+    while phase + 1 < p.n_phases and p.phase_start[phase + 1] <= w.tick:
+        phase += 1
+    w.phase = phase
+    w.next_phase_tick = p.phase_start[phase + 1]
+    w.env = p.phase_env[phase]
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -28,6 +28,7 @@ from baldwin.sim.common import (
     close_tick,
     fill_common_params,
     place_robot,
+    switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
@@ -59,8 +60,7 @@ PARAMS_A = np.dtype(
         ("capture_radius_sq", np.float64),
         ("capture_gain", np.float64),
         ("n_packs", np.int64),
-        ("pack_env", np.int64, (MAX_PACKS,)),
-        ("env_pack_count", np.int64, (MAX_ENVS,)),  # packs of each env ...
+        ("env_pack_count", np.int64, (MAX_ENVS,)),  # packs active in each env ...
         ("env_packs", np.int64, (MAX_ENVS, MAX_PACKS)),  # ... and their indices, in layout order
         ("pack_x0", np.float64, (MAX_PACKS,)),
         ("pack_y0", np.float64, (MAX_PACKS,)),
@@ -108,9 +108,8 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     p["capture_gain"] = cfg.packs.capture_gain_units
     n = len(cfg.packs.layout)
     p["n_packs"] = n
-    p["pack_env"][:n] = [envs.index(k.env) if k.env in envs else -1 for k in cfg.packs.layout]
     for e, name in enumerate(envs):
-        members = [i for i, k in enumerate(cfg.packs.layout) if k.env == name]
+        members = [i for i, k in enumerate(cfg.packs.layout) if name in k.envs]
         p["env_pack_count"][e] = len(members)
         p["env_packs"][e, : len(members)] = members
     p["pack_x0"][:n] = [k.x_m for k in cfg.packs.layout]
@@ -146,12 +145,12 @@ def new_world_a(p, arena_key):
 def enter_tick(w, p):
     """Phase switch at the start of tick w.tick: the new environment's packs all start active."""
     if w.tick >= w.next_phase_tick:  # compare, not divide: an integer division costs ~10 ns a tick
-        w.phase = w.tick // p.phase_ticks
-        w.next_phase_tick = (w.phase + 1) * p.phase_ticks
-        w.env = p.phase_env[w.phase]
+        switch_phase(w, p)
         for k in range(p.n_packs):
-            w.pack_active[k] = 1 if p.pack_env[k] == w.env else 0
+            w.pack_active[k] = 0
             w.pack_ready_tick[k] = 0
+        for j in range(p.env_pack_count[w.env]):
+            w.pack_active[p.env_packs[w.env, j]] = 1
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -29,6 +29,7 @@ from baldwin.sim.common import (
     close_tick,
     fill_common_params,
     place_robot,
+    switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.sensing import bearing, visible_d2
@@ -63,9 +64,9 @@ PARAMS_B = np.dtype(
         ("capture_timeout_ticks", np.int64),
         ("movement_cost_per_m", np.float64),
         ("max_action_ticks", np.int64),
-        ("correct_units", np.float64),
-        ("wrong_units", np.float64),
-        ("env_colour", np.int64, (MAX_ENVS,)),  # rewarded colour of each env
+        ("env_colour", np.int64, (MAX_ENVS,)),  # rewarded colour of each env ...
+        ("env_correct_units", np.float64, (MAX_ENVS,)),  # ... and the battery change of capturing it
+        ("env_wrong_units", np.float64, (MAX_ENVS,)),  # ... or another colour
         ("capture_radius_sq", np.float64),
         ("reactivation_ticks", np.int64),
         ("contact_m", np.float64),  # centre distance of two touching bodies
@@ -119,9 +120,9 @@ def params_b(cfg: ScenarioBConfig) -> np.ndarray:
     p["capture_timeout_ticks"] = a.capture_timeout_ticks
     p["movement_cost_per_m"] = a.movement_cost_per_m
     p["max_action_ticks"] = max(a.search_timeout_ticks, a.capture_timeout_ticks)
-    p["correct_units"] = cfg.captures.correct_units
-    p["wrong_units"] = cfg.captures.wrong_units
     p["env_colour"][: len(envs)] = [COLOURS.index(cfg.envs[e].rewarded_colour) for e in envs]
+    p["env_correct_units"][: len(envs)] = [cfg.capture_units(e)[0] for e in envs]
+    p["env_wrong_units"][: len(envs)] = [cfg.capture_units(e)[1] for e in envs]
     p["capture_radius_sq"] = cfg.bots.capture_radius_m**2
     p["reactivation_ticks"] = cfg.bots.reactivation_ticks
     p["contact_m"] = 2.0 * cfg.physics.body_radius_m
@@ -165,9 +166,7 @@ def new_world_b(p, arena_key):
 def enter_tick(w, p):
     """Phase switch at the start of tick w.tick: only the rewarded colour changes."""
     if w.tick >= w.next_phase_tick:
-        w.phase = w.tick // p.phase_ticks
-        w.next_phase_tick = (w.phase + 1) * p.phase_ticks
-        w.env = p.phase_env[w.phase]
+        switch_phase(w, p)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -300,7 +299,7 @@ def run_action_b(w, p, action, target):
                 w.counts[w.phase, COUNT_PENALTY] += 1
                 ended = True
             elif w.colour_d2[target] <= p.capture_radius_sq:
-                gain = p.correct_units if p.env_colour[w.env] == target else p.wrong_units
+                gain = p.env_correct_units[w.env] if p.env_colour[w.env] == target else p.env_wrong_units[w.env]
                 w.battery = min(p.capacity, w.battery + gain)
                 w.energy_flow += gain
                 w.bot_active[k] = 0
