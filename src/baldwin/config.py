@@ -34,6 +34,7 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 BUILTIN_SCENARIOS = ("a", "b")
+"""The world kinds: the built-in scenarios a user TOML can extend (`extends = "a"`)."""
 
 # Capacities of the kernels' fixed-size records (sim/scenario_a.py, learn/model_a.py).
 MAX_PHASES = 64
@@ -505,18 +506,26 @@ def scenario_from_dict(data: dict[str, Any], source: str = "config") -> Scenario
         raise ConfigError(_format_validation_error(source, err)) from None
 
 
+def packaged_scenarios() -> list[str]:
+    """Names of the scenario files shipped in baldwin/scenarios (`a`, `b` and tasks built on them)."""
+    files = resources.files("baldwin.scenarios").iterdir()
+    names = sorted(f.name.removesuffix(".toml") for f in files if f.name.endswith(".toml"))
+    return [*BUILTIN_SCENARIOS, *(n for n in names if n not in BUILTIN_SCENARIOS)]
+
+
 def load_scenario(spec: str) -> ScenarioConfig:
-    """A built-in scenario id (`a`, `b`) or a path to a scenario TOML file."""
+    """A shipped scenario's name (`a`, `b`, `a_irregular`, ...) or a path to a scenario TOML file."""
     if not isinstance(spec, (str, Path)):
         raise ConfigError(f"scenario must be an id ({', '.join(BUILTIN_SCENARIOS)}) or a path to a .toml file, "
                           f"got {brief(repr(spec))}")
-    if spec in BUILTIN_SCENARIOS:
+    if isinstance(spec, str) and spec in packaged_scenarios():
         text, source = _builtin_text(spec), f"scenario {spec}"
     else:
         path = Path(spec)
         if not path.suffix == ".toml" or not path.is_file():
             raise ConfigError(
-                f"unknown scenario {str(spec)!r}: use one of {', '.join(BUILTIN_SCENARIOS)} or a path to a scenario .toml file"
+                f"unknown scenario {str(spec)!r}: use one of {', '.join(packaged_scenarios())} or a path to a "
+                f"scenario .toml file"
             )
         text, source = _read_toml_text(path), str(path)
     try:
