@@ -23,6 +23,7 @@ from test_equivalence_b import RANDOM as RANDOM_B
 from test_equivalence_b import assert_same_lifetime as same_b
 from test_equivalence_b import good_forager
 
+
 def task_with(name: str, **overrides):
     """A shipped task with dotted-key overrides (a missing table is created: it extends a or b)."""
     data = tomllib.loads(resources.files("baldwin.scenarios").joinpath(f"{name}.toml").read_text())
