@@ -50,7 +50,7 @@ class Recorder:
         r = world.robot
         mask = sum(1 << k for k, t in enumerate(self._targets(world)) if t.active)
         for name, value in zip(TICK_FIELDS, (r.x, r.y, r.heading, world.battery,
-                                             min(world.tick, world.cfg.time.lifetime_ticks - 1) // world.cfg.time.phase_ticks,
+                                             world.cfg.time.phase_at(min(world.tick, world.cfg.time.lifetime_ticks - 1)),
                                              action, target, mask)):
             self.ticks[name].append(value)
 

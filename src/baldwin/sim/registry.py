@@ -142,7 +142,7 @@ def _finish_b(cfg: ScenarioConfig, result: PopulationResult, phase_battery: np.n
     rewarded = np.array([COLOURS.index(c) for c in _rewarded_b(cfg)])
     correct = np.take_along_axis(captured, rewarded[None, :, None], axis=2)[:, :, 0]
     wrong = captured.sum(axis=2) - correct
-    energy = phase_energy(phase_battery, result.ticks, cfg.time.phase_ticks, cfg.battery.capacity_units,
+    energy = phase_energy(phase_battery, result.ticks, cfg.time.phase_lengths, cfg.battery.capacity_units,
                           cfg.fitness.phase_energy_over)
     score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score)
     result.fitness = fitness_b(result.survived, result.ticks, cfg.time.lifetime_ticks, energy.mean(axis=1), score)  # eqs. 2.3-2.4
