@@ -233,14 +233,14 @@ def reproduce(
     out: Path = typer.Option(Path("reproduction"), "--out", help="Directory of the reproduction (resumable)."),
     scale: choice(tuple(SCALES)) = typer.Option("full", "--scale", metavar=shown(SCALES),
                                                 help="full: the thesis's 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40."),
-    scenario: str = typer.Option("both", "--scenario", help="a, b or both."),
+    scenario: str = typer.Option("both", "--scenario", help="a, b, both, a shipped task (a_irregular, b_return) or a scenario TOML file."),
     seed: int = field_option(CampaignConfig, "seed"),
     backend: BackendOpt = "threads",
     workers: WorkersOpt = None,
     ray_address: RayAddressOpt = None,
     quiet: QuietOpt = False,
 ):
-    """The thesis end to end: evolve, test protocol and report, for one or both scenarios."""
+    """The thesis end to end: evolve, test protocol and report, for one or both scenarios or a task file."""
     import time
 
     from baldwin.analysis.report import write_report
@@ -258,10 +258,10 @@ def reproduce(
     if out.exists() and not out.is_dir():
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
     with running_backend(backend, workers, ray_address) as runner, _holding(RunLock(make_directory(out), "reproduce")):
-        for name in names:
+        for name, spec in names:
             display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
             with display:
-                run_campaign(load_scenario(name), campaign, chosen.ga(), out / name, runner, display.update).close()
+                run_campaign(load_scenario(spec), campaign, chosen.ga(), out / name, runner, display.update).close()
             run_tests(out / name, parse_seeds(chosen.test_seeds), runner).store.close()
             _note(f"scenario {name}: evolved and tested in {out / name}")
         index = write_report(out)

@@ -4,7 +4,9 @@ individuals each scenario's campaign has, and the test seeds its elites meet aft
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
+from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig
 from baldwin.evolve.ga import GAConfig
@@ -43,10 +45,12 @@ REPRODUCED = ("a", "b")
 """The scenarios `reproduce --scenario both` runs."""
 
 
-def reproduced_scenarios(choice: str) -> tuple[str, ...]:
-    """`--scenario a`, `b` or `both` -> the scenarios to reproduce, in order."""
+def reproduced_scenarios(choice: str) -> tuple[tuple[str, str], ...]:
+    """`--scenario a`, `b`, `both`, a shipped task's name or a TOML file -> (run directory name,
+    scenario spec) of each scenario to reproduce, in order. A task is checked here, before any work."""
     if choice == "both":
-        return REPRODUCED
-    if choice not in REPRODUCED:
-        raise BaldwinError(f"--scenario must be a, b or both, got {choice!r}")
-    return (choice,)
+        return tuple((name, name) for name in REPRODUCED)
+    if not choice.strip():
+        raise BaldwinError("--scenario is empty: give a, b, both, a shipped task's name or a scenario TOML file")
+    load_scenario(choice)  # refuses a missing or invalid file in one line
+    return ((Path(choice).stem if choice.endswith(".toml") else choice, choice),)
