@@ -19,6 +19,7 @@ LAYERS = [
     # foundations: errors, files and their guards, seeds, the stored record, the thesis's numbers
     {"errors", "files", "ranges", "rng", "limits", "lock", "sqlite_file", "store", "thesis", "fitness"},
     {"backends"},  # where lifetimes run: handed its functions (and its warm-up) from above
+    {"sections"},  # the sections every scenario shares
     {"config"},
     {"genome"},
     {"learn"},

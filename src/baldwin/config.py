@@ -11,22 +11,26 @@ are bounded, so a lifetime's memory and time are known before it starts.
 
 from __future__ import annotations
 
-import bisect
 import copy
 import hashlib
 import json
-import math
 import sys
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, ValidationError,
-                      model_serializer, model_validator)
+from pydantic import BaseModel, Field, ValidationError, model_serializer, model_validator
 
 from baldwin.errors import ConfigError, brief
 from baldwin.files import read_bounded
 from baldwin.ranges import number
+from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is where users look
+    MAX_PHASES, MAX_ENVS, MAX_PACKS, MAX_BOTS, MAX_ACTION_TICKS, COLOURS,
+    MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
+    Metres, Coordinate, Speed, Name, Section,
+    TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
+    BatteryConfig, MotionConfig, ActionTicks,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -35,165 +39,6 @@ else:  # pragma: no cover
 
 BUILTIN_SCENARIOS = ("a", "b")
 """The world kinds: the built-in scenarios a user TOML can extend (`extends = "a"`)."""
-
-# Capacities of the kernels' fixed-size records (sim/scenario_a.py, learn/model_a.py).
-MAX_PHASES = 64
-MAX_ENVS = 8
-MAX_PACKS = 32
-MAX_BOTS = 32
-MAX_ACTION_TICKS = 256
-COLOURS = ("YELLOW", "RED", "GREEN")
-
-MAX_LIFETIME_TICKS = 1_000_000
-"""Longest lifetime (23 x the thesis's 43,200 ticks): bounds a lifetime's time and a trace's memory."""
-MAX_METRES = 1000.0
-MAX_UNITS = 1e9
-"""Largest energy (battery capacity, costs, gains), units."""
-
-
-Positive = number(0, MAX_UNITS, low_open=True)
-NonNegative = number(0, MAX_UNITS)
-PositiveInt = number(1, MAX_LIFETIME_TICKS, integer=True)
-Metres = number(0, MAX_METRES, low_open=True)
-"""A length, metres."""
-Coordinate = number(-MAX_METRES, MAX_METRES)
-Speed = number(0, 1000, low_open=True)
-"""cm/s."""
-Name = Annotated[str, StringConstraints(min_length=1, max_length=64)]
-
-
-class Section(BaseModel):
-    # strict: no bool or string for a number, no float for an integer, in any field (also one without
-    # a `number` range); no NaN or infinity in any float field
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
-
-
-def _check_phase_ticks(value):
-    """One phase length for all phases, or one per phase; each an integer number of ticks."""
-    if isinstance(value, list):
-        if not 1 <= len(value) <= MAX_PHASES:
-            raise ValueError(f"time.phase_ticks: a list of phase lengths must have 1 to {MAX_PHASES} entries")
-        for i, ticks in enumerate(value):
-            try:
-                _check_tick_count(ticks)
-            except ValueError as err:
-                raise ValueError(f"time.phase_ticks[{i}] = {brief(repr(ticks))}: {err}") from None
-        return value
-    return _check_tick_count(value)
-
-
-def _check_tick_count(value):
-    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_LIFETIME_TICKS:
-        raise ValueError(f"must be an integer in [1, {MAX_LIFETIME_TICKS}]")
-    return value
-
-
-class TimeConfig(Section):
-    ticks_per_second: number(1, 100, integer=True)
-    """Simulation ticks per simulated second."""
-    lifetime_ticks: PositiveInt
-    """Length of one lifetime in ticks (MAX_STEPS)."""
-    phase_ticks: Annotated[int | list[int], BeforeValidator(_check_phase_ticks)]
-    """Length of the phases, ticks: one integer (every phase this long; `phases` has
-    ceil(lifetime_ticks / phase_ticks) entries and the last one ends with the lifetime), or a list of
-    one length per phase, summing to lifetime_ticks exactly."""
-    phases: list[Name] = Field(min_length=1, max_length=MAX_PHASES)
-    """Environment name of each phase, in order."""
-
-    @property
-    def tick_s(self) -> float:
-        return 1.0 / self.ticks_per_second
-
-    @property
-    def declared_phase_ticks(self) -> tuple[int, ...]:
-        """`phase_ticks` as one length per phase (the last may reach past the lifetime)."""
-        if isinstance(self.phase_ticks, int):
-            return (self.phase_ticks,) * len(self.phases)
-        return tuple(self.phase_ticks)
-
-    @property
-    def phase_starts(self) -> tuple[int, ...]:
-        """First tick of each phase."""
-        declared = self.declared_phase_ticks
-        return tuple(sum(declared[:i]) for i in range(len(self.phases)))
-
-    @property
-    def phase_lengths(self) -> tuple[int, ...]:
-        """Ticks of each phase inside the lifetime (with one `phase_ticks`, the last may be shorter)."""
-        ends = self.phase_starts[1:] + (self.lifetime_ticks,)
-        return tuple(max(0, min(end, self.lifetime_ticks) - start) for start, end in zip(self.phase_starts, ends))
-
-    def phase_at(self, tick: int) -> int:
-        """The phase that tick `tick` belongs to (the last one for ticks at or after its start)."""
-        return max(0, bisect.bisect_right(self.phase_starts, tick) - 1)
-
-    @model_validator(mode="after")
-    def _phases_cover_lifetime(self) -> TimeConfig:
-        if isinstance(self.phase_ticks, int):
-            needed = math.ceil(self.lifetime_ticks / self.phase_ticks)
-            if len(self.phases) != needed:
-                raise ValueError(
-                    f"time.phases has {len(self.phases)} entries but lifetime_ticks / phase_ticks "
-                    f"needs {needed}"
-                )
-            return self
-        if len(self.phase_ticks) != len(self.phases):
-            raise ValueError(f"time.phase_ticks has {len(self.phase_ticks)} lengths but time.phases has "
-                             f"{len(self.phases)} entries: give one length per phase")
-        if sum(self.phase_ticks) != self.lifetime_ticks:
-            raise ValueError(f"time.phase_ticks sums to {sum(self.phase_ticks)} ticks but time.lifetime_ticks is "
-                             f"{self.lifetime_ticks}: the phases must cover the lifetime exactly")
-        return self
-
-
-class PhysicsConfig(Section):
-    substeps_per_tick: number(1, 1000, integer=True)
-    """Physics-engine iterations per tick (ARGoS dynamics2d: 10)."""
-    wheel_base_m: number(0.01, 10)
-    """Distance between the wheels, metres."""
-    body_radius_m: number(0.01, 10)
-    """Robot body radius, metres."""
-
-
-class ArenaConfig(Section):
-    width_m: number(0.1, MAX_METRES)
-    """Arena extent along x, metres (origin at the centre)."""
-    length_m: number(0.1, MAX_METRES)
-    """Arena extent along y, metres."""
-
-
-class SensorConfig(Section):
-    range_m: number(0.01, MAX_METRES)
-    """Range-and-bearing reception range, metres (strictly-less-than test)."""
-    cone_half_angle_deg: number(0, 90, low_open=True, high_open=True)
-    """Half-angle of the forward field of view, degrees."""
-
-
-class SensorAConfig(SensorConfig):
-    recharging_packs_in_distance: StrictBool
-    """Whether the distance input s2 (3.1) also sees a recharging pack of the current environment
-    (it stands where it was; only its availability, hasBattery, waits for the reactivation). WAIT's
-    early end and CAPTURE's target always need an available pack (Alg. 1 l.11, l.17)."""
-
-
-class BatteryConfig(Section):
-    capacity_units: Positive
-    """Battery capacity MAX_BATTERY, energy units."""
-    initial_fraction: number(0, 1, low_open=True)
-    """Battery at birth as a fraction of capacity."""
-
-
-class MotionConfig(Section):
-    search_wheel_speed_cm_s: Speed
-    """Wheel speed while rotating in SEARCH (left backwards, right forwards), cm/s."""
-    forward_speed_cm_s: Speed
-    """Forward wheel speed during CAPTURE, cm/s."""
-    steering_gain_cm_s_per_rad: number(0, 1000)
-    """Differential wheel-speed term per radian of target bearing during CAPTURE, cm/s/rad."""
-
-
-ActionTicks = number(1, MAX_ACTION_TICKS, integer=True)
-
 
 class ScenarioAActions(Section):
     search_ticks: ActionTicks
