@@ -142,9 +142,9 @@ def test_backends_import_nothing_of_the_pipeline():
 
 
 @pytest.mark.parametrize("line, expect", [
-    ("from baldwin.simulate import run_population\n", "learn.learner (layer 4) imports simulate (layer 7)"),
-    ("from baldwin import cli\n", "learn.learner (layer 4) imports cli (layer 13)"),
-    ("from ..evolve import campaign\n", "learn.learner (layer 4) imports evolve.campaign (layer 9)"),
+    ("from baldwin.simulate import run_population\n", "learn.learner (layer 5) imports simulate (layer 8)"),
+    ("from baldwin import cli\n", "learn.learner (layer 5) imports cli (layer 14)"),
+    ("from ..evolve import campaign\n", "learn.learner (layer 5) imports evolve.campaign (layer 10)"),
 ])
 def test_an_upward_import_is_found(tmp_path, line, expect):
     """A copy of the package with one upward import added to the learner fails the check."""
