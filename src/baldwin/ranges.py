@@ -8,9 +8,18 @@ and the config loader adds the field and the value.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated
 
 from pydantic import BeforeValidator
+
+
+@dataclass(frozen=True)
+class NumberRange:
+    """What `number` accepts, kept in the field's metadata for the generated key reference."""
+
+    kind: str  # "an integer" or "a number"
+    span: str  # e.g. "(0, 1000]"
 
 
 def _shown(x: float) -> str:
@@ -29,4 +38,4 @@ def number(low: float, high: float, *, integer: bool = False, low_open: bool = F
             raise ValueError(f"must be {kind} in {span}")
         return value
 
-    return Annotated[int if integer else float, BeforeValidator(check)]
+    return Annotated[int if integer else float, BeforeValidator(check), NumberRange(kind, span)]

@@ -1,0 +1,137 @@
+"""MkDocs hooks: the reference pages are generated from the code at build time, never typed again.
+
+A page holding the marker `<!-- generated: cli -->` gets every `baldwin` command with its arguments
+and options (from the typer app); `<!-- generated: scenario-keys -->` gets every scenario TOML key of
+both world kinds with its type, range and docstring (from the config records); `<!-- generated:
+store-schema -->` gets the SQLite schema of a run's store.
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import typing
+
+import typer
+from typer._click.core import Context  # typer 0.29 carries its own click
+from pydantic import BaseModel
+
+from baldwin import config
+from baldwin.ranges import NumberRange
+
+MARKERS = {}
+
+
+def _marker(name):
+    def register(make):
+        MARKERS[f"<!-- generated: {name} -->"] = make
+        return make
+    return register
+
+
+def _cell(text: str) -> str:
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
+@_marker("cli")
+def cli_reference() -> str:
+    from baldwin.cli import app
+
+    group = typer.main.get_command(app)
+    parts = []
+    with Context(group, info_name="baldwin") as ctx:
+        for name in group.list_commands(ctx):
+            command = group.get_command(ctx, name)
+            usage = " ".join(command.collect_usage_pieces(ctx))
+            parts += [f"### `baldwin {name}`", "", _cell(command.help or ""), "",
+                      f"```text\nbaldwin {name} {usage}\n```", "",
+                      "| argument / option | takes | default | what it is |", "|---|---|---|---|"]
+            for param in command.params:
+                if param.name == "help":
+                    continue
+                option = param.param_type_name == "option"
+                flags = ", ".join(f"`{o}`" for o in param.opts) if option else f"`{param.name.upper()}`"
+                takes = "flag" if getattr(param, "is_flag", False) else _annotation(param.type_descriptor.annotation)
+                default = "" if param.required or param.default in (None, False) else f"`{param.default}`"
+                parts.append(f"| {flags} | {takes} | {default} | {_cell(getattr(param, 'help', '') or '')} |")
+            parts.append("")
+    return "\n".join(parts)
+
+
+def _docstrings(model: type) -> dict[str, str]:
+    """Attribute docstrings (the string literal after a field) of a model and its bases."""
+    found = {}
+    for klass in reversed(model.__mro__):
+        if not (isinstance(klass, type) and issubclass(klass, BaseModel)) or klass is BaseModel:
+            continue
+        try:
+            body = ast.parse(inspect.getsource(klass)).body[0].body
+        except (OSError, TypeError):
+            continue
+        for field, doc in zip(body, body[1:]):
+            if (isinstance(field, ast.AnnAssign) and isinstance(field.target, ast.Name) and isinstance(doc, ast.Expr)
+                    and isinstance(doc.value, ast.Constant) and isinstance(doc.value.value, str)):
+                found[field.target.id] = " ".join(doc.value.value.split())
+    return found
+
+
+def _annotation(annotation) -> str:
+    if typing.get_origin(annotation) is typing.Literal:
+        return " \\| ".join(f'`"{a}"`' for a in typing.get_args(annotation))
+    return _cell(getattr(annotation, "__name__", repr(annotation)).replace("typing.", ""))
+
+
+def _takes(info) -> str:
+    for meta in info.metadata:
+        if isinstance(meta, NumberRange):
+            return f"{'integer' if meta.kind == 'an integer' else 'number'} in {meta.span}"
+    return _annotation(info.annotation)
+
+
+def _model_of(annotation) -> type | None:
+    candidates = [annotation, *typing.get_args(annotation)]
+    for candidate in candidates:
+        inner = typing.get_args(candidate)
+        for c in (candidate, *inner):
+            if isinstance(c, type) and issubclass(c, BaseModel):
+                return c
+    return None
+
+
+def _keys(model: type, prefix: str = ""):
+    docs = _docstrings(model)
+    for name, info in model.model_fields.items():
+        sub = _model_of(info.annotation)
+        if sub is not None:
+            container = typing.get_origin(info.annotation)
+            inner = f"{prefix}{name}" + (".NAME" if container is dict else "[]" if container is list else "")
+            yield from _keys(sub, inner + ".")
+        else:
+            yield f"{prefix}{name}", _takes(info), docs.get(name, "")
+
+
+@_marker("scenario-keys")
+def scenario_keys() -> str:
+    parts = []
+    for title, model in (("Scenario A", config.ScenarioAConfig), ("Scenario B", config.ScenarioBConfig)):
+        tables = sorted({key.split(".")[0] for key, _, _ in _keys(model) if "." in key})
+        parts += [f"### {title} (`scenario = \"{model.model_fields['scenario'].annotation.__args__[0]}\"`)", "",
+                  "Tables: " + ", ".join(f"`[{t}]`" for t in tables), "",
+                  "| key | takes | what it is |", "|---|---|---|"]
+        parts += [f"| `{key}` | {takes} | {_cell(doc)} |" for key, takes, doc in _keys(model)]
+        parts.append("")
+    return "\n".join(parts)
+
+
+@_marker("store-schema")
+def store_schema() -> str:
+    from baldwin import store
+
+    return "```sql\n" + ";\n".join(store.SCHEMA) + ";\n```"
+
+
+def on_page_markdown(markdown: str, **_) -> str:
+    for marker, make in MARKERS.items():
+        if marker in markdown:
+            markdown = markdown.replace(marker, make())
+    return markdown

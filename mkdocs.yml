@@ -1,0 +1,56 @@
+site_name: baldwin
+site_description: Evolutionary reinforcement learning in non-stationary robot worlds
+repo_name: baldwin
+docs_dir: docs
+strict: true
+theme:
+  name: material
+  features: [navigation.sections, navigation.top, content.code.copy, search.highlight]
+hooks:
+  - docs/hooks.py
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            heading_level: 3
+            members_order: source
+            show_signature_annotations: true
+            separate_signature: true
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight
+exclude_docs: |
+  hooks.py
+nav:
+  - Home: index.md
+  - Tutorials:
+      - Reproduce the thesis: tutorials/reproduce.md
+      - Evolve a learner for your own task: tutorials/own-task.md
+      - Watch a lifetime: tutorials/watch.md
+      - Use the Gymnasium environments: tutorials/gymnasium.md
+  - How-to guides:
+      - Run on a Ray cluster: ray.md
+      - Resume and inspect a run directory: howto/runs.md
+      - Calibrate the open constants: calibration.md
+      - Write a task, or a new world kind: scenarios.md
+  - Reference:
+      - Command line: reference/cli.md
+      - Scenario TOML keys: reference/scenario-keys.md
+      - Python API: reference/api.md
+      - Thesis-to-code fidelity map: fidelity.md
+      - Assumptions: assumptions.md
+      - Guarantees: guarantees.md
+  - Explanation:
+      - The thesis in two pages: explanation/thesis.md
+      - What the project adds: explanation/beyond.md
+      - Results of a full reproduction: explanation/results.md

@@ -1,0 +1,67 @@
+"""Write docs/explanation/results.md from a reproduction's report tables, so the page is regenerated
+from a run, never pasted:
+
+    baldwin reproduce --out reproduction
+    python scripts/results_page.py reproduction > docs/explanation/results.md
+"""
+
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+NAMES = {"a": "Scenario A (energy survival)", "b": "Scenario B (colour discrimination)"}
+
+
+def rows(path: Path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def number(text: str, digits: int = 3) -> str:
+    return f"{float(text):.{digits}f}"
+
+
+def training(tables: Path, scenario: str) -> list[str]:
+    lines = ["| generation | statistic | thesis | this run | agreement band | agrees |", "|---|---|---|---|---|---|"]
+    for r in rows(tables / f"{scenario}_thesis_training.csv"):
+        band = f"[{r['band low']}, {r['band high']}]" if r["band low"] else "–"
+        lines.append(f"| {r['thesis generation']} | {r['statistic']} | {r['thesis']} | {number(r['this run'], 1 if r['statistic'] == 'success' else 3)} | {band} "
+                     f"| {r['agrees'] or '–'} |")
+    return lines
+
+
+def tests(tables: Path, scenario: str) -> list[str]:
+    lines = ["| measure | first-generation elites | last-generation elites | t-test p | Mann–Whitney p |",
+             "|---|---|---|---|---|"]
+    for r in rows(tables / f"{scenario}_test_comparison.csv"):
+        lines.append(f"| {r['measure']} | {number(r['first generation'])} ± {number(r['first std'])} "
+                     f"| {number(r['last generation'])} ± {number(r['last std'])} | {float(r['t-test p']):.3g} "
+                     f"| {float(r['Mann–Whitney p']):.3g} |")
+    return lines
+
+
+def page(root: Path) -> str:
+    tables = root / "report" / "tables"
+    out = ["# Results of a full reproduction", "",
+           "A full `baldwin reproduce` (10 GA trials x 50 generations x 100 learners per scenario, campaign "
+           "seed 0, test seeds 1000-1029) beside the training rows the thesis shares (Tables 4.1 / 4.3). "
+           "This page is written by `scripts/results_page.py` from the run's report tables; the thesis's "
+           "results chapter is otherwise withheld, and the agreement bands are the project's (issue "
+           "\"Faithful economies\"). Why some numbers miss their band is measured in "
+           "[Assumptions](../assumptions.md) ([fit]).", ""]
+    for scenario in ("a", "b"):
+        if not (tables / f"{scenario}_thesis_training.csv").exists():
+            continue
+        out += [f"## {NAMES[scenario]}", "", "Training, generation 1 and the last generation:", "",
+                *training(tables, scenario), "",
+                "Test protocol (4.2.1): every trial's first- and last-generation elite on the 30 test seeds "
+                "(mean ± standard deviation over elites and seeds):", "", *tests(tables, scenario), ""]
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python scripts/results_page.py REPRODUCTION_DIR > docs/explanation/results.md")
+    sys.stdout.write(page(Path(sys.argv[1])))

@@ -1,0 +1,72 @@
+"""The documentation site: its tutorials run as written, its generated reference names every command
+and every scenario key, and `mkdocs build --strict` passes (when the docs extra is installed)."""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+EXECUTED = sorted((DOCS / "tutorials").glob("*.md")) + [DOCS / "howto" / "runs.md"]
+BLOCK = re.compile(r"^```(bash|python)\n(.*?)^```", re.S | re.M)
+
+
+def hooks():
+    spec = importlib.util.spec_from_file_location("docs_hooks", DOCS / "hooks.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("page", EXECUTED, ids=lambda p: p.stem)
+def test_page_runs_as_written(page, tmp_path):
+    """Every bash and python block of the page, in order, in one fresh directory; `# expect: FILE`
+    lines name what the block must leave behind."""
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "MPLBACKEND": "Agg"}
+    blocks = BLOCK.findall(page.read_text())
+    assert blocks, f"{page.name} has no executed block"
+    for language, code in blocks:
+        command = ["bash", "-euo", "pipefail", "-c", code] if language == "bash" else [sys.executable, "-c", code]
+        done = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, f"{page.name}: block failed\n{code}\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
+        for expected in re.findall(r"^# expect: (\S+)$", code, re.M):
+            assert (tmp_path / expected).exists(), f"{page.name}: {expected} was not written"
+
+
+def test_generated_reference_names_every_command_and_key():
+    from baldwin.cli import app
+    from baldwin.config import load_scenario
+
+    import typer
+    from typer._click.core import Context
+
+    h = hooks()
+    cli = h.cli_reference()
+    group = typer.main.get_command(app)
+    commands = group.list_commands(Context(group, info_name="baldwin"))
+    assert commands and all(f"`baldwin {name}`" in cli for name in commands)
+    keys = h.scenario_keys()
+    for kind in ("a", "b"):
+        data = load_scenario(kind).model_dump(mode="json")
+        for table, value in data.items():
+            if isinstance(value, dict) and table != "envs":
+                for key in value:
+                    assert f"`{table}.{key}`" in keys or f"`{table}.{key}[]." in keys, f"{table}.{key}"
+    assert "CREATE TABLE IF NOT EXISTS individuals" in h.store_schema()
+
+
+@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
+                    reason="the docs extra is not installed (pip install -e '.[docs]')")
+def test_site_builds_strictly(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (tmp_path / "site" / "reference" / "cli" / "index.html").exists()
