@@ -7,12 +7,10 @@ from typing import Any
 
 
 def register_envs() -> None:
-    import gymnasium as gym
+    """Register `baldwin/ForagingA-v0` and `baldwin/ColorsB-v0` (envs/registration.py) unless they are."""
+    from baldwin.envs.registration import register
 
-    if "baldwin/ForagingA-v0" not in gym.registry:
-        gym.register(id="baldwin/ForagingA-v0", entry_point="baldwin.envs.foraging_a:ForagingAEnv")
-    if "baldwin/ColorsB-v0" not in gym.registry:
-        gym.register(id="baldwin/ColorsB-v0", entry_point="baldwin.envs.colors_b:ColorsBEnv")
+    register()
 
 
 def env_scenario(scenario: Any, kind: str, config_type: type):

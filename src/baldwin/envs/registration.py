@@ -1,0 +1,72 @@
+"""The Gymnasium ids of baldwin, said once, and the hook that registers them in a fresh interpreter.
+
+This file imports nothing of baldwin: it is executed as it stands by the `baldwin_erl-gymnasium.pth`
+startup file that the wheel installs (_build/backend.py), so that `gym.make("baldwin/ForagingA-v0")`
+works without `import baldwin` (also in SubprocVecEnv workers). Gymnasium < 1.0 reads the
+`gymnasium.envs` entry-point group of pyproject.toml, which calls `register`; Gymnasium 1.x no longer
+reads that group, so the startup file registers the ids right after `gymnasium.envs` is imported.
+The registration needs only strings: the env modules load at the first `gym.make`.
+"""
+
+from __future__ import annotations
+
+import sys
+
+ENVS = {
+    "baldwin/ForagingA-v0": {"entry_point": "baldwin.envs.foraging_a:ForagingAEnv",
+                             "vector_entry_point": "baldwin.envs.vector:ForagingAVectorEnv"},
+    "baldwin/ColorsB-v0": {"entry_point": "baldwin.envs.colors_b:ColorsBEnv",
+                           "vector_entry_point": "baldwin.envs.vector:ColorsBVectorEnv"},
+}
+"""No `max_episode_steps`: a life ends by itself (battery empty, or truncated at `time.lifetime_ticks`),
+and a limit on decisions would cut lives at different simulated times (a decision lasts 1 to 100 s)."""
+
+
+def register() -> None:
+    """Register the ids that are not registered yet (no re-registration warning on a second call)."""
+    import inspect
+
+    # from the submodule: while `gymnasium` itself is still being imported it has no `registry` yet
+    from gymnasium.envs.registration import register as gym_register, registry
+
+    vectors = "vector_entry_point" in inspect.signature(gym_register).parameters  # Gymnasium >= 1.0
+    for env_id, entry in ENVS.items():
+        if env_id not in registry:
+            gym_register(id=env_id, entry_point=entry["entry_point"],
+                         **({"vector_entry_point": entry["vector_entry_point"]} if vectors else {}))
+
+
+class _AfterImport:
+    """A meta-path finder that runs `register` once `gymnasium.envs` has been imported."""
+
+    target = "gymnasium.envs"
+
+    def find_spec(self, name, path=None, target=None):
+        if name != self.target:
+            return None
+        import importlib.machinery
+
+        sys.meta_path.remove(self)  # find the real module with the other finders, once
+        spec = importlib.machinery.PathFinder.find_spec(name, path)
+        if spec is None or spec.loader is None:
+            return spec
+        loader = spec.loader
+        exec_module = loader.exec_module
+
+        def exec_then_register(module):
+            exec_module(module)
+            try:
+                register()
+            except Exception as err:  # a broken registration must not break `import gymnasium`
+                print(f"baldwin: could not register its Gymnasium environments: {err}", file=sys.stderr)
+
+        loader.exec_module = exec_then_register
+        return spec
+
+
+def install_hook() -> None:
+    """Called by the .pth startup file: register after gymnasium's own envs, or now if it is loaded."""
+    if "gymnasium.envs" in sys.modules:
+        register()
+    elif not any(isinstance(f, _AfterImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _AfterImport())
