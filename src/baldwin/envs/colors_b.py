@@ -11,6 +11,8 @@ from gymnasium import spaces
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.envs import check_reset, env_scenario
+from baldwin.envs.episode import final_info
+from baldwin.envs.render import ArenaPainter, check_render_mode, targets_b
 from baldwin.sim import scenario_b
 from baldwin.simulate import MAX_SEED
 
@@ -43,16 +45,25 @@ class ColorsBEnv(gym.Env):
     ## Info
     `duration_s`, `ticks`, `tick`, `battery` (units), `phase`, `env` (TYPE1-3) and `rewarded_colour`
     after the step, `captured` (colour name or None), `correct` (whether it was the rewarded colour
-    of the capture tick's phase), `penalty` (bool).
+    of the capture tick's phase), `penalty` (bool). At the end of the life also `survived`, `fitness`
+    (eq. 2.3/2.4), `mean_energy`, `lifetime` (the record `baldwin simulate --json` prints: per-phase
+    actions, targets, captures, penalties, score) and `phase_battery_sum` (units per phase).
+
+    ## Rendering
+    `render_mode="rgb_array"`: `render()` returns a uint8 frame of the arena (envs/render.py).
 
     ## Arguments
-    `scenario`: a built-in id or a TOML path (default "b"), or a `ScenarioBConfig`.
+    `scenario`: a built-in id or a TOML path (default "b"), or a `ScenarioBConfig`;
+    `render_mode`: None or "rgb_array".
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, scenario: str | ScenarioBConfig = "b"):
+    def __init__(self, scenario: str | ScenarioBConfig = "b", render_mode: str | None = None):
+        check_render_mode(render_mode)
+        self.render_mode = render_mode
         self.cfg = env_scenario(scenario, "b", ScenarioBConfig)
+        self._painter: ArenaPainter | None = None
         self._params = scenario_b.params_b(self.cfg)
         self.action_space = spaces.MultiDiscrete([len(scenario_b.ACTION_NAMES), len(COLOURS)])
         bound = self._reward_bound()
@@ -129,4 +140,16 @@ class ColorsBEnv(gym.Env):
         terminated = bool(w["died"])
         truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
         info = self._info(ticks, captured, bool(gained[:, scenario_b.COUNT_PENALTY].any()))
+        if terminated or truncated:
+            info.update(final_info(self.cfg, w))
         return self._observation(), reward, terminated, truncated, info
+
+    def render(self):
+        """An RGB frame (uint8, H x W x 3) of the arena when `render_mode="rgb_array"`, else None."""
+        if self.render_mode != "rgb_array":
+            return None
+        if self._worlds is None:
+            raise RuntimeError("call reset() before render()")
+        self._painter = self._painter or ArenaPainter(self.cfg)
+        w = self._worlds[0]
+        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), targets_b(self.cfg, w))

@@ -11,6 +11,8 @@ from gymnasium import spaces
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.envs import check_reset, env_scenario
+from baldwin.envs.episode import final_info
+from baldwin.envs.render import ArenaPainter, check_render_mode, targets_a
 from baldwin.sim import scenario_a
 from baldwin.simulate import MAX_SEED
 
@@ -40,15 +42,25 @@ class ForagingAEnv(gym.Env):
     `duration_s` and `ticks` of the action, `tick` (ticks elapsed), `battery` (units), `phase`
     (index), `env` (ENV1 / ENV2), `captured` and `penalty` (this action), `battery_sum` (sum of
     the battery over the ticks lived, units: eq. 2.1/2.2's mean is battery_sum / (tick * capacity)).
+    At the end of the life also `survived`, `fitness` (eq. 2.1/2.2), `mean_energy` and `lifetime`,
+    the record `baldwin simulate --json` prints (per-phase counts; envs/episode.py).
+
+    ## Rendering
+    `render_mode="rgb_array"`: `render()` returns a uint8 frame of the arena (envs/render.py).
+    No `"human"` mode: write frames to a file, or replay a trace (`baldwin replay`).
 
     ## Arguments
-    `scenario`: a built-in id or a TOML path (default "a"), or a `ScenarioAConfig`.
+    `scenario`: a built-in id or a TOML path (default "a"), or a `ScenarioAConfig`
+    (`gym.make("baldwin/ForagingA-v0", scenario="my.toml")`); `render_mode`: None or "rgb_array".
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, scenario: str | ScenarioAConfig = "a"):
+    def __init__(self, scenario: str | ScenarioAConfig = "a", render_mode: str | None = None):
+        check_render_mode(render_mode)
+        self.render_mode = render_mode
         self.cfg = env_scenario(scenario, "a", ScenarioAConfig)
+        self._painter: ArenaPainter | None = None
         self._params = scenario_a.params_a(self.cfg)
         self.action_space = spaces.Discrete(scenario_a.N_ACTIONS)
         self.observation_space = spaces.Box(
@@ -103,4 +115,17 @@ class ForagingAEnv(gym.Env):
         reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
         terminated = bool(w["died"])
         truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
-        return self._observation(), reward, terminated, truncated, self._info(ticks, captured - captured_before, penalties - penalties_before)
+        info = self._info(ticks, captured - captured_before, penalties - penalties_before)
+        if terminated or truncated:
+            info.update(final_info(self.cfg, w))
+        return self._observation(), reward, terminated, truncated, info
+
+    def render(self):
+        """An RGB frame (uint8, H x W x 3) of the arena when `render_mode="rgb_array"`, else None."""
+        if self.render_mode != "rgb_array":
+            return None
+        if self._worlds is None:
+            raise RuntimeError("call reset() before render()")
+        self._painter = self._painter or ArenaPainter(self.cfg)
+        w = self._worlds[0]
+        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), targets_a(self.cfg, w))

@@ -1,0 +1,95 @@
+"""The envs as an RL researcher uses them: registration without `import baldwin`, rgb_array frames,
+the scenario as a `gym.make` kwarg, the end-of-episode info scored by the world's own rules."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import baldwin  # noqa: F401
+from baldwin.config import load_scenario, scenario_from_dict
+from baldwin.simulate import population_result
+
+SHORT = {"a": {"extends": "a", "time": {"lifetime_ticks": 400, "phase_ticks": 100}},
+         "b": {"extends": "b", "time": {"lifetime_ticks": 400, "phase_ticks": 100, "phases": ["TYPE1", "TYPE2", "TYPE3", "TYPE1"]}}}
+IDS = {"a": "baldwin/ForagingA-v0", "b": "baldwin/ColorsB-v0"}
+
+
+def test_a_fresh_interpreter_makes_the_envs_without_importing_baldwin():
+    code = ("import sys, warnings; warnings.simplefilter('error'); import gymnasium as gym\n"
+            "env = gym.make('baldwin/ColorsB-v0'); env.reset(seed=3)\n"
+            "loaded = 'baldwin' in sys.modules\n"
+            "import baldwin, baldwin.envs; baldwin.envs.register_envs()  # no re-registration warning\n"
+            "print(loaded, gym.spec('baldwin/ForagingA-v0').vector_entry_point)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["True", "baldwin.envs.vector:ForagingAVectorEnv"]  # baldwin loads at the first make
+
+
+def test_importing_baldwin_twice_registers_once():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        baldwin.envs.register_envs()
+        baldwin.envs.register_envs()
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_rgb_array_frames(kind):
+    env = gym.make(IDS[kind], render_mode="rgb_array")
+    assert "rgb_array" in env.metadata["render_modes"]
+    env.reset(seed=5)
+    first = env.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3 and first.std() > 0
+    env.step(env.action_space.sample())
+    assert env.render().shape == first.shape
+    plain = gym.make(IDS[kind])
+    plain.reset(seed=5)
+    assert plain.render() is None  # no render mode: nothing drawn
+    with pytest.raises(ValueError, match="render_mode"):
+        type(env.unwrapped)(render_mode="ansi")
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_scenario_kwarg_config_or_toml_validated(kind, tmp_path):
+    cfg = scenario_from_dict(SHORT[kind])
+    assert gym.make(IDS[kind], scenario=cfg).unwrapped.cfg.time.lifetime_ticks == 400
+    toml = tmp_path / "short.toml"
+    toml.write_text(f'extends = "{kind}"\n[time]\nlifetime_ticks = 600\nphase_ticks = {600 // len(load_scenario(kind).time.phases)}\n')
+    assert gym.make(IDS[kind], scenario=str(toml)).unwrapped.cfg.time.lifetime_ticks == 600
+    other = "b" if kind == "a" else "a"
+    with pytest.raises(ValueError, match="scenario must be"):
+        gym.make(IDS[kind], scenario=load_scenario(other))
+
+
+def _episode(env, seed, rng):
+    env.reset(seed=seed)
+    while True:
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert "duration_s" in info
+        if terminated or truncated:
+            return info
+        assert "fitness" not in info  # only at the end
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_end_of_episode_info_is_the_kernels_scoring(kind):
+    cfg = scenario_from_dict(SHORT[kind])
+    env = gym.make(IDS[kind], scenario=cfg)
+    env.action_space.seed(1)
+    info = _episode(env, 11, None)
+    w = env.unwrapped._worlds[0]
+    n = len(cfg.time.phases)
+    raw = [np.array([w["tick"]]), np.array([w["died"]]), np.zeros(1, bool), np.array([w["battery_sum"]]),
+           np.array(w["counts"][:n])[None]] + ([np.array(w["phase_battery_sum"][:n])[None]] if kind == "b" else [])
+    expected = population_result(cfg, *raw).lifetime(0)
+    assert info["lifetime"] == expected
+    assert (info["survived"], info["fitness"], info["mean_energy"]) == (expected["survived"], expected["fitness"], expected["mean_energy"])
+    assert info["survived"] == (info["tick"] >= 400)
+    json.dumps(info["lifetime"])  # the simulate --json record
+    if kind == "b":
+        assert len(info["phase_battery_sum"]) == n and sum(info["phase_battery_sum"]) == pytest.approx(float(w["battery_sum"]))
