@@ -1,0 +1,72 @@
+"""The vector environments (envs/vector.py, sim/vector.py): N worlds in one compiled step are the N
+single envs with the same seeds, bit for bit."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import baldwin  # noqa: F401
+from baldwin.config import scenario_from_dict
+
+IDS = {"a": "baldwin/ForagingA-v0", "b": "baldwin/ColorsB-v0"}
+SHORT = {"a": {"extends": "a", "time": {"lifetime_ticks": 2000, "phase_ticks": 500}},
+         "b": {"extends": "b", "time": {"lifetime_ticks": 1500, "phase_ticks": 500}}}
+N, SEED = 6, 40
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_vector_env_equals_single_envs(kind):
+    cfg = scenario_from_dict(SHORT[kind])
+    venv = gym.make_vec(IDS[kind], num_envs=N, vectorization_mode="vector_entry_point", scenario=cfg)
+    singles = [gym.make(IDS[kind], scenario=cfg).unwrapped for _ in range(N)]
+    obs, _ = venv.reset(seed=SEED)
+    for i, env in enumerate(singles):
+        np.testing.assert_array_equal(obs[i], env.reset(seed=SEED + i)[0])
+    venv.action_space.seed(3)
+    alive = np.ones(N, bool)
+    ended = {"terminated": 0, "truncated": 0}
+    while alive.any():
+        actions = venv.action_space.sample()
+        obs, rewards, terminated, truncated, info = venv.step(actions)
+        for i in np.flatnonzero(alive):
+            o, r, te, tr, single_info = singles[i].step(actions[i])
+            np.testing.assert_array_equal(obs[i], o)
+            assert (rewards[i], terminated[i], truncated[i]) == (r, te, tr)
+            assert info["duration_s"][i] == single_info["duration_s"]
+            if te or tr:
+                assert info["_fitness"][i] and info["fitness"][i] == single_info["fitness"]
+                assert info["survived"][i] == single_info["survived"]
+                ended["terminated" if te else "truncated"] += 1
+                alive[i] = False
+    assert ended["truncated"] > 0  # lives that reach the end of the short lifetime, and
+    # the next step resets an ended world (next-step autoreset): zero reward, not done
+    last = terminated | truncated
+    obs, rewards, terminated, truncated, _ = venv.step(venv.action_space.sample())
+    assert not (terminated | truncated)[last].any() and (rewards[last] == 0).all()
+    np.testing.assert_array_equal(obs[last][:, 0], 1.0)
+
+
+def test_vector_env_refuses_bad_arguments():
+    with pytest.raises(ValueError, match="num_envs"):
+        gym.make_vec(IDS["a"], num_envs=0, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec(IDS["a"], num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(RuntimeError, match="reset"):
+        venv.step(np.zeros(2, dtype=np.int64))
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="actions"):
+        venv.step(np.array([0, 5]))
+    with pytest.raises(ValueError, match="seed"):
+        venv.reset(seed=[1, 2, 3])
+
+
+def test_vector_env_is_deterministic_and_renders():
+    runs = []
+    for _ in range(2):
+        venv = gym.make_vec(IDS["b"], num_envs=3, vectorization_mode="vector_entry_point", render_mode="rgb_array")
+        venv.reset(seed=9)
+        actions = np.array([[1, 0], [0, 1], [1, 2]])
+        runs.append([venv.step(actions)[0] for _ in range(20)])
+        assert venv.render().dtype == np.uint8
+    np.testing.assert_array_equal(runs[0], runs[1])
