@@ -91,3 +91,29 @@ def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_life
         kernel_ticks=kernel_ticks,
         reference_ticks=ref_ticks,
     )
+
+
+VECTOR_SIZES = (1, 64, 1024)
+
+
+def run_vector_bench(cfg: ScenarioConfig, sizes=VECTOR_SIZES, decisions: int = 20_000, seed: int = 0) -> list[dict]:
+    """Decisions per second of the vector env (envs/vector.py) with uniformly random actions, for
+    each number of worlds: about `decisions` decisions each, compile excluded, next-step autoreset on."""
+    import gymnasium as gym
+
+    rows = []
+    for n in sizes:
+        venv = gym.make_vec(world(cfg).env_id, num_envs=n, vectorization_mode="vector_entry_point", scenario=cfg)
+        venv.reset(seed=seed)
+        venv.action_space.seed(seed)
+        steps = max(2, decisions // n)
+        actions = [venv.action_space.sample() for _ in range(steps)]
+        venv.step(actions[0])  # compiled (or loaded from the cache) before timing
+        start = time.perf_counter()
+        ticks = 0
+        for a in actions:
+            ticks += int(venv.step(a)[4]["ticks"].sum())
+        elapsed = time.perf_counter() - start
+        rows.append({"num_envs": n, "steps_per_s": steps / elapsed, "decisions_per_s": steps * n / elapsed,
+                     "robot_ticks_per_s": ticks / elapsed})
+    return rows

@@ -123,13 +123,24 @@ def bench(
     scenario: str = typer.Option("a", "--scenario", help="Scenario: a, b, or a path to a scenario TOML file."),
     population: Optional[int] = typer.Option(None, "--population", min=2, help="Random genomes, one full lifetime each (default: 200 in A, 2,000 in B)."),
     reference_ticks: int = typer.Option(3000, "--reference-ticks", min=100, help="Length of each reference lifetime."),
+    vector: bool = typer.Option(False, "--vector", help="Instead: decisions/s of the vector env (gym.make_vec) for 1, 64 and 1,024 worlds."),
     as_json: JsonOpt = False,
 ):
     """Kernel throughput (robot-ticks/s) on all cores and one thread, and the reference, in one run."""
-    from baldwin.bench import run_bench
+    from baldwin.bench import run_bench, run_vector_bench
     from baldwin.config import load_scenario
 
     cfg = load_scenario(scenario)
+    if vector:
+        rows = run_vector_bench(cfg)
+        if as_json:
+            print(json.dumps(rows))
+            return
+        table = Table("worlds", "steps/s", "decisions/s", "robot-ticks/s", title=f"Scenario {cfg.scenario}: vector env, random actions")
+        for row in rows:
+            table.add_row(f"{row['num_envs']:,}", f"{row['steps_per_s']:,.0f}", f"{row['decisions_per_s']:,.0f}", f"{row['robot_ticks_per_s']:,.0f}")
+        screen.print(table)
+        return
     with contextlib.nullcontext() if as_json else screen.status("benchmarking: compile, all cores, one thread, reference..."):
         result = run_bench(cfg, population=population, reference_ticks=reference_ticks)
     if as_json:
