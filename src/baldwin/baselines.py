@@ -1,7 +1,10 @@
 """Scripted strategies on the test seeds, and the task design of 2.1.1 / 2.1.2 as checkable facts.
 
 `run_baselines` plays each strategy of sim/scripted.py on the same seeds through the same world
-kernels as the learners and scores it with the same fitness (eqs. 2.1-2.4). `task_design_violations`
+kernels as the learners and scores it with the same fitness (eqs. 2.1-2.4), beside `no-evolution`:
+the actor-critic of the Table 4.5 midpoint genome (learnability.midpoint), learning during its
+lifetime with no GA, in the same kernels on the same seeds; learned agents evaluated elsewhere
+(PPO: baldwin.policies) join the table as further entries. `task_design_violations`
 states what the thesis's task design says must hold between them (docs/assumptions.md [design]):
 
   A  wait-by-pack beats search-capture in worlds of ENV2 only, and loses in worlds of ENV1 only;
@@ -15,9 +18,10 @@ import numba
 import numpy as np
 
 from baldwin.config import ScenarioConfig, with_schedule
+from baldwin.learnability import midpoint
 from baldwin.protocol import TEST_SEEDS, parse_seeds
 from baldwin.sim.registry import world
-from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, seed_keys
+from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, run_population, seed_keys
 
 DESIGN_MARGIN_B = 0.5
 """Fitness by which capture-rewarded must beat capture-any (issue 10, point 3)."""
@@ -45,6 +49,15 @@ def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str]
     return population_result(cfg, *outputs)
 
 
+NO_EVOLUTION = "no-evolution"
+"""The Table 4.5 midpoint genome learning during its lifetime, without evolution."""
+
+
+def no_evolution(cfg: ScenarioConfig, seeds) -> PopulationResult:
+    seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
+    return run_population(cfg, np.tile(midpoint(world(cfg).layout), (len(seeds), 1)), seeds)
+
+
 def summary(result: PopulationResult) -> dict[str, float]:
     return {"survival": float(result.survived.mean()), "fitness": float(result.fitness.mean()),
             "mean_energy": float(result.mean_energy.mean())}
@@ -60,19 +73,27 @@ def environment_scores(cfg: ScenarioConfig, seeds) -> dict[str, dict[str, float]
             for env in cfg.env_names}
 
 
-def run_baselines(cfg: ScenarioConfig, seeds=None) -> dict:
-    """{"scenario", "seeds", "policies": {strategy: {survival, fitness, mean_energy}}}. For A also
-    "environments": each fixed strategy's fitness in one-environment worlds, and "oracle": the one
-    with the higher fitness there, which phase-oracle plays in that environment."""
-    seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
-    report: dict = {"scenario": cfg.scenario, "seeds": seeds, "policies": {}}
-    table = None
+def baseline_results(cfg: ScenarioConfig, seeds) -> tuple[dict, dict[str, PopulationResult]]:
+    """(A's "environments" and "oracle" entries, or {}; per-seed results of every scripted strategy
+    and of the no-evolution actor-critic)."""
+    extras, table = {}, None
     if ORACLE in strategies(cfg):  # it plays, in each environment, the fixed strategy that scores best there
-        report["environments"] = environment_scores(cfg, seeds)
-        table = report["oracle"] = {env: max(s, key=s.get) for env, s in report["environments"].items()}
-    for name in strategies(cfg):
-        report["policies"][name] = summary(play(cfg, name, seeds, table))
-    return report
+        extras["environments"] = environment_scores(cfg, seeds)
+        table = extras["oracle"] = {env: max(s, key=s.get) for env, s in extras["environments"].items()}
+    results = {name: play(cfg, name, seeds, table) for name in strategies(cfg)}
+    results[NO_EVOLUTION] = no_evolution(cfg, seeds)
+    return extras, results
+
+
+def run_baselines(cfg: ScenarioConfig, seeds=None, learned: dict[str, PopulationResult] | None = None) -> dict:
+    """{"scenario", "seeds", "policies": {name: {survival, fitness, mean_energy}}}: the scripted
+    strategies, no-evolution and the `learned` results given. For A also "environments": each fixed
+    strategy's fitness in one-environment worlds, and "oracle": the one with the higher fitness
+    there, which phase-oracle plays in that environment."""
+    seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
+    extras, results = baseline_results(cfg, seeds)
+    results.update(learned or {})
+    return {"scenario": cfg.scenario, "seeds": seeds, "policies": {name: summary(r) for name, r in results.items()}, **extras}
 
 
 def task_design_violations(cfg: ScenarioConfig, seeds=None) -> list[str]:

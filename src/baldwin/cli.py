@@ -96,26 +96,61 @@ def simulate(
 def baselines(
     scenario: ScenarioArg,
     seeds: str = typer.Option(TEST_SEEDS, "--seeds", help="Simulation seeds: a range or a list."),
+    ppo_budget: Optional[int] = typer.Option(None, "--ppo-budget", min=1, help="Also train PPO (Stable-Baselines3, the [rl] extra) for this many decisions on training seeds 1,000,000+, then test it on the seeds."),
+    ppo_model: Optional[Path] = typer.Option(None, "--ppo-model", help="Also test this saved SB3 PPO model on the seeds."),
+    ppo_gamma_per_s: Optional[float] = typer.Option(None, "--ppo-gamma-per-s", min=0.0, max=1.0, help="With --ppo-budget: discount by this gamma per second ** the decision's duration (eq. 1.4) instead of 0.99 per decision."),
+    ppo_save: Optional[Path] = typer.Option(None, "--ppo-save", help="With --ppo-budget: save the trained model here."),
+    tests_csv: Optional[Path] = typer.Option(None, "--tests-csv", help="Also write every policy's lifetimes in tests.csv format (the policy as the cohort); `baldwin report` reads RUN/policies.csv."),
     as_json: JsonOpt = False,
 ):
-    """Scripted strategies (baldwin.sim.scripted) on the seeds: survival, fitness, mean energy."""
-    from baldwin.baselines import run_baselines
+    """Scripted strategies, the no-evolution actor-critic and optionally PPO on the seeds: survival, fitness, mean energy."""
+    from baldwin.baselines import baseline_results, summary
     from baldwin.config import load_scenario
     from baldwin.protocol import parse_seeds
 
+    if ppo_budget is not None and ppo_model is not None:
+        raise BaldwinError("give --ppo-budget (train) or --ppo-model (a trained model), not both")
+    if (ppo_gamma_per_s is not None or ppo_save is not None) and ppo_budget is None:
+        raise BaldwinError("--ppo-gamma-per-s and --ppo-save go with --ppo-budget")
     cfg = load_scenario(scenario)
-    outcome = run_baselines(cfg, parse_seeds(seeds))
+    seed_list = parse_seeds(seeds)
+    extras, results = baseline_results(cfg, seed_list)
+    outcome = {"scenario": cfg.scenario, "seeds": seed_list}
+    if ppo_budget is not None or ppo_model is not None:
+        from baldwin.policies import evaluate_policy
+        from baldwin.ppo import TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
+
+        if ppo_budget is not None:
+            trained = train_ppo(cfg, ppo_budget, gamma_per_s=ppo_gamma_per_s, out=ppo_save)
+            model, name = trained["model"], f"ppo ({trained['decisions']:,} decisions)"
+            outcome["ppo"] = {"decisions": trained["decisions"], "wall_s": trained["wall_s"], "discount": trained["variant"],
+                              "training_seeds": f"{TRAIN_SEED_FIRST:,} on"}
+        else:
+            model, name = load_model(ppo_model), f"ppo ({ppo_model.name})"
+            check_model(model, cfg)
+            outcome["ppo"] = {"model": str(ppo_model)}
+        results[name] = evaluate_policy(cfg, policy_of(model), seed_list, batched=True)
+    outcome["policies"] = {key: summary(r) for key, r in results.items()}
+    outcome.update(extras)
+    if tests_csv is not None:
+        from baldwin.policies import write_policy_tests
+
+        _note(f"tests.csv rows: {write_policy_tests(cfg, {key: (seed_list, r) for key, r in results.items()}, tests_csv)}")
     if as_json:
         print(json.dumps(outcome))
         return
     table = Table("strategy", "survival", "fitness", "mean energy",
-                  title=f"Scenario {cfg.scenario}: scripted strategies on {len(outcome['seeds'])} seeds")
+                  title=f"Scenario {cfg.scenario}: baselines on {len(outcome['seeds'])} seeds")
     for name, row in outcome["policies"].items():
         table.add_row(name, f"{row['survival']:.0%}", f"{row['fitness']:.3f}", f"{row['mean_energy']:.3f}")
     screen.print(table)
     for env, scores in outcome.get("environments", {}).items():
         listed = ", ".join(f"{name} {value:.3f}" for name, value in scores.items())
         screen.print(f"{env} only: {listed}; phase-oracle plays {outcome['oracle'][env]} there")
+    if "decisions" in outcome.get("ppo", {}):
+        p = outcome["ppo"]
+        screen.print(f"PPO budget: {p['decisions']:,} decisions, {p['wall_s']:.0f} s of training ({p['discount']}), "
+                     f"training seeds {p['training_seeds']}")
 
 
 @command()

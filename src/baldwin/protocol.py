@@ -82,28 +82,32 @@ def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
     return run
 
 
-def csv_columns(run: Run) -> list[str]:
+def csv_columns(cfg) -> list[str]:
     """tests.csv columns: the contract's first eight, then per-phase counts (phase numbered from 1)."""
-    phases = range(1, len(run.scenario.time.phases) + 1)
-    names = count_names(run.scenario)
+    phases = range(1, len(cfg.time.phases) + 1)
+    names = count_names(cfg)
     columns = ["scenario", "trial", "cohort", "seed", "fitness", "survived", "ticks", "mean_energy"]
     columns += [f"{name.lower()}_{p}" for name in names for p in phases]
-    return columns + world(run.scenario).extra.csv_columns(len(phases))
+    return columns + world(cfg).extra.csv_columns(len(phases))
 
 
-def write_tests_csv(run: Run) -> Path:
-    keys, _, result = run.store.tests(run.layout.size, run.counts_shape, run.extra_width)
+def tests_csv_text(cfg, keys, result) -> str:
+    """tests.csv of `result`'s rows; `keys[i]` is (trial from 0, cohort, seed) of row i."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(csv_columns(run))
-    columns = world(run.scenario).extra
-    extra = columns.split(result.extra, len(run.scenario.time.phases))
-    for i, (trial, cohort, seed, _generation) in enumerate(keys):
-        row = [run.scenario.scenario, trial + 1, cohort, seed, repr(float(result.fitness[i])),
+    writer.writerow(csv_columns(cfg))
+    columns = world(cfg).extra
+    extra = columns.split(result.extra, len(cfg.time.phases))
+    for i, (trial, cohort, seed) in enumerate(keys):
+        row = [cfg.scenario, trial + 1, cohort, seed, repr(float(result.fitness[i])),
                int(result.survived[i]), int(result.ticks[i]), repr(float(result.mean_energy[i]))]
         row += [int(v) for v in result.counts[i].T.ravel()]
         row += columns.csv_values(extra, i)
         writer.writerow(row)
-    return write_atomically(run.directory / TESTS_CSV, buffer.getvalue())
+    return buffer.getvalue()
 
 
+def write_tests_csv(run: Run) -> Path:
+    keys, _, result = run.store.tests(run.layout.size, run.counts_shape, run.extra_width)
+    text = tests_csv_text(run.scenario, [(trial, cohort, seed) for trial, cohort, seed, _ in keys], result)
+    return write_atomically(run.directory / TESTS_CSV, text)

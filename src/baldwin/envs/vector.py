@@ -155,3 +155,6 @@ class ColorsBVectorEnv(_WorldsVectorEnv):
 
     def _step(self, actions, active, rewards, ticks):
         vector.step_worlds_b(self._worlds, self._params, actions, active, self._average, self._obs, rewards, ticks)
+
+
+VECTOR_ENVS = {"a": ForagingAVectorEnv, "b": ColorsBVectorEnv}

@@ -1,0 +1,67 @@
+"""Any Gymnasium policy on the test protocol's seeds, scored as the kernels score a lifetime.
+
+`evaluate_policy(cfg, policy, seeds)` lives one life per seed in the vector env (envs/vector.py:
+world i on seeds[i], the same arena as a kernel lifetime on that seed) until every life has ended,
+and returns a PopulationResult (survival, fitness of eqs. 2.1-2.4, mean energy, per-phase counts).
+`policy` is a callable obs -> action, or with `batched=True` observations (N, d) -> actions, or the
+path of a Stable-Baselines3 model file. `tests_csv_text` / `write_policy_tests` give tests.csv rows
+(protocol.py's format, the policy's name as the cohort, trial 1).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from baldwin.envs.episode import concatenate, raw_outputs
+from baldwin.files import write_atomically
+from baldwin.protocol import tests_csv_text
+from baldwin.sim.registry import world
+from baldwin.simulate import PopulationResult, check_seed, population_result
+
+
+def as_batched(policy, batched: bool = False) -> Callable[[np.ndarray], np.ndarray]:
+    """A batched policy from a callable, or from an SB3 model file (deterministic actions)."""
+    if isinstance(policy, (str, Path)):
+        from baldwin.ppo import load_model, policy_of
+
+        return policy_of(load_model(Path(policy)))
+    if not callable(policy):
+        raise TypeError(f"policy must be a callable or an SB3 model file, got {type(policy).__name__}")
+    return policy if batched else (lambda obs: np.array([policy(o) for o in obs]))
+
+
+def evaluate_policy(cfg, policy, seeds, batched: bool = False) -> PopulationResult:
+    import gymnasium as gym
+
+    seeds = [check_seed(int(s)) for s in seeds]
+    act = as_batched(policy, batched)
+    venv = gym.make_vec(world(cfg).env_id, num_envs=len(seeds), vectorization_mode="vector_entry_point", scenario=cfg)
+    obs, _ = venv.reset(seed=seeds)
+    outputs: list = [None] * len(seeds)
+    while any(o is None for o in outputs):
+        actions = np.asarray(act(obs)).astype(np.int64).reshape(venv.action_space.shape)
+        obs, _, terminated, truncated, _ = venv.step(actions)
+        for i in np.flatnonzero(terminated | truncated):
+            if outputs[i] is None:  # its first life, before the next step resets the world
+                outputs[i] = raw_outputs(cfg, venv.unwrapped._worlds[i])
+    return population_result(cfg, *concatenate(outputs))
+
+
+def policy_tests_text(cfg, results: dict[str, tuple[list[int], PopulationResult]]) -> str:
+    """tests.csv text of several policies: name -> (seeds, result)."""
+    keys, parts = [], []
+    for name, (seeds, result) in results.items():
+        keys += [(0, name, seed) for seed in seeds]
+        parts.append(result)
+    rows = PopulationResult(parts[0].scenario, parts[0].phases, parts[0].count_names,
+                            *(np.concatenate([getattr(r, f) for r in parts]) for f in
+                              ("ticks", "survived", "non_finite", "mean_energy", "fitness", "counts")),
+                            extra={k: np.concatenate([r.extra[k] for r in parts]) for k in parts[0].extra})
+    return tests_csv_text(cfg, keys, rows)
+
+
+def write_policy_tests(cfg, results: dict[str, tuple[list[int], PopulationResult]], path: Path) -> Path:
+    return write_atomically(Path(path), policy_tests_text(cfg, results))

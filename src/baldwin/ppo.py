@@ -1,0 +1,144 @@
+"""PPO from Stable-Baselines3 (the optional extra `pip install "baldwin-erl[rl]"`) on the baldwin
+envs: a stated budget of decisions, training seeds disjoint from the test seeds, and optionally
+duration-aware discounting (eq. 1.4) in the advantage estimate.
+
+`DurationPPO` is SB3's PPO whose rollout buffer discounts each step by the `info["discount"]` of
+envs.wrappers.DurationDiscount (gamma per second raised to the decision's duration) instead of one
+constant gamma per step: delta_t = r_t + g_t V(s_t+1) - V(s_t), A_t = delta_t + g_t lambda A_t+1.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.errors import BaldwinError
+from baldwin.sim.registry import world
+
+TRAIN_SEED_FIRST = 1_000_000
+"""Training lives use seeds 1,000,000 + env index + k * n_envs: never a test seed (1000-1029)."""
+N_ENVS = 4
+
+
+def require_sb3():
+    try:
+        import stable_baselines3
+    except ImportError:
+        raise BaldwinError('PPO needs Stable-Baselines3 and PyTorch: pip install "baldwin-erl[rl]"') from None
+    return stable_baselines3
+
+
+def training_env(cfg, n_envs: int = N_ENVS, gamma_per_s: float | None = None, seed: int = 0):
+    """SB3's DummyVecEnv of n_envs single envs on training seeds, each with DurationDiscount if
+    `gamma_per_s` is given."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from baldwin.envs.wrappers import DurationDiscount, TrainingSeeds
+
+    def make(i):
+        def thunk():
+            env = TrainingSeeds(gym.make(world(cfg).env_id, scenario=cfg), TRAIN_SEED_FIRST + seed * 10_000 + i, n_envs)
+            return DurationDiscount(env, gamma_per_s) if gamma_per_s is not None else env
+        return thunk
+
+    return DummyVecEnv([make(i) for i in range(n_envs)])
+
+
+def _duration_classes():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.buffers import RolloutBuffer
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class DurationRolloutBuffer(RolloutBuffer):
+        """A rollout buffer with one discount per step and env (eq. 1.4's gamma^dt)."""
+
+        def reset(self):
+            super().reset()
+            self.discounts = np.full((self.buffer_size, self.n_envs), self.gamma, dtype=np.float32)
+
+        def compute_returns_and_advantage(self, last_values, dones):
+            last_values = last_values.clone().cpu().numpy().flatten()
+            last_gae_lam = 0
+            for step in reversed(range(self.buffer_size)):
+                if step == self.buffer_size - 1:
+                    next_non_terminal, next_values = 1.0 - dones.astype(np.float32), last_values
+                else:
+                    next_non_terminal, next_values = 1.0 - self.episode_starts[step + 1], self.values[step + 1]
+                g = self.discounts[step]
+                delta = self.rewards[step] + g * next_values * next_non_terminal - self.values[step]  # eq. 1.4
+                last_gae_lam = delta + g * self.gae_lambda * next_non_terminal * last_gae_lam
+                self.advantages[step] = last_gae_lam
+            self.returns = self.advantages + self.values
+
+    class RecordDiscounts(BaseCallback):
+        """Copies each step's info["discount"] into the buffer row the step is about to fill."""
+
+        def _on_step(self) -> bool:
+            buffer = self.model.rollout_buffer
+            buffer.discounts[buffer.pos] = [info["discount"] for info in self.locals["infos"]]
+            return True
+
+    class DurationPPO(PPO):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, rollout_buffer_class=DurationRolloutBuffer, **kwargs)
+
+        def learn(self, *args, callback=None, **kwargs):
+            callbacks = [RecordDiscounts()] + ([callback] if callback is not None else [])
+            return super().learn(*args, callback=callbacks, **kwargs)
+
+    return DurationPPO
+
+
+def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: float = 0.99, seed: int = 0,
+              n_envs: int = N_ENVS, out: Path | None = None) -> dict:
+    """Train PPO for `decisions` env steps (summed over the n_envs envs). With `gamma_per_s`, DurationPPO
+    discounts by gamma_per_s ** duration_s; else SB3's PPO discounts by `gamma` per decision.
+    Returns {"model", "decisions", "wall_s", "variant"}; saves the model to `out` if given."""
+    require_sb3()
+    from stable_baselines3 import PPO
+
+    if decisions < 1:
+        raise BaldwinError(f"the PPO budget must be at least 1 decision, got {decisions}")
+    env = training_env(cfg, n_envs, gamma_per_s, seed)
+    n_steps = max(8, min(256, decisions // n_envs))
+    kind = _duration_classes() if gamma_per_s is not None else PPO
+    model = kind("MlpPolicy", env, n_steps=n_steps, batch_size=min(64, n_steps * n_envs), gamma=gamma, seed=seed,
+                 device="cpu", verbose=0)
+    start = time.perf_counter()
+    model.learn(total_timesteps=decisions)
+    wall = time.perf_counter() - start
+    if out is not None:
+        model.save(str(out))
+    variant = f"gamma {gamma_per_s}/s ** duration" if gamma_per_s is not None else f"gamma {gamma}/decision"
+    return {"model": model, "decisions": int(model.num_timesteps), "wall_s": wall, "variant": variant}
+
+
+def policy_of(model):
+    """A batched deterministic policy: observations (N, d) -> actions."""
+    return lambda obs: model.predict(obs, deterministic=True)[0]
+
+
+def check_model(model, cfg) -> None:
+    """Refuse a model trained on another world kind's spaces."""
+    from baldwin.envs.vector import VECTOR_ENVS
+
+    single = VECTOR_ENVS[cfg.scenario].single_env_class(cfg)
+    if model.observation_space.shape != single.observation_space.shape or model.action_space != single.action_space:
+        raise BaldwinError(f"the PPO model's spaces ({model.observation_space.shape}, {model.action_space}) are not "
+                           f"Scenario {cfg.scenario.upper()}'s ({single.observation_space.shape}, {single.action_space})")
+
+
+def load_model(path: Path):
+    require_sb3()
+    from stable_baselines3 import PPO
+
+    path = Path(path)
+    if not path.is_file():
+        raise BaldwinError(f"{path}: no such SB3 model file")
+    try:
+        return PPO.load(str(path), device="cpu")
+    except Exception as err:
+        raise BaldwinError(f"{path}: not a Stable-Baselines3 PPO model ({type(err).__name__})") from None
