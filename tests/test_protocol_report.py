@@ -106,11 +106,11 @@ def test_report_has_every_table_and_figure(runs):
     run = baldwin("report", str(runs))
     assert run.returncode == 0, run.stderr
     page = (runs / "report" / "index.html").read_text()
-    assert len(re.findall(r"<img ", page)) == 7 + 8
+    assert len(re.findall(r"<img ", page)) == 8 + 9  # with the baselines figure
     for needle in ("Scenario A", "Scenario B", "Mann–Whitney", "t-test p", "Tables 4.1 / 4.3", "Figures 4.17-4.19"):
         assert needle in page
     assert len(list((runs / "report" / "tables").glob("*.csv"))) == 12 + 12
-    assert len(list((runs / "report" / "figures").glob("*.png"))) == 15
+    assert len(list((runs / "report" / "figures").glob("*.png"))) == 17  # with the baselines figures
 
 
 def test_export_genome_replays_the_stored_individual(runs, tmp_path):
@@ -122,3 +122,25 @@ def test_export_genome_replays_the_stored_individual(runs, tmp_path):
     assert np.array_equal(stored.layout.load(out), genomes[ranking(result.fitness)[0]])
     bad = baldwin("export-genome", str(runs / "a"), "--rank", "99", "--out", str(out))
     assert bad.returncode == 2 and "--rank must be in [1, 10]" in bad.stderr
+
+
+def test_baselines_table_lists_learned_agents_with_both_tests(runs, tmp_path):
+    from baldwin.analysis import calibration
+    from baldwin.baselines import no_evolution
+    from baldwin.policies import write_policy_tests
+
+    run = load_run(runs / "a")
+    seeds = run.store.test_seeds(None)
+    stored = no_evolution(run.scenario, seeds)  # stands in for a PPO agent's lifetimes
+    write_policy_tests(run.scenario, {"ppo (64 decisions)": (seeds, stored)}, runs / "a" / calibration.POLICIES_CSV)
+    try:
+        data = tables.load(run)
+        rows = {row[0]: row for row in calibration.baselines(data)[0].rows}
+    finally:
+        (runs / "a" / calibration.POLICIES_CSV).unlink()
+        run.store.close()
+    assert {"random", "no-evolution", "ppo (64 decisions)", "evolved first-generation elites", calibration.LAST} <= set(rows)
+    assert rows["ppo (64 decisions)"][2] == pytest.approx(stored.fitness.mean())
+    last = data.tests["last"].fitness
+    assert rows["no-evolution"][7] == stats.mannwhitneyu(stored.fitness, last, alternative="two-sided").pvalue
+    assert rows["no-evolution"][6] == stats.ttest_ind(stored.fitness, last).pvalue

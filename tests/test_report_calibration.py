@@ -118,8 +118,9 @@ def test_scripted_strategies_and_calibration_section_are_in_the_report(report):
     for scenario in ("a", "b"):
         _, rows = read_csv(root / "report" / "tables" / f"{scenario}_baselines.csv")
         cfg = load_run(root / scenario).scenario
-        assert [r["strategy"] for r in rows] == [*strategies(cfg), "evolved first-generation elites",
-                                                 "evolved last-generation elites"]
+        assert [r["policy"] for r in rows] == [*strategies(cfg), "no-evolution", "evolved first-generation elites",
+                                               "evolved last-generation elites"]
+        assert all(0 <= float(r["fitness Mann–Whitney p"]) <= 1 for r in rows[:-1])
         assert all(0 <= float(r["survival"]) <= 1 for r in rows)
         assert f"id='calibration-{scenario}'" in page
         assert f"Scenario {scenario.upper()}: decisions per β zone" in page
@@ -129,7 +130,7 @@ def test_scripted_strategies_and_calibration_section_are_in_the_report(report):
         fixed = {c.removesuffix(" fitness"): float(row[c]) for c in columns[1:-1]}
         assert row["phase-oracle plays"] == max(fixed, key=fixed.get)
     assert not (root / "report" / "tables" / "b_baselines_environments.csv").exists()
-    for needle in ("training beside the thesis", "decisions and time per action and phase", "scripted strategies on the test seeds"):
+    for needle in ("training beside the thesis", "decisions and time per action and phase", "baselines on the test seeds"):
         assert page.count(needle) >= 1
 
 

@@ -10,9 +10,13 @@ from types import SimpleNamespace
 import numpy as np
 
 from baldwin import thesis
-from baldwin.analysis.tables import RunData, Table
+import csv
+from pathlib import Path
+
+from baldwin.analysis.tables import RunData, Table, two_tests
 from baldwin.analysis.zones import beta_zone_shares, has_zone_counts
-from baldwin.baselines import run_baselines, summary
+from baldwin.baselines import baseline_results, summary
+from baldwin.errors import BaldwinError
 
 ZONE_COHORTS = ("gen1-random", "last-elites")
 NO_ZONES = ("This run's store predates the β-zone counters (BETA_* columns), so where its decisions fall among the "
@@ -66,17 +70,61 @@ def thesis_training(d: RunData) -> Table:
     return t
 
 
+POLICIES_CSV = "policies.csv"
+"""Learned agents' test lifetimes beside a run (`baldwin baselines --tests-csv RUN/policies.csv`)."""
+LAST = "evolved last-generation elites"
+
+
+def learned_policies(d: RunData) -> dict[str, SimpleNamespace]:
+    """The cohorts of RUN/policies.csv that the report does not compute itself (PPO), if it exists."""
+    path = Path(d.run.directory) / POLICIES_CSV
+    if not path.is_file():
+        return {}
+    rows: dict[str, list] = {}
+    try:
+        with path.open(newline="") as stream:
+            for row in csv.DictReader(stream):
+                rows.setdefault(row["cohort"], []).append(row)
+    except (OSError, KeyError, csv.Error) as err:
+        raise BaldwinError(f"{path}: not a tests.csv of policies ({type(err).__name__})") from None
+    return {name: SimpleNamespace(**{key: np.array([float(r[key]) for r in found]) for key in ("survived", "fitness", "mean_energy")})
+            for name, found in rows.items() if name.startswith("ppo")}
+
+
+def baseline_cohorts(d: RunData) -> tuple[dict, dict]:
+    """(A's environment scores, name -> per-seed results) on the run's test seeds: random, the scripted
+    strategies, no-evolution, PPO where RUN/policies.csv has it, and the first and last elites.
+    Computed once per RunData."""
+    if "_baselines" not in d.__dict__:
+        extras, results = baseline_results(d.run.scenario, d.run.store.test_seeds(None))
+        results.update(learned_policies(d))
+        results["evolved first-generation elites"], results[LAST] = d.tests["first"], d.tests["last"]
+        d.__dict__["_baselines"] = (extras, results)
+    return d.__dict__["_baselines"]
+
+
 def baselines(d: RunData) -> list[Table]:
-    """The scripted strategies (and A's one-environment scores) on the run's test seeds, beside its elites."""
+    """Every baseline (and A's one-environment scores) on the run's test seeds, beside its elites, with
+    both tests against the last-generation elites."""
     seeds = d.run.store.test_seeds(None)
-    report = run_baselines(d.run.scenario, seeds)
+    report, results = baseline_cohorts(d)
     s = d.scenario.upper()
-    policies = Table(f"{d.scenario}_baselines", f"Scenario {s}: scripted strategies on the test seeds",
-                     f"Survival share, mean fitness and mean energy of each hand-coded strategy over the {len(seeds)} "
-                     "test seeds, through the same world and fitness as the learners, beside the evolved elites on the "
-                     "same seeds.", ["strategy", "survival", "fitness", "mean energy"])
-    rows = {**report["policies"], **{f"evolved {c}-generation elites": summary(d.tests[c]) for c in ("first", "last")}}
-    policies.rows = [[name, v["survival"], v["fitness"], v["mean_energy"]] for name, v in rows.items()]
+    policies = Table(f"{d.scenario}_baselines", f"Scenario {s}: baselines on the test seeds",
+                     f"Survival share, mean fitness and mean energy over the {len(seeds)} test seeds of random and "
+                     "hand-coded strategies, the no-evolution actor-critic (the Table 4.5 midpoint genome learning "
+                     "during its life, no GA), PPO where `baldwin baselines --tests-csv RUN/policies.csv` stored it "
+                     "(its budget in its name), and the evolved elites (all trials' test lifetimes), through the same "
+                     "world and fitness; p-values of Student's t-test and the Mann–Whitney U test of each against the "
+                     "last-generation elites.",
+                     ["policy", "survival", "fitness", "mean energy", "survival t-test p", "survival Mann–Whitney p",
+                      "fitness t-test p", "fitness Mann–Whitney p"])
+    last = results[LAST]
+    for name, r in results.items():
+        tests = ([two_tests(last.survived, r.survived), two_tests(last.fitness, r.fitness)]
+                 if name != LAST else [[float("nan")] * 4] * 2)
+        v = summary(r)
+        policies.rows.append([name, v["survival"], v["fitness"], v["mean_energy"],
+                              tests[0][1], tests[0][3], tests[1][1], tests[1][3]])
     if "environments" not in report:
         return [policies]
     fixed = list(next(iter(report["environments"].values())))

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from baldwin.analysis.calibration import has_zones, zone_shares  # noqa: E402
+from baldwin.analysis.calibration import baseline_cohorts, has_zones, zone_shares  # noqa: E402
 from baldwin.analysis.tables import RunData  # noqa: E402
 from baldwin.config import COLOURS  # noqa: E402
 from baldwin.files import make_directory, write_atomically  # noqa: E402
@@ -187,10 +187,32 @@ def beta_zones(d: RunData, directory: Path) -> Figure:
                   "each β zone of the exploration schedule.", _save(fig, directory, key))
 
 
+def baselines(d: RunData, directory: Path) -> Figure:
+    key = f"{d.scenario}_baselines"
+    _, results = baseline_cohorts(d)
+    names = list(results)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 0.45 * len(names) + 1.8), sharey=True)
+    y = np.arange(len(names))
+    colours = ["#1f77b4" if "last" in n else "#8c8c8c" if "first" in n else "#ff7f0e" if n.startswith(("ppo", "no-evolution")) else "#bbbbbb"
+               for n in names]
+    left.barh(y, [results[n].fitness.mean() for n in names], xerr=[results[n].fitness.std() for n in names], color=colours, capsize=3)
+    left.set_yticks(y, names)
+    left.invert_yaxis()
+    left.set(xlabel="test fitness (mean ± std)")
+    right.barh(y, [100 * results[n].survived.mean() for n in names], color=colours)
+    right.set(xlabel="test lifetimes survived (%)", xlim=(0, 105))
+    for axis in (left, right):
+        axis.grid(axis="x", alpha=0.3)
+    fig.suptitle(f"Scenario {d.scenario.upper()}: baselines and evolved elites on the test seeds")
+    return Figure(key, f"Scenario {d.scenario.upper()}: baselines beside the elites",
+                  "Mean test fitness (± std) and success rate of each baseline and of the first- and last-generation "
+                  "elites on the same test seeds.", _save(fig, directory, key))
+
+
 def all_figures(d: RunData, directory: Path) -> list[Figure]:
     make_directory(directory)
     makers = [fitness_evolution, success_evolution, test_fitness_per_elite, test_success_per_elite,
-              cohort_comparison, behaviour_per_phase]
+              cohort_comparison, behaviour_per_phase, baselines]
     if d.world.target_names:
         makers.append(colour_captures)
     if has_zones(d):

@@ -112,10 +112,12 @@ def _scenario_section(run, out: Path) -> str:
         parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]
     parts += [
         f"<p id='calibration-{data.scenario}'>Calibration: this run beside the training numbers the thesis shares, "
-        "where its decisions fall among the β zones, and what scripted strategies score on its test seeds.</p>",
+        "where its decisions fall among the β zones, and what the baselines (scripted strategies, the no-evolution "
+        "actor-critic, PPO where stored) score on its test seeds.</p>",
         _table_html(tables["thesis_training"]),
         *_present(tables, figures, "beta_zones", calibration.NO_ZONES),
-        *(_table_html(tables[key]) for key in ("baselines", "baselines_environments") if key in tables),
+        *_present(tables, figures, "baselines", "No baselines table."),
+        *(_table_html(tables[key]) for key in ("baselines_environments",) if key in tables),
         _replays_html(run, out),
     ]
     return "\n".join(parts)

@@ -205,12 +205,17 @@ def test_comparison(d: RunData) -> Table:
               ["measure", "first generation", "first std", "last generation", "last std", "relative change %",
                "t statistic", "t-test p", "Mann–Whitney U", "Mann–Whitney p"])
     for label, a, b in (("success rate", first.survived, last.survived), ("fitness", first.fitness, last.fitness)):
-        ttest = stats.ttest_ind(b, a)
-        mwu = stats.mannwhitneyu(b, a, alternative="two-sided")
         change = 100.0 * (b.mean() - a.mean()) / abs(a.mean()) if a.mean() != 0 else float("nan")
-        t.rows.append([label, a.mean(), a.std(ddof=1), b.mean(), b.std(ddof=1), change,
-                       float(ttest.statistic), float(ttest.pvalue), float(mwu.statistic), float(mwu.pvalue)])
+        t.rows.append([label, a.mean(), a.std(ddof=1), b.mean(), b.std(ddof=1), change, *two_tests(a, b)])
     return t
+
+
+def two_tests(a: np.ndarray, b: np.ndarray) -> list[float]:
+    """b against a: Student's independent t-test (statistic, p) and the two-sided Mann–Whitney U (U, p)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    ttest = stats.ttest_ind(b, a)
+    mwu = stats.mannwhitneyu(b, a, alternative="two-sided")
+    return [float(ttest.statistic), float(ttest.pvalue), float(mwu.statistic), float(mwu.pvalue)]
 
 
 # --- behaviour (Table 4.11, Figures 4.17-4.19) -----------------------------------------------
