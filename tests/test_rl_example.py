@@ -69,3 +69,11 @@ def test_baselines_with_a_ppo_budget(tmp_path):
     assert report["ppo"]["decisions"] >= 64 and any(k.startswith("ppo") for k in report["policies"])
     assert "no-evolution" in report["policies"]
     assert (tmp_path / "policies.csv").read_text().count("ppo (") == 2
+
+
+def test_baselines_refuse_ppo_options_that_do_not_fit(tmp_path):
+    for args, message in ((["--ppo-gamma-per-s", "0.9"], "go with --ppo-budget"),
+                          (["--ppo-budget", "10", "--ppo-model", "m.zip"], "not both")):
+        out = subprocess.run([sys.executable, "-m", "baldwin", "baselines", "a", "--seeds", "1000", *args],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr

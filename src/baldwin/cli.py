@@ -108,28 +108,14 @@ def baselines(
     from baldwin.config import load_scenario
     from baldwin.protocol import parse_seeds
 
-    if ppo_budget is not None and ppo_model is not None:
-        raise BaldwinError("give --ppo-budget (train) or --ppo-model (a trained model), not both")
-    if (ppo_gamma_per_s is not None or ppo_save is not None) and ppo_budget is None:
-        raise BaldwinError("--ppo-gamma-per-s and --ppo-save go with --ppo-budget")
     cfg = load_scenario(scenario)
     seed_list = parse_seeds(seeds)
     extras, results = baseline_results(cfg, seed_list)
     outcome = {"scenario": cfg.scenario, "seeds": seed_list}
-    if ppo_budget is not None or ppo_model is not None:
-        from baldwin.policies import evaluate_policy
-        from baldwin.ppo import TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
+    if ppo_budget is not None or ppo_model is not None or ppo_gamma_per_s is not None or ppo_save is not None:
+        from baldwin.policies import ppo_baseline
 
-        if ppo_budget is not None:
-            trained = train_ppo(cfg, ppo_budget, gamma_per_s=ppo_gamma_per_s, out=ppo_save)
-            model, name = trained["model"], f"ppo ({trained['decisions']:,} decisions)"
-            outcome["ppo"] = {"decisions": trained["decisions"], "wall_s": trained["wall_s"], "discount": trained["variant"],
-                              "training_seeds": f"{TRAIN_SEED_FIRST:,} on"}
-        else:
-            model, name = load_model(ppo_model), f"ppo ({ppo_model.name})"
-            check_model(model, cfg)
-            outcome["ppo"] = {"model": str(ppo_model)}
-        results[name] = evaluate_policy(cfg, policy_of(model), seed_list, batched=True)
+        name, outcome["ppo"], results[name] = ppo_baseline(cfg, seed_list, ppo_budget, ppo_model, ppo_gamma_per_s, ppo_save)
     outcome["policies"] = {key: summary(r) for key, r in results.items()}
     outcome.update(extras)
     if tests_csv is not None:

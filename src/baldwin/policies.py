@@ -16,6 +16,7 @@ from typing import Callable
 import numpy as np
 
 from baldwin.envs.episode import concatenate, raw_outputs
+from baldwin.errors import BaldwinError
 from baldwin.files import write_atomically
 from baldwin.protocol import tests_csv_text
 from baldwin.sim.registry import world
@@ -65,3 +66,24 @@ def policy_tests_text(cfg, results: dict[str, tuple[list[int], PopulationResult]
 
 def write_policy_tests(cfg, results: dict[str, tuple[list[int], PopulationResult]], path: Path) -> Path:
     return write_atomically(Path(path), policy_tests_text(cfg, results))
+
+
+def ppo_baseline(cfg, seeds, budget: int | None, model_file: Path | None, gamma_per_s: float | None = None,
+                 save: Path | None = None) -> tuple[str, dict, PopulationResult]:
+    """PPO trained for `budget` decisions (or loaded from `model_file`), tested on `seeds`:
+    (its name in the baselines, what it is: budget and wall time or the file, its results)."""
+    from baldwin.ppo import TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
+
+    if (gamma_per_s is not None or save is not None) and budget is None:
+        raise BaldwinError("--ppo-gamma-per-s and --ppo-save go with --ppo-budget")
+    if (budget is None) == (model_file is None):
+        raise BaldwinError("give --ppo-budget (train) or --ppo-model (a trained model), not both")
+    if budget is not None:
+        trained = train_ppo(cfg, budget, gamma_per_s=gamma_per_s, out=save)
+        model, name = trained["model"], f"ppo ({trained['decisions']:,} decisions)"
+        info = {"decisions": trained["decisions"], "wall_s": trained["wall_s"], "discount": trained["variant"],
+                "training_seeds": f"{TRAIN_SEED_FIRST:,} on"}
+    else:
+        model, name, info = load_model(model_file), f"ppo ({Path(model_file).name})", {"model": str(model_file)}
+        check_model(model, cfg)
+    return name, info, evaluate_policy(cfg, policy_of(model), seeds, batched=True)
