@@ -96,26 +96,47 @@ def simulate(
 def baselines(
     scenario: ScenarioArg,
     seeds: str = typer.Option(TEST_SEEDS, "--seeds", help="Simulation seeds: a range or a list."),
+    ppo_budget: Optional[int] = typer.Option(None, "--ppo-budget", min=1, help="Also train PPO (Stable-Baselines3, the [rl] extra) for this many decisions on training seeds 1,000,000+, then test it on the seeds."),
+    ppo_model: Optional[Path] = typer.Option(None, "--ppo-model", help="Also test this saved SB3 PPO model on the seeds."),
+    ppo_gamma_per_s: Optional[float] = typer.Option(None, "--ppo-gamma-per-s", min=0.0, max=1.0, help="With --ppo-budget: discount by this gamma per second ** the decision's duration (eq. 1.4) instead of 0.99 per decision."),
+    ppo_save: Optional[Path] = typer.Option(None, "--ppo-save", help="With --ppo-budget: save the trained model here."),
+    tests_csv: Optional[Path] = typer.Option(None, "--tests-csv", help="Also write every policy's lifetimes in tests.csv format (the policy as the cohort); `baldwin report` reads RUN/policies.csv."),
     as_json: JsonOpt = False,
 ):
-    """Scripted strategies (baldwin.sim.scripted) on the seeds: survival, fitness, mean energy."""
-    from baldwin.baselines import run_baselines
+    """Scripted strategies, the no-evolution actor-critic and optionally PPO on the seeds: survival, fitness, mean energy."""
+    from baldwin.baselines import baseline_results, summary
     from baldwin.config import load_scenario
     from baldwin.protocol import parse_seeds
 
     cfg = load_scenario(scenario)
-    outcome = run_baselines(cfg, parse_seeds(seeds))
+    seed_list = parse_seeds(seeds)
+    extras, results = baseline_results(cfg, seed_list)
+    outcome = {"scenario": cfg.scenario, "seeds": seed_list}
+    if ppo_budget is not None or ppo_model is not None or ppo_gamma_per_s is not None or ppo_save is not None:
+        from baldwin.policies import ppo_baseline
+
+        name, outcome["ppo"], results[name] = ppo_baseline(cfg, seed_list, ppo_budget, ppo_model, ppo_gamma_per_s, ppo_save)
+    outcome["policies"] = {key: summary(r) for key, r in results.items()}
+    outcome.update(extras)
+    if tests_csv is not None:
+        from baldwin.policies import write_policy_tests
+
+        _note(f"tests.csv rows: {write_policy_tests(cfg, {key: (seed_list, r) for key, r in results.items()}, tests_csv)}")
     if as_json:
         print(json.dumps(outcome))
         return
     table = Table("strategy", "survival", "fitness", "mean energy",
-                  title=f"Scenario {cfg.scenario}: scripted strategies on {len(outcome['seeds'])} seeds")
+                  title=f"Scenario {cfg.scenario}: baselines on {len(outcome['seeds'])} seeds")
     for name, row in outcome["policies"].items():
         table.add_row(name, f"{row['survival']:.0%}", f"{row['fitness']:.3f}", f"{row['mean_energy']:.3f}")
     screen.print(table)
     for env, scores in outcome.get("environments", {}).items():
         listed = ", ".join(f"{name} {value:.3f}" for name, value in scores.items())
         screen.print(f"{env} only: {listed}; phase-oracle plays {outcome['oracle'][env]} there")
+    if "decisions" in outcome.get("ppo", {}):
+        p = outcome["ppo"]
+        screen.print(f"PPO budget: {p['decisions']:,} decisions, {p['wall_s']:.0f} s of training ({p['discount']}), "
+                     f"training seeds {p['training_seeds']}")
 
 
 @command()
@@ -123,13 +144,24 @@ def bench(
     scenario: str = typer.Option("a", "--scenario", help="Scenario: a, b, or a path to a scenario TOML file."),
     population: Optional[int] = typer.Option(None, "--population", min=2, help="Random genomes, one full lifetime each (default: 200 in A, 2,000 in B)."),
     reference_ticks: int = typer.Option(3000, "--reference-ticks", min=100, help="Length of each reference lifetime."),
+    vector: bool = typer.Option(False, "--vector", help="Instead: decisions/s of the vector env (gym.make_vec) for 1, 64 and 1,024 worlds."),
     as_json: JsonOpt = False,
 ):
     """Kernel throughput (robot-ticks/s) on all cores and one thread, and the reference, in one run."""
-    from baldwin.bench import run_bench
+    from baldwin.bench import run_bench, run_vector_bench
     from baldwin.config import load_scenario
 
     cfg = load_scenario(scenario)
+    if vector:
+        rows = run_vector_bench(cfg)
+        if as_json:
+            print(json.dumps(rows))
+            return
+        table = Table("worlds", "steps/s", "decisions/s", "robot-ticks/s", title=f"Scenario {cfg.scenario}: vector env, random actions")
+        for row in rows:
+            table.add_row(f"{row['num_envs']:,}", f"{row['steps_per_s']:,.0f}", f"{row['decisions_per_s']:,.0f}", f"{row['robot_ticks_per_s']:,.0f}")
+        screen.print(table)
+        return
     with contextlib.nullcontext() if as_json else screen.status("benchmarking: compile, all cores, one thread, reference..."):
         result = run_bench(cfg, population=population, reference_ticks=reference_ticks)
     if as_json:
