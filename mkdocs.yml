@@ -39,6 +39,7 @@ nav:
       - Watch a lifetime: tutorials/watch.md
       - Use the Gymnasium environments: tutorials/gymnasium.md
   - How-to guides:
+      - Train and compare RL agents (SB3, CleanRL): rl.md
       - Run on a Ray cluster: ray.md
       - Resume and inspect a run directory: howto/runs.md
       - Calibrate the open constants: calibration.md
