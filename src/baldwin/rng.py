@@ -24,6 +24,11 @@ UNIT_53 = 2.0**-53
 # in how many layout numbers are drawn never shifts the action-sampling sequence.
 STREAM_ARENA = 1
 STREAM_POLICY = 2
+# Streams of the optional world features (docs/scenarios.md: noise, fault, wander), each keyed from
+# the arena stream's key by `sub_key`, so the arena and policy streams above never change.
+STREAM_NOISE = 3
+STREAM_FAULT = 4
+STREAM_WANDER = 5
 
 
 def mix64(z: int) -> int:
@@ -53,6 +58,16 @@ def derive_key(*parts: int | str) -> int:
 def stream_key(seed: int, stream: int) -> int:
     """Key of one named stream (`STREAM_ARENA`, `STREAM_POLICY`) of a simulation seed."""
     return derive_key(seed, stream)
+
+
+def sub_key(key: int, stream: int) -> int:
+    """Key of stream `stream` derived from another stream's key (the world's own option streams)."""
+    return mix64((key + GOLDEN_GAMMA + stream) & MASK64)
+
+
+def uniform_at(key: int, index: int) -> float:
+    """Draw `index` (from 0) of the stream with initial state `key`: one value of `uniforms`."""
+    return (mix64((key + (index + 1) * GOLDEN_GAMMA) & MASK64) >> 11) * UNIT_53
 
 
 def _mix64_array(z: np.ndarray) -> np.ndarray:
@@ -112,4 +127,25 @@ def next_uniform(state):
     z = (z ^ (z >> _S30)) * _MIX1_U64
     z = (z ^ (z >> _S27)) * _MIX2_U64
     z = z ^ (z >> _S31)
+    return np.float64(z >> _S11) * UNIT_53
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _mix(z):
+    z = (z ^ (z >> _S30)) * _MIX1_U64
+    z = (z ^ (z >> _S27)) * _MIX2_U64
+    return z ^ (z >> _S31)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def sub_key_nb(key, stream):
+    """`sub_key` in a kernel."""
+    return _mix(np.uint64(key) + _GAMMA_U64 + np.uint64(stream))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def uniform_at_nb(key, index):
+    """`uniform_at` in a kernel: counter-based, so a draw depends on its index only (not on how
+    many draws ran before it)."""
+    z = _mix(key + np.uint64(index + 1) * _GAMMA_U64)
     return np.float64(z >> _S11) * UNIT_53

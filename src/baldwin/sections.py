@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_validator
 
@@ -170,3 +170,60 @@ class MotionConfig(Section):
 
 
 ActionTicks = number(1, MAX_ACTION_TICKS, integer=True)
+
+
+# --- optional world features (the thesis's future work, 5): each section absent = off -----------
+
+class NoiseConfig(Section):
+    """Sensor noise (docs/scenarios.md): every reading of a tick is perturbed, or lost."""
+
+    distance_sd_m: number(0, MAX_METRES) = 0.0
+    """Standard deviation of the Gaussian error added to a perceived distance, metres (the result is
+    clamped to [0, sensor.range_m])."""
+    bearing_sd_deg: number(0, 180) = 0.0
+    """Standard deviation of the Gaussian error added to a perceived bearing, degrees."""
+    dropout_probability: number(0, 1) = 0.0
+    """Probability that a tick's whole detection is lost (nothing seen that tick)."""
+
+    @property
+    def on(self) -> bool:
+        return self.distance_sd_m > 0 or self.bearing_sd_deg > 0 or self.dropout_probability > 0
+
+
+class FaultConfig(Section):
+    """An actuator fault (docs/scenarios.md): one wheel loses a fraction of its commanded speed."""
+
+    wheel: Literal["left", "right"] = "left"
+    """The faulty wheel."""
+    speed_loss_fraction: number(0, 1) = 0.0
+    """Fraction of the commanded speed the faulty wheel loses while the fault lasts (1: it stops)."""
+    start_tick: number(0, MAX_LIFETIME_TICKS, integer=True) = 0
+    """First tick of the fault (with start_spread_ticks: its earliest tick), ticks."""
+    start_spread_ticks: number(0, MAX_LIFETIME_TICKS, integer=True) = 0
+    """The first tick is uniform in [start_tick, start_tick + start_spread_ticks], per simulation seed."""
+    duration_ticks: number(1, MAX_LIFETIME_TICKS, integer=True) | None = None
+    """Ticks until the wheel recovers; absent: it never does."""
+
+    @property
+    def on(self) -> bool:
+        return self.speed_loss_fraction > 0
+
+
+class WanderConfig(Section):
+    """Moving targets (docs/scenarios.md): every target walks at a constant speed with a random turn."""
+
+    speed_cm_s: number(0, 1000) = 0.0
+    """Walking speed of every target, cm/s."""
+    turn_deg_s: number(0, 3600) = 0.0
+    """Largest turn rate: each tick a target's heading changes by a uniform amount in
+    +-turn_deg_s / ticks_per_second, degrees per second."""
+    wall_margin_m: number(0, MAX_METRES) = 0.1
+    """Targets keep this clearance from every wall (they bounce off it), metres."""
+
+    @property
+    def on(self) -> bool:
+        return self.speed_cm_s > 0
+
+
+OPTION_SECTIONS = ("noise", "fault", "wander")
+"""The optional sections of a scenario; absent (None) they are off and not serialised."""

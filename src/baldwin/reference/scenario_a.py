@@ -15,6 +15,7 @@ from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.options import WorldOptions
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
 
@@ -56,6 +57,7 @@ class World(LifetimeClock):
         names = ["SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY", "TICKS_SEARCH", "TICKS_WAIT", "TICKS_CAPTURE",
                  "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"]
         self.counts = {name: [0] * n_phases for name in names}
+        self.options = WorldOptions(cfg, seed, self.packs)
         self.start_tick()
 
     def target_marks(self) -> list[tuple[float, float, int]]:
@@ -81,7 +83,8 @@ class World(LifetimeClock):
         return best
 
     def start_tick(self) -> None:
-        """Phase switch, reactivation and sensing at the start of self.tick."""
+        """Wandering, phase switch, reactivation and sensing at the start of self.tick."""
+        self.options.wander(self.tick, self.packs)
         phase = self.cfg.time.phase_at(self.tick)
         if phase != self.phase:
             self.phase = phase
@@ -95,6 +98,11 @@ class World(LifetimeClock):
         self.sighting = self.nearest_visible()  # hasBattery, distance and angle of Alg. 1 l.2
         recharging = self.cfg.sensor.recharging_packs_in_distance
         self.distance_sighting = self.nearest_visible(True) if recharging else self.sighting
+        if self.options.dropped(self.tick):  # [noise]: this tick's detection is lost
+            self.sighting = self.distance_sighting = None
+        else:  # one distance error for both readings (slot 1), the bearing's (slot 4)
+            self.sighting = self.options.perceived(self.tick, self.sighting, 1, 4)
+            self.distance_sighting = self.options.perceived(self.tick, self.distance_sighting, 1, 4)
 
     def observation(self) -> list[float]:
         """bias, battery / MAX, distance to the nearest pack in view / range, 1.0 if none (3.1)."""
@@ -142,7 +150,7 @@ class World(LifetimeClock):
                     forward = cfg.motion.forward_speed_cm_s / 100.0
                     v_left, v_right = forward - turn, forward + turn
                     ended = ticks >= a.capture_timeout_ticks
-            moved = self.robot.drive(cfg, v_left, v_right)
+            moved = self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
             if action == CAPTURE:
                 self.battery -= env.movement_cost_per_m * moved
             over = self.end_tick()

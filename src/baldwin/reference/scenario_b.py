@@ -13,6 +13,7 @@ from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.genome import LAYOUT_B
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.options import WorldOptions
 
 SEARCH, CAPTURE = 0, 1
 
@@ -51,6 +52,7 @@ class World(LifetimeClock):
         names = (["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS]
                  + ["PENALTY", "TICKS_SEARCH", "TICKS_CAPTURE", "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"])
         self.counts = {name: [0] * n for name in names}
+        self.options = WorldOptions(cfg, seed, self.bots)
         self.start_tick()
 
     def target_marks(self) -> list[tuple[float, float, int]]:
@@ -71,7 +73,8 @@ class World(LifetimeClock):
         return self.cfg.capture_units(self.cfg.time.phases[self.phase])
 
     def start_tick(self) -> None:
-        """Reactivation and sensing at the start of self.tick."""
+        """Wandering, reactivation and sensing at the start of self.tick."""
+        self.options.wander(self.tick, self.bots)
         for bot in self.bots:
             if not bot.active and bot.ready_tick <= self.tick:
                 bot.active = True
@@ -87,6 +90,13 @@ class World(LifetimeClock):
             best = self.nearest_of[bot.colour]
             if best is None or seen.distance < best.distance:
                 self.nearest_of[bot.colour] = seen
+        if self.options.dropped(self.tick):  # [noise]: this tick's detection is lost
+            self.nearest, self.nearest_of = None, [None, None, None]
+        else:  # each colour's reading with its own errors (distance slot 1 + c, bearing 4 + c)
+            self.nearest_of = [self.options.perceived(self.tick, seen, 1 + c, 4 + c)
+                               for c, seen in enumerate(self.nearest_of)]
+            if self.nearest is not None:
+                self.nearest = self.nearest_of[self.nearest.bot.colour]
 
     def observation(self, average_reward: float) -> list[float]:
         """bias, running average reward, 1 - d/range per colour (0 when none is in view) (3.2)."""
@@ -167,7 +177,7 @@ class World(LifetimeClock):
                     forward = cfg.motion.forward_speed_cm_s / 100.0
                     v_left, v_right = forward - turn, forward + turn
                     ended = ticks >= a.capture_timeout_ticks
-            self.robot.drive(cfg, v_left, v_right)
+            self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
             if (self.robot.x, self.robot.y) != (x0, y0):  # only a moving body can run into a ColorBot
                 self.collide(x0, y0)
             if action == CAPTURE:

@@ -31,6 +31,8 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
+                                 start_options, wander)
 from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
@@ -136,6 +138,7 @@ def new_world_a(p, arena_key):
         w.pack_x[k] = min(max(p.pack_x0[k] + dx, -p.pack_half_width_m), p.pack_half_width_m)
         w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
     place_robot(w, p, state)
+    start_options(w, p, arena_key, p.n_packs)
     enter_tick(w, p)
     sense(w, p)
     return worlds  # the caller keeps `worlds` alive while it uses the record
@@ -143,7 +146,10 @@ def new_world_a(p, arena_key):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def enter_tick(w, p):
-    """Phase switch at the start of tick w.tick: the new environment's packs all start active."""
+    """Phase switch at the start of tick w.tick: the new environment's packs all start active.
+    With [wander], every pack first takes its step of the tick."""
+    if p.wander_on and w.tick > 0:
+        wander(w, p, w.pack_x, w.pack_y, p.n_packs)
     if w.tick >= w.next_phase_tick:  # compare, not divide: an integer division costs ~10 ns a tick
         switch_phase(w, p)
         for k in range(p.n_packs):
@@ -186,6 +192,22 @@ def sense(w, p):
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
     w.seen_d2 = min(nearest_d2, recharging_d2)
+    if p.noise_on:
+        perceive_a(w, p)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def perceive_a(w, p):
+    """[noise]: the tick's readings as perceived: lost (dropout), or the distances (both inputs,
+    one error) and the bearing with this tick's errors."""
+    if detection_dropped(w, p):
+        w.nearest = -1
+        w.nearest_d2 = math.inf
+        w.seen_d2 = math.inf
+        return
+    w.nearest_d2 = noisy_d2(w, p, w.nearest_d2, 1)
+    w.seen_d2 = noisy_d2(w, p, w.seen_d2, 1)
+    draw_bearing_noise(w, p, 0, 4)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -237,15 +259,20 @@ def run_action(w, p, action):
                 w.counts[w.phase, COUNT_CAPTURED] += 1
                 ended = True
             else:  # differential steering towards the nearest visible pack
-                if k == ahead_pack:
-                    turn = p.steering_gain_m_s_per_rad * wrap_angle(ahead_angle - w.heading)
+                if k == ahead_pack and not p.wander_on:  # a wandering pack has moved since
+                    b = wrap_angle(ahead_angle - w.heading)
                 else:
-                    turn = p.steering_gain_m_s_per_rad * bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
+                    b = bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
+                if p.noise_on:
+                    b = perceived_bearing(w, 0, b)
+                turn = p.steering_gain_m_s_per_rad * b
                 v_left = p.forward_speed_m_s - turn
                 v_right = p.forward_speed_m_s + turn
                 ended = ticks_done >= p.capture_timeout_ticks
         x0 = w.x
         y0 = w.y
+        if p.fault_on:
+            v_left, v_right = faulty_wheels(w, p, v_left, v_right)
         footbot_step(w, v_left, v_right, p)
         if action == CAPTURE:  # movement cost per metre actually driven in this tick
             dx = w.x - x0

@@ -32,6 +32,8 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
+                                 start_options, wander)
 from baldwin.sim.sensing import bearing, visible_d2
 
 SEARCH, CAPTURE = 0, 1
@@ -156,6 +158,7 @@ def new_world_b(p, arena_key):
         w.bot_y[k] = p.bot_y0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
         w.bot_active[k] = 1
     place_robot(w, p, state)
+    start_options(w, p, arena_key, p.n_bots)
     w.bots_changed = True  # nothing sensed yet
     enter_tick(w, p)
     sense(w, p)
@@ -164,7 +167,11 @@ def new_world_b(p, arena_key):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def enter_tick(w, p):
-    """Phase switch at the start of tick w.tick: only the rewarded colour changes."""
+    """Phase switch at the start of tick w.tick: only the rewarded colour changes. With [wander],
+    every ColorBot first takes its step of the tick."""
+    if p.wander_on and w.tick > 0:
+        wander(w, p, w.bot_x, w.bot_y, p.n_bots)
+        w.bots_changed = True
     if w.tick >= w.next_phase_tick:
         switch_phase(w, p)
 
@@ -177,7 +184,7 @@ def sense(w, p):
     stands still (a CAPTURE penalty, a stop) and no ColorBot changes, the last readings still hold.
     """
     t, x, y = w.tick, w.x, w.y
-    if (x == w.sensed_x and y == w.sensed_y and w.heading == w.sensed_heading
+    if (not p.noise_on and x == w.sensed_x and y == w.sensed_y and w.heading == w.sensed_heading
             and not w.bots_changed and t < w.next_ready_tick):
         return
     ensure_trig(w)
@@ -208,6 +215,24 @@ def sense(w, p):
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
     w.next_ready_tick = next_ready
+    if p.noise_on:
+        perceive_b(w, p)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def perceive_b(w, p):
+    """[noise]: the tick's readings as perceived: all lost (dropout), or each colour's distance and
+    bearing with its own errors of this tick."""
+    if detection_dropped(w, p):
+        for c in range(N_COLOURS):
+            w.colour_d2[c] = math.inf
+            w.colour_nearest[c] = -1
+        w.nearest = -1
+        w.nearest_d2 = math.inf
+        return
+    for c in range(N_COLOURS):
+        w.colour_d2[c] = noisy_d2(w, p, w.colour_d2[c], 1 + c)
+        draw_bearing_noise(w, p, c, 4 + c)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -308,12 +333,17 @@ def run_action_b(w, p, action, target):
                 w.counts[w.phase, COUNT_CAPTURED + target] += 1
                 ended = True
             else:  # differential steering towards it
-                turn = p.steering_gain_m_s_per_rad * bearing(w.bot_x[k] - w.x, w.bot_y[k] - w.y, w.heading)
+                b = bearing(w.bot_x[k] - w.x, w.bot_y[k] - w.y, w.heading)
+                if p.noise_on:
+                    b = perceived_bearing(w, target, b)
+                turn = p.steering_gain_m_s_per_rad * b
                 v_left = p.forward_speed_m_s - turn
                 v_right = p.forward_speed_m_s + turn
                 ended = ticks_done >= p.capture_timeout_ticks
         x0 = w.x
         y0 = w.y
+        if p.fault_on:
+            v_left, v_right = faulty_wheels(w, p, v_left, v_right)
         footbot_step(w, v_left, v_right, p)
         if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
             push_out_of_bots(w, p, x0, y0)

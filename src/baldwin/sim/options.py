@@ -1,0 +1,177 @@
+"""The optional world features of the thesis's future work (Chapter 5), shared by both worlds:
+sensor noise, an actuator fault and wandering targets (docs/scenarios.md).
+
+Each is off unless its scenario section is present and non-zero; off, the worlds take none of the
+branches below and run bit for bit as without them. Their random numbers come from the world's own
+streams, keyed from the arena key (`rng.sub_key`), and are counter-based: the draw of tick t, slot j
+depends on (t, j) alone, so a kernel that skips sensing on some ticks and the reference that senses
+on every tick read the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from baldwin import rng
+from baldwin.sim.sensing import wrap_angle
+
+MAX_TARGETS = 32  # config MAX_PACKS == MAX_BOTS
+NOISE_SLOTS = 8  # noise draws reserved per tick: 0 dropout, 1-3 distance, 4-6 bearing (B: per colour)
+NO_TICK = 2**62
+
+OPTION_PARAM_FIELDS = [
+    ("noise_on", np.bool_),
+    ("distance_sd_m", np.float64),
+    ("bearing_sd_rad", np.float64),
+    ("dropout_probability", np.float64),
+    ("fault_on", np.bool_),
+    ("fault_right_wheel", np.bool_),
+    ("fault_keep_fraction", np.float64),  # 1 - speed_loss_fraction
+    ("fault_start_tick", np.int64),
+    ("fault_start_spread_ticks", np.int64),
+    ("fault_duration_ticks", np.int64),  # NO_TICK: permanent
+    ("wander_on", np.bool_),
+    ("wander_step_m", np.float64),  # metres per tick
+    ("wander_turn_rad", np.float64),  # largest heading change per tick
+    ("wander_x_max_m", np.float64),  # targets stay in [-max, max]
+    ("wander_y_max_m", np.float64),
+]
+
+OPTION_WORLD_FIELDS = [
+    ("noise_key", np.uint64),
+    ("bearing_noise", np.float64, (3,)),  # this tick's bearing error of each reading, rad (A: index 0)
+    ("fault_from_tick", np.int64),
+    ("fault_until_tick", np.int64),
+    ("wander_key", np.uint64),
+    ("target_heading", np.float64, (MAX_TARGETS,)),
+]
+
+
+def fill_option_params(p, cfg) -> None:
+    """Set the OPTION_PARAM_FIELDS of record `p` from a validated scenario config (absent: off)."""
+    n, f, wd = cfg.noise, cfg.fault, cfg.wander
+    if n is not None and n.on:
+        p["noise_on"] = True
+        p["distance_sd_m"] = n.distance_sd_m
+        p["bearing_sd_rad"] = math.radians(n.bearing_sd_deg)
+        p["dropout_probability"] = n.dropout_probability
+    if f is not None and f.on:
+        p["fault_on"] = True
+        p["fault_right_wheel"] = f.wheel == "right"
+        p["fault_keep_fraction"] = 1.0 - f.speed_loss_fraction
+        p["fault_start_tick"] = f.start_tick
+        p["fault_start_spread_ticks"] = f.start_spread_ticks
+        p["fault_duration_ticks"] = NO_TICK if f.duration_ticks is None else f.duration_ticks
+    if wd is not None and wd.on:
+        p["wander_on"] = True
+        p["wander_step_m"] = wd.speed_cm_s / 100.0 * cfg.time.tick_s
+        p["wander_turn_rad"] = math.radians(wd.turn_deg_s) * cfg.time.tick_s
+        p["wander_x_max_m"] = max(0.0, cfg.arena.width_m / 2 - wd.wall_margin_m)
+        p["wander_y_max_m"] = max(0.0, cfg.arena.length_m / 2 - wd.wall_margin_m)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def start_options(w, p, arena_key, n_targets):
+    """At the world's creation: the option streams' keys, the fault's window, the targets' headings."""
+    if p.noise_on:
+        w.noise_key = rng.sub_key_nb(arena_key, rng.STREAM_NOISE)
+    w.fault_from_tick = NO_TICK
+    w.fault_until_tick = NO_TICK
+    if p.fault_on:
+        start = p.fault_start_tick
+        if p.fault_start_spread_ticks > 0:
+            u = rng.uniform_at_nb(rng.sub_key_nb(arena_key, rng.STREAM_FAULT), 0)
+            start += min(np.int64(u * (p.fault_start_spread_ticks + 1)), p.fault_start_spread_ticks)
+        w.fault_from_tick = start
+        w.fault_until_tick = min(start + p.fault_duration_ticks, NO_TICK)
+    if p.wander_on:
+        w.wander_key = rng.sub_key_nb(arena_key, rng.STREAM_WANDER)
+        for k in range(n_targets):  # draws 0 .. n-1: the initial headings
+            w.target_heading[k] = (2.0 * rng.uniform_at_nb(w.wander_key, k) - 1.0) * math.pi
+
+
+# --- sensor noise ------------------------------------------------------------------------------
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def noise_normal(w, slot):
+    """A standard normal of this tick's noise slot (Box-Muller on draws 2i, 2i + 1)."""
+    i = 2 * (w.tick * NOISE_SLOTS + slot)
+    u1 = 1.0 - rng.uniform_at_nb(w.noise_key, i)
+    u2 = rng.uniform_at_nb(w.noise_key, i + 1)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def detection_dropped(w, p):
+    """Whether this tick's detection is lost (slot 0)."""
+    if p.dropout_probability <= 0.0:
+        return False
+    return rng.uniform_at_nb(w.noise_key, 2 * w.tick * NOISE_SLOTS) < p.dropout_probability
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def noisy_d2(w, p, d2, slot):
+    """A squared distance as perceived (inf stays inf): the distance plus sd N(0, 1), in [0, range]."""
+    if d2 == math.inf or p.distance_sd_m <= 0.0:
+        return d2
+    d = min(max(math.sqrt(d2) + p.distance_sd_m * noise_normal(w, slot), 0.0), p.range_m)
+    return d * d
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def draw_bearing_noise(w, p, reading, slot):
+    w.bearing_noise[reading] = p.bearing_sd_rad * noise_normal(w, slot) if p.bearing_sd_rad > 0.0 else 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def perceived_bearing(w, reading, b):
+    """A bearing (in (-pi, pi]) with this tick's error of that reading."""
+    if w.bearing_noise[reading] != 0.0:
+        return wrap_angle(b + w.bearing_noise[reading])
+    return b
+
+
+# --- actuator fault ----------------------------------------------------------------------------
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def faulty_wheels(w, p, v_left, v_right):
+    """The wheel speeds the body gets from the commanded ones this tick."""
+    if w.tick >= w.fault_from_tick and w.tick < w.fault_until_tick:
+        if p.fault_right_wheel:
+            return v_left, v_right * p.fault_keep_fraction
+        return v_left * p.fault_keep_fraction, v_right
+    return v_left, v_right
+
+
+# --- wandering targets -------------------------------------------------------------------------
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def wander(w, p, xs, ys, n_targets):
+    """At the start of tick w.tick (> 0): every target turns by a uniform amount, steps forward and
+    bounces off the walls (mirrored position and heading). Draw n_targets * tick + k turns target k."""
+    for k in range(n_targets):
+        u = rng.uniform_at_nb(w.wander_key, n_targets * w.tick + k)
+        h = wrap_angle(w.target_heading[k] + (2.0 * u - 1.0) * p.wander_turn_rad)
+        x = xs[k] + p.wander_step_m * math.cos(h)
+        y = ys[k] + p.wander_step_m * math.sin(h)
+        if x > p.wander_x_max_m:
+            x = 2.0 * p.wander_x_max_m - x
+            h = wrap_angle(math.pi - h)
+        elif x < -p.wander_x_max_m:
+            x = -2.0 * p.wander_x_max_m - x
+            h = wrap_angle(math.pi - h)
+        if y > p.wander_y_max_m:
+            y = 2.0 * p.wander_y_max_m - y
+            h = wrap_angle(-h)
+        elif y < -p.wander_y_max_m:
+            y = -2.0 * p.wander_y_max_m - y
+            h = wrap_angle(-h)
+        xs[k] = min(max(x, -p.wander_x_max_m), p.wander_x_max_m)
+        ys[k] = min(max(y, -p.wander_y_max_m), p.wander_y_max_m)
+        w.target_heading[k] = h
