@@ -34,7 +34,7 @@ def scenario_with(base: str = "a", **overrides) -> object:
         *path, key = dotted.split(".")
         node = data
         for part in path:
-            node = node[part]
+            node = node.setdefault(part, {})  # an optional section ([noise], ...) may be absent
         node[key] = value
     return scenario_from_dict(data, "test")
 

@@ -69,3 +69,21 @@ def test_non_finite_learning_is_flagged_alike():
     cfg = scenario_with(**{"reward.energy_scale_units": 1e-300})
     kernel = assert_same_lifetime(cfg, corner(5, 1.0, 10.0, 15.0), seed=3)
     assert kernel["non_finite"] and not kernel["died"]
+
+
+OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own and all together
+    {"noise.distance_sd_m": 0.05, "noise.bearing_sd_deg": 5.0, "noise.dropout_probability": 0.1},
+    {"fault.speed_loss_fraction": 0.7, "fault.start_tick": 300, "fault.start_spread_ticks": 500,
+     "fault.duration_ticks": 800},
+    {"fault.wheel": "right", "fault.speed_loss_fraction": 1.0},
+    {"wander.speed_cm_s": 3.0, "wander.turn_deg_s": 30.0},
+    {"noise.distance_sd_m": 0.1, "fault.speed_loss_fraction": 0.3, "wander.speed_cm_s": 5.0,
+     "sensor.recharging_packs_in_distance": True},
+]
+
+
+@pytest.mark.parametrize("option", OPTIONS, ids=lambda r: ",".join(f"{k}={v}" for k, v in r.items()))
+def test_every_option(option):
+    cfg = scenario_with(**option, **{"time.lifetime_ticks": 2400, "time.phase_ticks": 600})
+    for i, genome in enumerate(MANY[:12]):
+        assert_same_lifetime(cfg, genome, seed=i)

@@ -65,9 +65,19 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"actions.search_cost_per": "tick"},
     {"actions.search_ends": "after_turn"},
 ]
+OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own and all together
+    {"noise.distance_sd_m": 0.05, "noise.bearing_sd_deg": 5.0, "noise.dropout_probability": 0.1},
+    {"fault.speed_loss_fraction": 0.7, "fault.start_tick": 300, "fault.start_spread_ticks": 500,
+     "fault.duration_ticks": 800},
+    {"fault.wheel": "right", "fault.speed_loss_fraction": 1.0},
+    {"wander.speed_cm_s": 3.0, "wander.turn_deg_s": 30.0},
+    {"noise.distance_sd_m": 0.1, "fault.speed_loss_fraction": 0.3, "wander.speed_cm_s": 5.0,
+     "actions.capture_rule": "nearest"},
+]
+READINGS += OPTIONS
 
 
-@pytest.mark.parametrize("reading", READINGS, ids=lambda r: "=".join(*r.items()))
+@pytest.mark.parametrize("reading", READINGS, ids=lambda r: ",".join(f"{k}={v}" for k, v in r.items()))
 def test_every_reading(reading):
     cfg = scenario_with("b", **reading, **{"time.lifetime_ticks": 3000, "time.phase_ticks": 1000})
     for i, genome in enumerate(RANDOM[:8]):

@@ -1,0 +1,137 @@
+"""The optional world features (docs/scenarios.md: [noise], [fault], [wander]) as rules: off they
+change nothing bit for bit, on they do what they say, deterministically per seed. Their kernel /
+reference equivalence is in tests/test_equivalence_a.py and test_equivalence_b.py (OPTIONS)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from baldwin import rng
+from baldwin.errors import ConfigError
+from baldwin.evolve.genome import LAYOUT_A, LAYOUT_B
+from baldwin.config import config_digest, load_scenario
+from baldwin.sim import scenario_a, scenario_b
+from baldwin.simulate import run_population
+from conftest import scenario_with
+
+SHORT = {"time.lifetime_ticks": 2400, "time.phase_ticks": 600}
+SHORT_B = {"time.lifetime_ticks": 3000, "time.phase_ticks": 1000}
+
+
+def short(kind, **options):
+    return scenario_with(kind, **(SHORT if kind == "a" else SHORT_B), **options)
+GENOMES = {"a": LAYOUT_A.random(rng.derive_key("options", 1), 24), "b": LAYOUT_B.random(rng.derive_key("options", 2), 24)}
+
+
+def outcome(cfg):
+    r = run_population(cfg, GENOMES[cfg.scenario], np.arange(len(GENOMES[cfg.scenario])))
+    return r.ticks, r.counts, r.fitness, r.mean_energy
+
+
+def same(x, y) -> bool:
+    return all(np.array_equal(a, b) for a, b in zip(x, y))
+
+
+ZERO = [{"noise.distance_sd_m": 0.0, "noise.bearing_sd_deg": 0.0, "noise.dropout_probability": 0.0},
+        {"fault.speed_loss_fraction": 0.0, "fault.start_tick": 5}, {"wander.speed_cm_s": 0.0, "wander.turn_deg_s": 90.0}]
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+@pytest.mark.parametrize("zero", ZERO, ids=["noise", "fault", "wander"])
+def test_zero_strength_is_the_plain_world_bit_for_bit(kind, zero):
+    assert same(outcome(short(kind, **zero)), outcome(short(kind)))
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+@pytest.mark.parametrize("on", [{"noise.distance_sd_m": 0.05}, {"noise.dropout_probability": 0.2},
+                                {"fault.speed_loss_fraction": 0.5}, {"wander.speed_cm_s": 2.0}],
+                         ids=["distance", "dropout", "fault", "wander"])
+def test_an_option_on_changes_the_lives_and_repeats_per_seed(kind, on):
+    cfg = short(kind, **on)
+    first = outcome(cfg)
+    assert same(first, outcome(cfg))
+    assert not same(first, outcome(short(kind)))
+
+
+def test_absent_sections_keep_the_stored_config_and_its_hash():
+    cfg = load_scenario("a")
+    assert not {"noise", "fault", "wander"} & set(cfg.model_dump())
+    assert config_digest(cfg) == config_digest(scenario_with("a"))
+    assert "noise" in scenario_with("a", **{"noise.distance_sd_m": 0.1}).model_dump()
+
+
+@pytest.mark.parametrize("key, value", [("noise.dropout_probability", 1.5), ("noise.distance_sd_m", -0.1),
+                                        ("fault.wheel", "middle"), ("fault.speed_loss_fraction", 2),
+                                        ("fault.duration_ticks", 0), ("wander.speed_cm_s", True),
+                                        ("noise.distance_sd", 0.1)])
+def test_bad_option_values_are_refused_in_one_line(key, value):
+    with pytest.raises(ConfigError) as err:
+        scenario_with("a", **{key: value})
+    assert "\n" not in str(err.value) and key.split(".")[0] in str(err.value)
+
+
+def a_world(**options):
+    cfg = scenario_with("a", **options)
+    params = scenario_a.params_a(cfg)
+    return params, scenario_a.new_world_a(params[0], np.uint64(rng.stream_key(5, rng.STREAM_ARENA)))
+
+
+@pytest.mark.parametrize("wheel", ["left", "right"])
+def test_a_stopped_wheel_turns_the_robot_around_it(wheel):
+    """SEARCH spins on the spot; with one wheel stopped the body pivots about that wheel: the
+    heading still turns full circles and the centre stays on a circle of radius wheel_base / 2."""
+    params, worlds = a_world(**{"fault.wheel": wheel, "fault.speed_loss_fraction": 1.0})
+    plain, plain_worlds = a_world()
+    w, x0, y0 = worlds[0], worlds[0]["x"], worlds[0]["y"]
+    plain_start = (plain_worlds[0]["x"], plain_worlds[0]["y"])
+    turned, far = 0.0, 0.0
+    for _ in range(400):
+        h = w["heading"]
+        scenario_a.step_world_a(worlds, params, scenario_a.SEARCH)
+        scenario_a.step_world_a(plain_worlds, plain, scenario_a.SEARCH)
+        turned += abs(math.remainder(w["heading"] - h, 2 * math.pi))
+        far = max(far, math.hypot(w["x"] - x0, w["y"] - y0))
+    assert turned > 2 * math.pi  # it turns
+    assert 0.05 < far <= 0.14 * 1.01  # about its stopped wheel: about a wheel base from the start at most
+    assert (plain_worlds[0]["x"], plain_worlds[0]["y"]) == plain_start  # a healthy SEARCH spins on the spot
+    assert turned < 400 * 2 * 10 * math.pi / 180  # half the healthy rate (10 deg/s, 2 ticks a SEARCH)
+
+
+def test_a_fault_window_and_its_random_start_per_seed():
+    cfg = scenario_with("a", **{"fault.speed_loss_fraction": 0.5, "fault.start_tick": 100,
+                                "fault.start_spread_ticks": 1000, "fault.duration_ticks": 50})
+    params = scenario_a.params_a(cfg)
+    starts = []
+    for seed in range(20):
+        w = scenario_a.new_world_a(params[0], np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
+        assert 100 <= w["fault_from_tick"] <= 1100 and w["fault_until_tick"] == w["fault_from_tick"] + 50
+        starts.append(int(w["fault_from_tick"]))
+    assert len(set(starts)) > 10
+
+
+def test_full_dropout_blinds_the_robot():
+    """Every detection lost: WAIT always runs its 20 ticks, every CAPTURE is a penalty, no capture."""
+    r = run_population(scenario_with("a", **SHORT, **{"noise.dropout_probability": 1.0}), GENOMES["a"], np.arange(24))
+    counts = r.counts.sum(axis=(0, 1))
+    names = list(r.count_names)
+    assert counts[names.index("CAPTURED")] == 0
+    assert counts[names.index("PENALTY")] == counts[names.index("CAPTURE")]
+    waits = counts[names.index("WAIT")]
+    assert 20 * waits - 20 * len(r.ticks) <= counts[names.index("TICKS_WAIT")] <= 20 * waits  # the last may be cut short
+
+
+def test_wandering_colorbots_move_and_stay_in_the_arena():
+    cfg = scenario_with("b", **{"wander.speed_cm_s": 10.0, "wander.turn_deg_s": 60.0, "wander.wall_margin_m": 0.2})
+    params = scenario_b.params_b(cfg)
+    worlds = scenario_b.new_world_b(params[0], np.uint64(rng.stream_key(3, rng.STREAM_ARENA)))
+    w, n = worlds[0], int(params[0]["n_bots"])
+    x0 = w["bot_x"][:n].copy()
+    for _ in range(300):
+        scenario_b.step_world_b(worlds, params, scenario_b.SEARCH, 0)
+    moved = np.abs(w["bot_x"][:n] - x0)
+    assert moved.min() > 0.0 and moved.max() > 0.1
+    assert np.all(np.abs(w["bot_x"][:n]) <= cfg.arena.width_m / 2 - 0.2)
+    assert np.all(np.abs(w["bot_y"][:n]) <= cfg.arena.length_m / 2 - 0.2)
