@@ -135,3 +135,14 @@ def test_wandering_colorbots_move_and_stay_in_the_arena():
     assert moved.min() > 0.0 and moved.max() > 0.1
     assert np.all(np.abs(w["bot_x"][:n]) <= cfg.arena.width_m / 2 - 0.2)
     assert np.all(np.abs(w["bot_y"][:n]) <= cfg.arena.length_m / 2 - 0.2)
+
+
+def test_bench_reports_the_cost_of_each_option():
+    from baldwin.bench import run_option_bench
+    from baldwin.errors import BaldwinError
+
+    costs = run_option_bench(load_scenario("a"), {"a_noise": load_scenario("a_noise")}, population=4, repeats=1)
+    assert costs[0].option == "a_noise" and costs[0].kernel_ticks_per_s > 0
+    assert costs[0].relative_throughput == pytest.approx(costs[0].kernel_ticks_per_s / costs[0].plain_ticks_per_s)
+    with pytest.raises(BaldwinError, match="Scenario B task"):
+        run_option_bench(load_scenario("a"), {"b_moving": load_scenario("b_moving")}, population=4)

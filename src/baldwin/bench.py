@@ -14,6 +14,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import ScenarioConfig
+from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
 from baldwin.simulate import layout_for, require_lifetimes, run_population
 
@@ -50,14 +51,19 @@ DEFAULT_POPULATION = {"a": 200, "b": 2000}
 """Random Scenario B learners die within a few thousand ticks: more of them give a measurable run."""
 
 
+def _bench_population(cfg: ScenarioConfig, population: int | None, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(genomes, seeds) of a benchmark: random genomes (Table 4.5 ranges), one simulation seed each."""
+    population = population or DEFAULT_POPULATION[cfg.scenario]
+    require_lifetimes(cfg, population, f"a benchmark of --population {population:,}", "benchmark fewer genomes")
+    genomes = layout_for(cfg).random(rng.derive_key("bench", seed), population)
+    return genomes, np.arange(seed, seed + population)
+
+
 def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_lifetimes: int = 4,
               reference_ticks: int = 3000, repeats: int = 9, seed: int = 0) -> BenchResult:
     """Random genomes (Table 4.5 ranges), each on its own simulation seed, full lifetimes."""
-    population = population or DEFAULT_POPULATION[cfg.scenario]
-    require_lifetimes(cfg, population, f"a benchmark of --population {population:,}", "benchmark fewer genomes")
-    layout = layout_for(cfg)
-    genomes = layout.random(rng.derive_key("bench", seed), population)
-    seeds = np.arange(seed, seed + population)
+    genomes, seeds = _bench_population(cfg, population, seed)
+    population = len(seeds)
 
     start = time.perf_counter()
     run_population(cfg, genomes[:2], seeds[:2], parallel=True)
@@ -91,3 +97,38 @@ def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_life
         kernel_ticks=kernel_ticks,
         reference_ticks=ref_ticks,
     )
+
+
+@dataclass
+class OptionCost:
+    """Throughput of a scenario with an optional world feature on (docs/scenarios.md) beside the same
+    population in the plain scenario, both on all cores, timed alternately (best of each)."""
+
+    option: str
+    kernel_ticks_per_s: float
+    plain_ticks_per_s: float
+    relative_throughput: float  # option / plain
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def run_option_bench(plain: ScenarioConfig, options: dict[str, ScenarioConfig], population: int | None = None,
+                     repeats: int = 5, seed: int = 0) -> list[OptionCost]:
+    """The cost of each option: the plain scenario and the option's timed in turn, `repeats` times."""
+    genomes, seeds = _bench_population(plain, population, seed)
+    costs = []
+    for name, cfg in options.items():
+        if cfg.scenario != plain.scenario:
+            raise BaldwinError(f"--option {name} is a Scenario {cfg.scenario.upper()} task: compare it with "
+                               f"--scenario {cfg.scenario}")
+        run_population(cfg, genomes[:2], seeds[:2])  # compile
+        best = {"plain": (float("inf"), 0), "option": (float("inf"), 0)}
+        for _ in range(repeats):
+            for key, c in (("plain", plain), ("option", cfg)):
+                start = time.perf_counter()
+                ticks = int(run_population(c, genomes, seeds).ticks.sum())
+                best[key] = min(best[key], (time.perf_counter() - start, ticks))
+        rate = {key: ticks / t for key, (t, ticks) in best.items()}
+        costs.append(OptionCost(name, rate["option"], rate["plain"], rate["option"] / rate["plain"]))
+    return costs

@@ -123,17 +123,23 @@ def bench(
     scenario: str = typer.Option("a", "--scenario", help="Scenario: a, b, or a path to a scenario TOML file."),
     population: Optional[int] = typer.Option(None, "--population", min=2, help="Random genomes, one full lifetime each (default: 200 in A, 2,000 in B)."),
     reference_ticks: int = typer.Option(3000, "--reference-ticks", min=100, help="Length of each reference lifetime."),
+    option: Optional[list[str]] = typer.Option(None, "--option", help="A task with an optional world feature (noise, fault, wander; e.g. a_noise): its throughput beside --scenario's, timed in turn. Repeatable."),
     as_json: JsonOpt = False,
 ):
     """Kernel throughput (robot-ticks/s) on all cores and one thread, and the reference, in one run."""
-    from baldwin.bench import run_bench
+    from baldwin.bench import run_bench, run_option_bench
     from baldwin.config import load_scenario
 
     cfg = load_scenario(scenario)
+    options = {name: load_scenario(name) for name in option or []}
     with contextlib.nullcontext() if as_json else screen.status("benchmarking: compile, all cores, one thread, reference..."):
         result = run_bench(cfg, population=population, reference_ticks=reference_ticks)
+        costs = run_option_bench(cfg, options, population=population) if options else []
     if as_json:
-        print(json.dumps(result.to_dict()))
+        record = result.to_dict()
+        if costs:
+            record["options"] = [c.to_dict() for c in costs]
+        print(json.dumps(record))
         return
     table = Table("measure", "robot-ticks/s", "ratio", title=f"Scenario {cfg.scenario}: {result.population} random genomes")
     table.add_row(f"kernel, {result.threads} threads", f"{result.kernel_ticks_per_s:,.0f}", f"{result.speedup_vs_reference:,.0f}x reference")
@@ -141,6 +147,12 @@ def bench(
     table.add_row(f"reference ({reference_ticks} ticks each)", f"{result.reference_ticks_per_s:,.0f}", "1x")
     screen.print(table)
     screen.print(f"compile (excluded): {result.compile_s:.1f} s")
+    if costs:
+        table = Table("option", "robot-ticks/s", "plain", "relative", title="optional world features, all cores, timed in turn")
+        for c in costs:
+            table.add_row(escape(c.option), f"{c.kernel_ticks_per_s:,.0f}", f"{c.plain_ticks_per_s:,.0f}",
+                          f"{c.relative_throughput:.2f}")
+        screen.print(table)
 
 
 @command()
