@@ -29,7 +29,7 @@ from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is wh
     MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
     Metres, Coordinate, Speed, Name, Section,
     TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
-    BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, OPTION_SECTIONS,
+    BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, OptionalFeatures,
 )
 
 if sys.version_info >= (3, 11):
@@ -98,7 +98,7 @@ class RewardConfig(Section):
     """The critic's reward is the battery change over an action divided by this, units."""
 
 
-class ScenarioBase(Section):
+class ScenarioBase(OptionalFeatures):
     """The sections both scenarios have; each adds its actions, environments and targets."""
 
     time: TimeConfig
@@ -107,16 +107,6 @@ class ScenarioBase(Section):
     sensor: SensorConfig
     battery: BatteryConfig
     motion: MotionConfig
-    noise: NoiseConfig | None = None
-    fault: FaultConfig | None = None
-    wander: WanderConfig | None = None
-
-    @model_serializer(mode="wrap")
-    def _without_absent_options(self, handler) -> dict:
-        # a scenario without an optional section serialises as before the options existed, so the
-        # stored config (and its hash) of every existing scenario is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k in OPTION_SECTIONS and v is None)}
 
     @model_validator(mode="before")
     @classmethod

@@ -8,7 +8,8 @@ import bisect
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_serializer,
+                      model_validator)
 
 from baldwin.errors import brief
 from baldwin.ranges import number
@@ -227,3 +228,18 @@ class WanderConfig(Section):
 
 OPTION_SECTIONS = ("noise", "fault", "wander")
 """The optional sections of a scenario; absent (None) they are off and not serialised."""
+
+
+class OptionalFeatures(Section):
+    """The optional sections every scenario may have (the base of a scenario's config)."""
+
+    noise: NoiseConfig | None = None
+    fault: FaultConfig | None = None
+    wander: WanderConfig | None = None
+
+    @model_serializer(mode="wrap")
+    def _without_absent_options(self, handler) -> dict:
+        # a scenario without an optional section serialises as before the options existed, so the
+        # stored config (and its hash) of every existing scenario is unchanged
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k in OPTION_SECTIONS and v is None)}
