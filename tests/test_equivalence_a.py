@@ -79,6 +79,11 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
     {"wander.speed_cm_s": 3.0, "wander.turn_deg_s": 30.0},
     {"noise.distance_sd_m": 0.1, "fault.speed_loss_fraction": 0.3, "wander.speed_cm_s": 5.0,
      "sensor.recharging_packs_in_distance": True},
+    {"obstacles.walls": [{"x0_m": -0.9, "y0_m": 0.0, "x1_m": 0.9, "y1_m": 0.0},
+                         {"x0_m": 0.3, "y0_m": -1.0, "x1_m": 0.3, "y1_m": -0.2}],
+     "obstacles.discs": [{"x_m": -0.625, "y_m": 0.875, "radius_m": 0.15}, {"x_m": 0.625, "y_m": 0.875, "radius_m": 0.15}]},
+    {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.5}], "obstacles.occlude_sensor": False,
+     "wander.speed_cm_s": 4.0, "sensor.recharging_packs_in_distance": True},
 ]
 
 

@@ -73,6 +73,11 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
     {"wander.speed_cm_s": 3.0, "wander.turn_deg_s": 30.0},
     {"noise.distance_sd_m": 0.1, "fault.speed_loss_fraction": 0.3, "wander.speed_cm_s": 5.0,
      "actions.capture_rule": "nearest"},
+    {"obstacles.walls": [{"x0_m": -1.0, "y0_m": 0.9, "x1_m": 1.0, "y1_m": 0.9},
+                         {"x0_m": 0.9, "y0_m": -1.0, "x1_m": 0.9, "y1_m": 0.5}],
+     "obstacles.discs": [{"x_m": -0.9, "y_m": -0.9, "radius_m": 0.2}, {"x_m": 0.0, "y_m": 0.0, "radius_m": 0.1}]},
+    {"obstacles.discs": [{"x_m": 1.0, "y_m": 0.0, "radius_m": 0.2}], "obstacles.occlude_sensor": False,
+     "wander.speed_cm_s": 4.0},
 ]
 READINGS += OPTIONS
 

@@ -36,19 +36,21 @@ def same(x, y) -> bool:
 
 
 ZERO = [{"noise.distance_sd_m": 0.0, "noise.bearing_sd_deg": 0.0, "noise.dropout_probability": 0.0},
-        {"fault.speed_loss_fraction": 0.0, "fault.start_tick": 5}, {"wander.speed_cm_s": 0.0, "wander.turn_deg_s": 90.0}]
+        {"fault.speed_loss_fraction": 0.0, "fault.start_tick": 5}, {"wander.speed_cm_s": 0.0, "wander.turn_deg_s": 90.0},
+        {"obstacles.discs": [], "obstacles.walls": [], "obstacles.occlude_sensor": True}]
 
 
 @pytest.mark.parametrize("kind", ["a", "b"])
-@pytest.mark.parametrize("zero", ZERO, ids=["noise", "fault", "wander"])
+@pytest.mark.parametrize("zero", ZERO, ids=["noise", "fault", "wander", "obstacles"])
 def test_zero_strength_is_the_plain_world_bit_for_bit(kind, zero):
     assert same(outcome(short(kind, **zero)), outcome(short(kind)))
 
 
 @pytest.mark.parametrize("kind", ["a", "b"])
 @pytest.mark.parametrize("on", [{"noise.distance_sd_m": 0.05}, {"noise.dropout_probability": 0.2},
-                                {"fault.speed_loss_fraction": 0.5}, {"wander.speed_cm_s": 2.0}],
-                         ids=["distance", "dropout", "fault", "wander"])
+                                {"fault.speed_loss_fraction": 0.5}, {"wander.speed_cm_s": 2.0},
+                                {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.4}]}],
+                         ids=["distance", "dropout", "fault", "wander", "obstacles"])
 def test_an_option_on_changes_the_lives_and_repeats_per_seed(kind, on):
     cfg = short(kind, **on)
     first = outcome(cfg)
@@ -146,3 +148,47 @@ def test_bench_reports_the_cost_of_each_option():
     assert costs[0].relative_throughput == pytest.approx(costs[0].kernel_ticks_per_s / costs[0].plain_ticks_per_s)
     with pytest.raises(BaldwinError, match="Scenario B task"):
         run_option_bench(load_scenario("a"), {"b_moving": load_scenario("b_moving")}, population=4)
+
+
+WALL = {"x0_m": -0.9, "y0_m": 0.0, "x1_m": 0.9, "y1_m": 0.0}
+
+
+@pytest.mark.parametrize("occlude", [True, False])
+def test_a_wall_hides_the_pack_behind_it(occlude):
+    from baldwin.reference.scenario_a import World
+
+    world = World(scenario_with("a", **{"obstacles.walls": [WALL], "obstacles.occlude_sensor": occlude}), 1)
+    for i, pack in enumerate(world.packs):
+        pack.x, pack.y = (0.0, 0.6) if i == 0 else (1.2, -1.7)  # one pack ahead, the others out of view
+    world.robot.x, world.robot.y, world.robot.heading = 0.0, -0.6, math.pi / 2
+    world.start_tick()
+    assert (world.sighting is None) == occlude
+
+
+class Track:
+    def __init__(self):
+        self.poses = []
+
+    def tick(self, world):
+        self.poses.append((world.robot.x, world.robot.y))
+
+
+def test_the_body_never_enters_an_obstacle_and_stops_at_contact():
+    """CAPTURE towards a pack behind a disc that does not hide it: the robot drives into the disc,
+    is held at contact (until the steering slides it round) and never overlaps it."""
+    from baldwin.reference.scenario_a import CAPTURE, World
+
+    cfg = scenario_with("a", **{"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.2}],
+                                "obstacles.occlude_sensor": False})
+    world = World(cfg, 1)
+    for i, pack in enumerate(world.packs):
+        pack.x, pack.y = (0.0, 0.6) if i == 0 else (1.2, -1.7)
+    world.robot.x, world.robot.y, world.robot.heading = 0.0, -0.6, math.pi / 2
+    world.start_tick()
+    world.recorder = track = Track()
+    for _ in range(3):
+        world.run_action(CAPTURE)
+    contact = 0.2 + cfg.physics.body_radius_m
+    distances = [math.hypot(x, y) for x, y in track.poses]
+    assert len(distances) > 100 and min(distances) >= contact - 1e-9
+    assert sum(abs(d - contact) < 1e-6 for d in distances) > 100  # pressed against it for a CAPTURE's length

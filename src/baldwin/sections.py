@@ -226,7 +226,40 @@ class WanderConfig(Section):
         return self.speed_cm_s > 0
 
 
-OPTION_SECTIONS = ("noise", "fault", "wander")
+MAX_DISCS = 16
+MAX_WALLS = 32
+
+
+class DiscObstacle(Section):
+    x_m: Coordinate
+    y_m: Coordinate
+    radius_m: Metres
+    """Radius of the disc, metres."""
+
+
+class WallObstacle(Section):
+    """A wall segment from (x0_m, y0_m) to (x1_m, y1_m), metres, of no thickness."""
+
+    x0_m: Coordinate
+    y0_m: Coordinate
+    x1_m: Coordinate
+    y1_m: Coordinate
+
+
+class ObstaclesConfig(Section):
+    """Static obstacles (docs/scenarios.md): they stop the learner and may hide targets."""
+
+    discs: list[DiscObstacle] = Field(default=[], max_length=MAX_DISCS)
+    walls: list[WallObstacle] = Field(default=[], max_length=MAX_WALLS)
+    occlude_sensor: StrictBool = True
+    """Whether an obstacle between the robot and a target hides the target."""
+
+    @property
+    def on(self) -> bool:
+        return bool(self.discs or self.walls)
+
+
+OPTION_SECTIONS = ("noise", "fault", "wander", "obstacles")
 """The optional sections of a scenario; absent (None) they are off and not serialised."""
 
 
@@ -236,6 +269,7 @@ class OptionalFeatures(Section):
     noise: NoiseConfig | None = None
     fault: FaultConfig | None = None
     wander: WanderConfig | None = None
+    obstacles: ObstaclesConfig | None = None
 
     @model_serializer(mode="wrap")
     def _without_absent_options(self, handler) -> dict:

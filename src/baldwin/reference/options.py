@@ -12,6 +12,7 @@ import math
 
 from baldwin import rng
 from baldwin.reference.common import wrap_angle
+from baldwin.reference.obstacles import Obstacles
 
 NOISE_SLOTS = 8
 
@@ -35,6 +36,7 @@ class WorldOptions:
                 start += min(int(u * (spread + 1)), spread)
             end = start + self.fault.duration_ticks if self.fault.duration_ticks is not None else math.inf
             self.fault_ticks = (start, end)
+        self.obstacles = Obstacles(cfg)
         self.wander_key = rng.sub_key(arena_key, rng.STREAM_WANDER)
         self.headings = [(2.0 * rng.uniform_at(self.wander_key, k) - 1.0) * math.pi for k in range(len(targets))]
 

@@ -78,6 +78,8 @@ class World(LifetimeClock):
         for pack in self.packs:
             seen = pack.active or (recharging_too and self.env in pack.envs)
             reading = self.robot.sees(pack.x, pack.y, self.cfg) if seen else None
+            if reading is not None and self.options.obstacles.hides(self.robot.x, self.robot.y, pack.x, pack.y):
+                reading = None  # [obstacles]: hidden behind one
             if reading is not None and (best is None or reading[0] < best.distance):
                 best = Sighting(pack, *reading)
         return best
@@ -150,7 +152,12 @@ class World(LifetimeClock):
                     forward = cfg.motion.forward_speed_cm_s / 100.0
                     v_left, v_right = forward - turn, forward + turn
                     ended = ticks >= a.capture_timeout_ticks
+            x0, y0 = self.robot.x, self.robot.y
             moved = self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
+            if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
+                self.options.obstacles.collide(self.robot, x0, y0)
+                dx, dy = self.robot.x - x0, self.robot.y - y0
+                moved = math.sqrt(dx * dx + dy * dy)
             if action == CAPTURE:
                 self.battery -= env.movement_cost_per_m * moved
             over = self.end_tick()

@@ -82,6 +82,8 @@ class World(LifetimeClock):
         self.nearest_of = [None, None, None]
         for bot in self.bots:
             reading = self.robot.sees(bot.x, bot.y, self.cfg) if bot.active else None
+            if reading is not None and self.options.obstacles.hides(self.robot.x, self.robot.y, bot.x, bot.y):
+                reading = None  # [obstacles]: hidden behind one
             if reading is None:
                 continue
             seen = Sighting(bot, *reading)
@@ -180,6 +182,8 @@ class World(LifetimeClock):
             self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
             if (self.robot.x, self.robot.y) != (x0, y0):  # only a moving body can run into a ColorBot
                 self.collide(x0, y0)
+            if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
+                self.options.obstacles.collide(self.robot, x0, y0)
             if action == CAPTURE:
                 dx, dy = self.robot.x - x0, self.robot.y - y0
                 cost = a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)

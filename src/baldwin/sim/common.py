@@ -15,6 +15,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import MAX_PHASES
+from baldwin.sim.obstacles import OBSTACLE_PARAM_FIELDS, fill_obstacle_params
 from baldwin.sim.options import OPTION_PARAM_FIELDS, OPTION_WORLD_FIELDS, fill_option_params
 
 BETA_ZONE_NAMES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
@@ -69,7 +70,7 @@ COMMON_PARAM_FIELDS = [  # kernel units: m, m/s, s, ticks, energy units
     ("start_y_min_m", np.float64),
     ("start_y_max_m", np.float64),
     ("reward_scale", np.float64),
-] + OPTION_PARAM_FIELDS
+] + OPTION_PARAM_FIELDS + OBSTACLE_PARAM_FIELDS
 
 
 def fill_common_params(p, cfg, start_half_width_m: float, start_half_length_m: float) -> None:
@@ -103,6 +104,7 @@ def fill_common_params(p, cfg, start_half_width_m: float, start_half_length_m: f
     p["start_y_min_m"], p["start_y_max_m"] = -start_half_length_m, start_half_length_m
     p["reward_scale"] = cfg.reward.energy_scale_units
     fill_option_params(p, cfg)
+    fill_obstacle_params(p, cfg)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -31,6 +31,7 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
 from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
@@ -181,11 +182,15 @@ def sense(w, p):
             if w.pack_ready_tick[k] > t:
                 if p.recharging_in_distance:
                     d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
+                    if p.occlude and d2 >= 0.0 and sight_blocked(p, x, y, w.pack_x[k], w.pack_y[k]):
+                        d2 = -1.0
                     if d2 >= 0.0 and d2 < recharging_d2:
                         recharging_d2 = d2
                 continue
             w.pack_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
+        if p.occlude and d2 >= 0.0 and sight_blocked(p, x, y, w.pack_x[k], w.pack_y[k]):
+            d2 = -1.0  # [obstacles]: hidden behind one
         if d2 >= 0.0 and d2 < nearest_d2:
             nearest = k
             nearest_d2 = d2
@@ -274,6 +279,8 @@ def run_action(w, p, action):
         if p.fault_on:
             v_left, v_right = faulty_wheels(w, p, v_left, v_right)
         footbot_step(w, v_left, v_right, p)
+        if p.obstacles_on and (w.x != x0 or w.y != y0):
+            push_out_of_obstacles(w, p, x0, y0)
         if action == CAPTURE:  # movement cost per metre actually driven in this tick
             dx = w.x - x0
             dy = w.y - y0

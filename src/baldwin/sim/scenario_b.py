@@ -32,6 +32,7 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
 from baldwin.sim.sensing import bearing, visible_d2
@@ -204,6 +205,8 @@ def sense(w, p):
                 continue
             w.bot_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.bot_x[k] - x, w.bot_y[k] - y, cos_h, sin_h, p.range_sq, p.cone_cos_sq)
+        if p.occlude and d2 >= 0.0 and sight_blocked(p, x, y, w.bot_x[k], w.bot_y[k]):
+            d2 = -1.0  # [obstacles]: hidden behind one
         if d2 >= 0.0:
             c = p.bot_colour[k]
             if d2 < w.colour_d2[c]:
@@ -347,6 +350,8 @@ def run_action_b(w, p, action, target):
         footbot_step(w, v_left, v_right, p)
         if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
             push_out_of_bots(w, p, x0, y0)
+        if p.obstacles_on and (w.x != x0 or w.y != y0):
+            push_out_of_obstacles(w, p, x0, y0)
         if action == CAPTURE:  # movement cost per metre actually driven in this tick
             dx = w.x - x0
             dy = w.y - y0
