@@ -65,9 +65,24 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"actions.search_cost_per": "tick"},
     {"actions.search_ends": "after_turn"},
 ]
+OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own and all together
+    {"noise.distance_sd_m": 0.05, "noise.bearing_sd_deg": 5.0, "noise.dropout_probability": 0.1},
+    {"fault.speed_loss_fraction": 0.7, "fault.start_tick": 300, "fault.start_spread_ticks": 500,
+     "fault.duration_ticks": 800},
+    {"fault.wheel": "right", "fault.speed_loss_fraction": 1.0},
+    {"wander.speed_cm_s": 3.0, "wander.turn_deg_s": 30.0},
+    {"noise.distance_sd_m": 0.1, "fault.speed_loss_fraction": 0.3, "wander.speed_cm_s": 5.0,
+     "actions.capture_rule": "nearest"},
+    {"obstacles.walls": [{"x0_m": -1.0, "y0_m": 0.9, "x1_m": 1.0, "y1_m": 0.9},
+                         {"x0_m": 0.9, "y0_m": -1.0, "x1_m": 0.9, "y1_m": 0.5}],
+     "obstacles.discs": [{"x_m": -0.9, "y_m": -0.9, "radius_m": 0.2}, {"x_m": 0.0, "y_m": 0.0, "radius_m": 0.1}]},
+    {"obstacles.discs": [{"x_m": 1.0, "y_m": 0.0, "radius_m": 0.2}], "obstacles.occlude_sensor": False,
+     "wander.speed_cm_s": 4.0},
+]
+READINGS += OPTIONS
 
 
-@pytest.mark.parametrize("reading", READINGS, ids=lambda r: "=".join(*r.items()))
+@pytest.mark.parametrize("reading", READINGS, ids=lambda r: ",".join(f"{k}={v}" for k, v in r.items()))
 def test_every_reading(reading):
     cfg = scenario_with("b", **reading, **{"time.lifetime_ticks": 3000, "time.phase_ticks": 1000})
     for i, genome in enumerate(RANDOM[:8]):

@@ -29,7 +29,7 @@ from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is wh
     MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
     Metres, Coordinate, Speed, Name, Section,
     TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
-    BatteryConfig, MotionConfig, ActionTicks,
+    BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, OptionalFeatures,
 )
 
 if sys.version_info >= (3, 11):
@@ -98,7 +98,7 @@ class RewardConfig(Section):
     """The critic's reward is the battery change over an action divided by this, units."""
 
 
-class ScenarioBase(Section):
+class ScenarioBase(OptionalFeatures):
     """The sections both scenarios have; each adds its actions, environments and targets."""
 
     time: TimeConfig

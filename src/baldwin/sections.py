@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import bisect
 import math
-from typing import Annotated
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_serializer,
+                      model_validator)
 
 from baldwin.errors import brief
 from baldwin.ranges import number
@@ -170,3 +171,109 @@ class MotionConfig(Section):
 
 
 ActionTicks = number(1, MAX_ACTION_TICKS, integer=True)
+
+
+# --- optional world features (the thesis's future work, 5): each section absent = off -----------
+
+class NoiseConfig(Section):
+    """Sensor noise (docs/scenarios.md): every reading of a tick is perturbed, or lost."""
+
+    distance_sd_m: number(0, MAX_METRES) = 0.0
+    """Standard deviation of the Gaussian error added to a perceived distance, metres (the result is
+    clamped to [0, sensor.range_m])."""
+    bearing_sd_deg: number(0, 180) = 0.0
+    """Standard deviation of the Gaussian error added to a perceived bearing, degrees."""
+    dropout_probability: number(0, 1) = 0.0
+    """Probability that a tick's whole detection is lost (nothing seen that tick)."""
+
+    @property
+    def on(self) -> bool:
+        return self.distance_sd_m > 0 or self.bearing_sd_deg > 0 or self.dropout_probability > 0
+
+
+class FaultConfig(Section):
+    """An actuator fault (docs/scenarios.md): one wheel loses a fraction of its commanded speed."""
+
+    wheel: Literal["left", "right"] = "left"
+    """The faulty wheel."""
+    speed_loss_fraction: number(0, 1) = 0.0
+    """Fraction of the commanded speed the faulty wheel loses while the fault lasts (1: it stops)."""
+    start_tick: number(0, MAX_LIFETIME_TICKS, integer=True) = 0
+    """First tick of the fault (with start_spread_ticks: its earliest tick), ticks."""
+    start_spread_ticks: number(0, MAX_LIFETIME_TICKS, integer=True) = 0
+    """The first tick is uniform in [start_tick, start_tick + start_spread_ticks], per simulation seed."""
+    duration_ticks: number(1, MAX_LIFETIME_TICKS, integer=True) | None = None
+    """Ticks until the wheel recovers; absent: it never does."""
+
+    @property
+    def on(self) -> bool:
+        return self.speed_loss_fraction > 0
+
+
+class WanderConfig(Section):
+    """Moving targets (docs/scenarios.md): every target walks at a constant speed with a random turn."""
+
+    speed_cm_s: number(0, 1000) = 0.0
+    """Walking speed of every target, cm/s."""
+    turn_deg_s: number(0, 3600) = 0.0
+    """Largest turn rate: each tick a target's heading changes by a uniform amount in
+    +-turn_deg_s / ticks_per_second, degrees per second."""
+    wall_margin_m: number(0, MAX_METRES) = 0.1
+    """Targets keep this clearance from every wall (they bounce off it), metres."""
+
+    @property
+    def on(self) -> bool:
+        return self.speed_cm_s > 0
+
+
+MAX_DISCS = 16
+MAX_WALLS = 32
+
+
+class DiscObstacle(Section):
+    x_m: Coordinate
+    y_m: Coordinate
+    radius_m: Metres
+    """Radius of the disc, metres."""
+
+
+class WallObstacle(Section):
+    """A wall segment from (x0_m, y0_m) to (x1_m, y1_m), metres, of no thickness."""
+
+    x0_m: Coordinate
+    y0_m: Coordinate
+    x1_m: Coordinate
+    y1_m: Coordinate
+
+
+class ObstaclesConfig(Section):
+    """Static obstacles (docs/scenarios.md): they stop the learner and may hide targets."""
+
+    discs: list[DiscObstacle] = Field(default=[], max_length=MAX_DISCS)
+    walls: list[WallObstacle] = Field(default=[], max_length=MAX_WALLS)
+    occlude_sensor: StrictBool = True
+    """Whether an obstacle between the robot and a target hides the target."""
+
+    @property
+    def on(self) -> bool:
+        return bool(self.discs or self.walls)
+
+
+OPTION_SECTIONS = ("noise", "fault", "wander", "obstacles")
+"""The optional sections of a scenario; absent (None) they are off and not serialised."""
+
+
+class OptionalFeatures(Section):
+    """The optional sections every scenario may have (the base of a scenario's config)."""
+
+    noise: NoiseConfig | None = None
+    fault: FaultConfig | None = None
+    wander: WanderConfig | None = None
+    obstacles: ObstaclesConfig | None = None
+
+    @model_serializer(mode="wrap")
+    def _without_absent_options(self, handler) -> dict:
+        # a scenario without an optional section serialises as before the options existed, so the
+        # stored config (and its hash) of every existing scenario is unchanged
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k in OPTION_SECTIONS and v is None)}
