@@ -55,3 +55,4 @@ nav:
       - The thesis in two pages: explanation/thesis.md
       - What the project adds: explanation/beyond.md
       - Results of a full reproduction: explanation/results.md
+      - "The future work, built and measured": future-work.md
