@@ -36,12 +36,18 @@ def test_random_genomes_whole_lifetimes(cfg_a, i):
 MANY = LAYOUT_A.random(rng.derive_key("equivalence", 2), 40)
 
 
-@pytest.mark.parametrize("recharging_in_distance", [True, False])
-def test_many_seeds_short_lifetimes(recharging_in_distance):
+RANDOM_POSITIONS = {"min_spacing_m": 0.4, "wall_clearance_m": 0.2, "max_attempts": 1000}
+CROWDED = {"min_spacing_m": 1.0, "wall_clearance_m": 0.1, "max_attempts": 3}  # the best-spaced fallback
+
+
+@pytest.mark.parametrize("recharging_in_distance, random_positions",
+                         [(True, None), (False, None), (False, RANDOM_POSITIONS), (True, CROWDED)])
+def test_many_seeds_short_lifetimes(recharging_in_distance, random_positions):
     """Four phases of 600 ticks: every rule fires quickly, across 40 genomes and seeds, with the
-    distance input seeing recharging packs or not."""
+    distance input seeing recharging packs or not, and the packs jittered or drawn afresh."""
     cfg = scenario_with(**{"time.lifetime_ticks": 2400, "time.phase_ticks": 600,
-                           "sensor.recharging_packs_in_distance": recharging_in_distance})
+                           "sensor.recharging_packs_in_distance": recharging_in_distance,
+                           **({"packs.random_positions": random_positions} if random_positions else {})})
     for i, genome in enumerate(MANY):
         assert_same_lifetime(cfg, genome, seed=i)
 

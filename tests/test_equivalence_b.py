@@ -64,10 +64,12 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"reward.mode": "outcome"},
     {"actions.search_cost_per": "tick"},
     {"actions.search_ends": "after_turn"},
+    {"bots.random_positions": {"min_spacing_m": 0.5, "wall_clearance_m": 0.25, "max_attempts": 1000}},
+    {"bots.random_positions": {"min_spacing_m": 1.2, "wall_clearance_m": 0.25, "max_attempts": 2}},  # fallback
 ]
 
 
-@pytest.mark.parametrize("reading", READINGS, ids=lambda r: "=".join(*r.items()))
+@pytest.mark.parametrize("reading", READINGS, ids=lambda r: "=".join(map(str, *r.items())))
 def test_every_reading(reading):
     cfg = scenario_with("b", **reading, **{"time.lifetime_ticks": 3000, "time.phase_ticks": 1000})
     for i, genome in enumerate(RANDOM[:8]):

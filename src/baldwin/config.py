@@ -29,7 +29,7 @@ from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is wh
     MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
     Metres, Coordinate, Speed, Name, Section,
     TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
-    BatteryConfig, MotionConfig, ActionTicks,
+    BatteryConfig, MotionConfig, ActionTicks, RandomPositions, Targets,
 )
 
 if sys.version_info >= (3, 11):
@@ -78,7 +78,7 @@ class PackPlacement(Section):
         return (self.env,) if isinstance(self.env, str) else tuple(self.env)
 
 
-class PacksConfig(Section):
+class PacksConfig(Targets):
     capture_radius_m: Metres
     """Centre-to-centre distance at which a CAPTURE takes the pack, metres."""
     capture_gain_units: NonNegative
@@ -148,6 +148,10 @@ class ScenarioBase(Section):
             if abs(spot.x_m) > half_w or abs(spot.y_m) > half_l:
                 raise ValueError(f"{what}[{i}] lies outside the {self.arena.width_m} x {self.arena.length_m} m arena")
 
+    def _check_random_positions(self, targets, what: str) -> None:
+        if targets.random_positions is not None:
+            targets.random_positions.check_feasible(self.arena.width_m, self.arena.length_m, len(targets.layout), what)
+
     @property
     def env_names(self) -> list[str]:
         """Environments in first-appearance order; their index is the kernel's env id."""
@@ -167,6 +171,7 @@ class ScenarioAConfig(ScenarioBase):
     def _consistent(self) -> ScenarioAConfig:
         self._check_phases(self.envs)
         self._check_inside_arena(self.packs.layout, "packs.layout")
+        self._check_random_positions(self.packs, "packs.random_positions")
         for i, pack in enumerate(self.packs.layout):
             for name in pack.envs:
                 if name not in self.envs:
@@ -234,7 +239,7 @@ class BotPlacement(Section):
     y_m: Coordinate
 
 
-class BotsConfig(Section):
+class BotsConfig(Targets):
     capture_radius_m: Metres
     """Centre-to-centre distance at which a CAPTURE takes the ColorBot, metres."""
     reactivation_ticks: PositiveInt
@@ -296,6 +301,7 @@ class ScenarioBConfig(ScenarioBase):
     def _consistent(self) -> ScenarioBConfig:
         self._check_phases(self.envs)
         self._check_inside_arena(self.bots.layout, "bots.layout")
+        self._check_random_positions(self.bots, "bots.random_positions")
         if self.start.half_extent_m + self.physics.body_radius_m >= min(self.arena.width_m, self.arena.length_m) / 2:
             raise ValueError("start.half_extent_m reaches the walls")
         if self.bots.capture_radius_m <= 2 * self.physics.body_radius_m:

@@ -8,7 +8,7 @@ import bisect
 import math
 from typing import Annotated
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_serializer, model_validator
 
 from baldwin.errors import brief
 from baldwin.ranges import number
@@ -170,3 +170,46 @@ class MotionConfig(Section):
 
 
 ActionTicks = number(1, MAX_ACTION_TICKS, integer=True)
+
+
+MAX_PLACEMENT_ATTEMPTS = 100_000
+HEX_PACKING = math.pi / (2 * math.sqrt(3))
+"""Density of the densest packing of equal discs in the plane (about 0.9069)."""
+
+
+class RandomPositions(Section):
+    """`[packs.random_positions]` / `[bots.random_positions]`: each seed draws every target's
+    position afresh, uniform in the arena, instead of jittering the layout (docs/scenarios.md)."""
+
+    min_spacing_m: number(0, MAX_METRES)
+    """Least centre distance between two targets, and between a target and the start position, metres."""
+    wall_clearance_m: number(0, MAX_METRES)
+    """Least distance between a target's centre and every wall, metres."""
+    max_attempts: number(1, MAX_PLACEMENT_ATTEMPTS, integer=True)
+    """Candidate positions drawn per target before the best-spaced one is kept (docs/assumptions.md [layout-random])."""
+
+    def check_feasible(self, width_m: float, length_m: float, n_targets: int, what: str) -> None:
+        """Refuse a spacing that no placement can meet: n discs of diameter min_spacing_m centred in the
+        clearance box would exceed the densest packing of discs (Thue / Fejes Toth)."""
+        w, l = width_m - 2 * self.wall_clearance_m, length_m - 2 * self.wall_clearance_m
+        if w <= 0 or l <= 0:
+            raise ValueError(f"{what}.wall_clearance_m = {self.wall_clearance_m} leaves no room in the "
+                             f"{width_m} x {length_m} m arena")
+        s = self.min_spacing_m
+        if n_targets * math.pi * s * s / 4 > HEX_PACKING * (w + s) * (l + s):
+            raise ValueError(f"{what}.min_spacing_m = {s}: {n_targets} targets cannot keep "
+                             f"{s} m apart in the {w:g} x {l:g} m free area; choose a smaller spacing or clearance")
+
+
+class Targets(Section):
+    """The base of `packs` and `bots`: targets placed by a layout, jittered, or drawn afresh per seed."""
+
+    random_positions: RandomPositions | None = None
+    """When set, each seed draws every target's position afresh (each keeps its environments or its
+    colour) instead of jittering `layout`; unset: the layout, jittered."""
+
+    @model_serializer(mode="wrap")
+    def _without_unset(self, handler) -> dict:
+        # unset, it serialises as before it existed: a stored config (and its hash) is unchanged
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "random_positions" and v is None)}

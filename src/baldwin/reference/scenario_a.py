@@ -15,6 +15,7 @@ from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.layout import drawn_positions
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
 
@@ -43,13 +44,18 @@ class World(LifetimeClock):
         arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
         half_w, half_l = cfg.arena.width_m / 2, cfg.arena.length_m / 2
         jitter = cfg.packs.position_jitter_m
-        self.packs = []
-        for spot in cfg.packs.layout:
-            x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
-            y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
-            self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.envs))
         margin = cfg.physics.body_radius_m + cfg.start.wall_margin_m
-        self.robot = start_pose(arena, half_w - margin, half_l - margin)
+        self.packs = []
+        if cfg.packs.random_positions is not None:  # [layout-random]: the start pose first, then the packs
+            self.robot = start_pose(arena, half_w - margin, half_l - margin)
+            spots = drawn_positions(cfg, cfg.packs, arena, (self.robot.x, self.robot.y))
+            self.packs = [Pack(x, y, spot.envs) for (x, y), spot in zip(spots, cfg.packs.layout)]
+        else:
+            for spot in cfg.packs.layout:
+                x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
+                y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
+                self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.envs))
+            self.robot = start_pose(arena, half_w - margin, half_l - margin)
         self.phase = -1
         self.env = ""
         n_phases = len(cfg.time.phases)

@@ -13,6 +13,7 @@ from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.genome import LAYOUT_B
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.layout import drawn_positions
 
 SEARCH, CAPTURE = 0, 1
 
@@ -41,11 +42,16 @@ class World(LifetimeClock):
         arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
         jitter = cfg.bots.position_jitter_m
         self.bots = []
-        for spot in cfg.bots.layout:
-            x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
-            y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
-            self.bots.append(ColorBot(x, y, COLOURS.index(spot.colour)))
-        self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
+        if cfg.bots.random_positions is not None:  # [layout-random]: the start pose first, then the ColorBots
+            self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
+            spots = drawn_positions(cfg, cfg.bots, arena, (self.robot.x, self.robot.y))
+            self.bots = [ColorBot(x, y, COLOURS.index(spot.colour)) for (x, y), spot in zip(spots, cfg.bots.layout)]
+        else:
+            for spot in cfg.bots.layout:
+                x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
+                y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
+                self.bots.append(ColorBot(x, y, COLOURS.index(spot.colour)))
+            self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
         n = len(cfg.time.phases)
         self.phase_battery = [0.0] * n
         names = (["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS]

@@ -31,6 +31,7 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.layout import LAYOUT_PARAM_FIELDS, fill_layout_params, place_targets
 from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
@@ -68,7 +69,8 @@ PARAMS_A = np.dtype(
         ("pack_half_width_m", np.float64),
         ("pack_half_length_m", np.float64),
         ("recharging_in_distance", np.bool_),
-    ],
+    ]
+    + LAYOUT_PARAM_FIELDS,
     align=True,
 )
 
@@ -117,25 +119,31 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     p["pack_jitter_m"] = cfg.packs.position_jitter_m
     p["pack_half_width_m"], p["pack_half_length_m"] = half_w, half_l
     p["recharging_in_distance"] = cfg.sensor.recharging_packs_in_distance
+    fill_layout_params(p, cfg, cfg.packs)
     return params
 
 
 @nb.njit(cache=True, error_model="numpy")
 def new_world_a(p, arena_key):
-    """A 1-element WORLD_A array at the start of tick 0: jittered packs, random start pose.
+    """A 1-element WORLD_A array at the start of tick 0: jittered (or drawn) packs, random start pose.
 
-    Draw order on the arena stream: (dx, dy) per pack in layout order, then x, y, heading.
+    Draw order on the arena stream: (dx, dy) per pack in layout order, then x, y, heading; with
+    random positions x, y, heading, then the packs (sim/layout.py).
     """
     state = np.empty(1, dtype=np.uint64)
     state[0] = arena_key
     worlds = np.zeros(1, dtype=WORLD_A)
     w = worlds[0]
-    for k in range(p.n_packs):
-        dx = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
-        dy = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
-        w.pack_x[k] = min(max(p.pack_x0[k] + dx, -p.pack_half_width_m), p.pack_half_width_m)
-        w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
-    place_robot(w, p, state)
+    if p.random_layout:
+        place_robot(w, p, state)
+        place_targets(w.pack_x, w.pack_y, p.n_packs, p, state, w.x, w.y)
+    else:
+        for k in range(p.n_packs):
+            dx = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
+            dy = (2.0 * rng.next_uniform(state) - 1.0) * p.pack_jitter_m
+            w.pack_x[k] = min(max(p.pack_x0[k] + dx, -p.pack_half_width_m), p.pack_half_width_m)
+            w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
+        place_robot(w, p, state)
     enter_tick(w, p)
     sense(w, p)
     return worlds  # the caller keeps `worlds` alive while it uses the record

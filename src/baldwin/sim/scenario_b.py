@@ -32,6 +32,7 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
+from baldwin.sim.layout import LAYOUT_PARAM_FIELDS, fill_layout_params, place_targets
 from baldwin.sim.sensing import bearing, visible_d2
 
 SEARCH, CAPTURE = 0, 1
@@ -81,7 +82,8 @@ PARAMS_B = np.dtype(
         ("search_turns_first", np.bool_),  # search_ends "after_turn", else "in_view"
         ("capture_nearest_only", np.bool_),  # capture_rule "nearest", else "target"
         ("reward_from_outcome", np.bool_),  # reward.mode "outcome", else "battery"
-    ],
+    ]
+    + LAYOUT_PARAM_FIELDS,
     align=True,
 )
 
@@ -138,24 +140,31 @@ def params_b(cfg: ScenarioBConfig) -> np.ndarray:
     p["search_turns_first"] = a.search_ends == "after_turn"
     p["capture_nearest_only"] = a.capture_rule == "nearest"
     p["reward_from_outcome"] = cfg.reward.mode == "outcome"
+    fill_layout_params(p, cfg, cfg.bots)
     return params
 
 
 @nb.njit(cache=True, error_model="numpy")
 def new_world_b(p, arena_key):
-    """A 1-element WORLD_B array at the start of tick 0: jittered ColorBots, random start pose.
+    """A 1-element WORLD_B array at the start of tick 0: jittered (or drawn) ColorBots, random start pose.
 
-    Draw order on the arena stream: (dx, dy) per ColorBot in layout order, then x, y, heading.
+    Draw order on the arena stream: (dx, dy) per ColorBot in layout order, then x, y, heading; with
+    random positions x, y, heading, then the ColorBots (sim/layout.py).
     """
     state = np.empty(1, dtype=np.uint64)
     state[0] = arena_key
     worlds = np.zeros(1, dtype=WORLD_B)
     w = worlds[0]
+    if p.random_layout:
+        place_robot(w, p, state)
+        place_targets(w.bot_x, w.bot_y, p.n_bots, p, state, w.x, w.y)
+    else:
+        for k in range(p.n_bots):
+            w.bot_x[k] = p.bot_x0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
+            w.bot_y[k] = p.bot_y0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
+        place_robot(w, p, state)
     for k in range(p.n_bots):
-        w.bot_x[k] = p.bot_x0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
-        w.bot_y[k] = p.bot_y0[k] + (2.0 * rng.next_uniform(state) - 1.0) * p.bot_jitter_m
         w.bot_active[k] = 1
-    place_robot(w, p, state)
     w.bots_changed = True  # nothing sensed yet
     enter_tick(w, p)
     sense(w, p)
