@@ -29,7 +29,7 @@ LAYERS = [
     {"envs", "bench", "replay.trace"},
     {"evolve"},
     {"protocol"},
-    {"evolve.scales", "baselines", "learnability", "replay"},  # a reproduction's scales name its test seeds
+    {"evolve.scales", "baselines", "learnability", "replay", "study"},  # a reproduction's (a study's) scales name its test seeds
     {"analysis", "calibration"},
     {"cli", "cli_options", "__main__"},
 ]

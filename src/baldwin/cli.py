@@ -24,6 +24,7 @@ from baldwin.evolve.ga import GAConfig
 from baldwin.evolve.display import CampaignDisplay
 from baldwin.evolve.scales import SCALES
 from baldwin.protocol import TEST_SEEDS
+from baldwin.study import REGIME_NAMES, STUDY_SCALES
 
 try:  # typer vendors click from 0.2x on; older releases use click itself
     from typer._click.exceptions import ClickException, NoArgsIsHelpError
@@ -266,6 +267,40 @@ def reproduce(
             _note(f"scenario {name}: evolved and tested in {out / name}")
         index = write_report(out)
     _note(f"report: {index} ({time.perf_counter() - started:.0f} s)")
+
+
+study_app = typer.Typer(cls=Group, no_args_is_help=True, help="Studies made of many runs (resumable).")
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("generalisation", cls=Command)
+def study_generalisation(
+    scenario: choice(("a", "b")) = typer.Option(..., "--scenario", metavar="[a|b]", help="The scenario."),
+    out: Path = typer.Option(..., "--out", help="Study directory: one run directory per cell; rerun to resume."),
+    scale: choice(tuple(STUDY_SCALES)) = typer.Option("full", "--scale", metavar=shown(STUDY_SCALES),
+                                                      help="full: 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40; tiny: 2 x 5 x 10, 5 test seeds."),
+    regimes: Optional[str] = typer.Option(None, "--regimes", help=f"Only these regimes, comma-separated (default: all: {', '.join(REGIME_NAMES)})."),
+    seed: int = field_option(CampaignConfig, "seed"),
+    backend: BackendOpt = "threads",
+    workers: WorkersOpt = None,
+    ray_address: RayAddressOpt = None,
+    quiet: QuietOpt = False,
+):
+    """Training regimes x {jitter, random} layouts, evolved and tested: one table (CSV, markdown) and one figure."""
+    from baldwin.study import Study, chosen_regimes, run_study
+
+    study, names = Study(scenario, scale, seed), chosen_regimes(regimes)
+    study.check()
+
+    def display(cell, campaign):
+        return CampaignDisplay(campaign.trials, campaign.generations, enabled=not quiet, label=cell.name)
+
+    with running_backend(backend, workers, ray_address) as runner:
+        run_study(out, study, runner, names, on_cell=lambda cell, s: _note(f"{cell.name}: evolved and tested ({s:.0f} s)"),
+                  display=display)
+    from baldwin.analysis.generalisation import write_outputs
+
+    _note(f"study: {', '.join(str(p) for p in write_outputs(out))}")
 
 
 @command()

@@ -84,23 +84,32 @@ def seed_keys(seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return rng.stream_keys(seeds, rng.STREAM_ARENA), rng.stream_keys(seeds, rng.STREAM_POLICY)
 
 
-def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _seeds_of(seeds, n: int) -> np.ndarray:
+    seeds = np.broadcast_to(np.asarray(seeds), (n,))
+    if seeds.dtype.kind not in "iu" or (seeds.size and (int(seeds.min()) < 0 or int(seeds.max()) > MAX_SEED)):
+        bad = next((s for s in seeds.tolist() if not isinstance(s, int) or not 0 <= s <= MAX_SEED), seeds)
+        check_seed(bad)
+    return seeds
+
+
+def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds, policy_seeds=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     layout = layout_for(cfg)
     genomes = np.ascontiguousarray(np.atleast_2d(genomes), dtype=np.float64)
     if genomes.ndim != 2 or genomes.shape[1] != layout.size:
         raise BaldwinError(f"genomes must have {layout.size} genes per row for scenario {cfg.scenario}, got shape {genomes.shape}")
-    seeds = np.broadcast_to(np.asarray(seeds), (genomes.shape[0],))
-    if seeds.dtype.kind not in "iu" or (seeds.size and (int(seeds.min()) < 0 or int(seeds.max()) > MAX_SEED)):
-        bad = next((s for s in seeds.tolist() if not isinstance(s, int) or not 0 <= s <= MAX_SEED), seeds)
-        check_seed(bad)
-    return (genomes, *seed_keys(seeds))
+    arena_keys, policy_keys = seed_keys(_seeds_of(seeds, genomes.shape[0]))
+    if policy_seeds is not None:  # the action-sampling stream of another seed (--training fresh-actions)
+        policy_keys = seed_keys(_seeds_of(policy_seeds, genomes.shape[0]))[1]
+    return genomes, arena_keys, policy_keys
 
 
-def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True) -> PopulationResult:
-    """Run one lifetime per genome row; `seeds` is one simulation seed or one per genome."""
+def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True,
+                   policy_seeds=None) -> PopulationResult:
+    """Run one lifetime per genome row; `seeds` is one simulation seed or one per genome. With
+    `policy_seeds`, the arena comes from `seeds` and the action-sampling stream from `policy_seeds`."""
     n_rows = np.shape(genomes)[0] if np.ndim(genomes) == 2 else 1
     require_lifetimes(cfg, n_rows, f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
-    genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds)
+    genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds, policy_seeds)
     outputs = lifetime_outputs(cfg, genomes.shape[0])
     kind = world(cfg)
     kernel = kind.population_parallel if parallel else kind.population_serial

@@ -25,7 +25,7 @@ from baldwin.sim.registry import world
 from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for, require_lifetimes, run_population
 from baldwin.store import Evaluated, Store
 
-TRAINING_MODES = ("fixed", "per-generation")
+TRAINING_MODES = ("fixed", "per-generation", "fresh-actions")
 MAX_TRIALS = 10_000
 MAX_GENERATIONS = 1_000_000
 MIN_POPULATION = 5
@@ -42,8 +42,10 @@ class CampaignConfig:
     seed: int = 0
     """Campaign seed: every other seed is derived from it."""
     training: str = "fixed"
-    """'fixed': one training arena per trial for all generations (the thesis's set-up, see
-    docs/assumptions.md [GA-training]); 'per-generation': a new one each generation."""
+    """'fixed': one training seed per trial for all generations (the thesis's set-up, see
+    docs/assumptions.md [GA-training]; elites carried); 'per-generation': a new seed each generation
+    (elites re-evaluated); 'fresh-actions': the fixed arena with a new action-sampling stream for
+    every evaluation (elites re-evaluated)."""
     training_seeds: int = 1
     """Lifetimes per evaluation; fitness is their mean."""
 
@@ -80,9 +82,18 @@ def _seed(*parts) -> int:
 
 def training_seeds(campaign: CampaignConfig, scenario_id: str, trial: int, generation: int) -> np.ndarray:
     """The simulation seeds every individual of (trial, generation) is evaluated on."""
-    when = 0 if campaign.training == "fixed" else generation
+    when = generation if campaign.training == "per-generation" else 0
     return np.array([_seed(campaign.seed, scenario_id, trial, when, "training", k)
                      for k in range(campaign.training_seeds)], dtype=np.int64)
+
+
+def policy_seeds(campaign: CampaignConfig, scenario_id: str, trial: int, generation: int, n: int) -> np.ndarray | None:
+    """With 'fresh-actions', the (n, K) seeds of the action-sampling streams of every individual's K
+    lifetimes of (trial, generation); otherwise None (each training seed's own stream)."""
+    if campaign.training != "fresh-actions":
+        return None
+    return np.array([[_seed(campaign.seed, scenario_id, trial, generation, "policy", i, k)
+                      for k in range(campaign.training_seeds)] for i in range(n)], dtype=np.int64)
 
 
 def ga_key(campaign: CampaignConfig, scenario_id: str, trial: int, generation: int) -> int:
@@ -103,14 +114,17 @@ def extra_columns(result: PopulationResult) -> np.ndarray:
 
 
 def evaluate_chunk(chunk: tuple, parallel: bool) -> PopulationResult:
-    """One task: (scenario config, genome rows, simulation seeds) -> their lifetimes."""
-    scenario, genomes, seeds = chunk
-    return run_population(scenario, genomes, seeds, parallel=parallel)
+    """One task: (scenario config, genome rows, simulation seeds, policy seeds or None) -> their lifetimes."""
+    scenario, genomes, seeds, policy = chunk
+    return run_population(scenario, genomes, seeds, parallel=parallel, policy_seeds=policy)
 
 
-def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend) -> Evaluated:
-    """One lifetime per (genome row, seed) pair, through the backend."""
-    tasks = [(scenario, genomes[part], seeds[part]) for part in backend.chunks(len(genomes))]
+def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend,
+                   policy: np.ndarray | None = None) -> Evaluated:
+    """One lifetime per (genome row, seed) pair, through the backend; `policy`: per pair, the seed of
+    the action-sampling stream (default: the seed's own)."""
+    tasks = [(scenario, genomes[part], seeds[part], None if policy is None else policy[part])
+             for part in backend.chunks(len(genomes))]
     parts = backend.map(functools.partial(evaluate_chunk, parallel=backend.kernel_parallel), tasks)
     cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
     ticks = cat("ticks")
@@ -126,10 +140,13 @@ def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndar
     )
 
 
-def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend) -> Evaluated:
-    """Every genome on every seed; per genome, the means over its seeds (counts summed)."""
+def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend,
+             policy: np.ndarray | None = None) -> Evaluated:
+    """Every genome on every seed; per genome, the means over its seeds (counts summed). `policy`:
+    (genomes, seeds) seeds of the action-sampling streams (default: each seed's own)."""
     n, k = len(genomes), len(seeds)
-    each = evaluate_pairs(scenario, np.repeat(genomes, k, axis=0), np.tile(seeds, n), backend)
+    each = evaluate_pairs(scenario, np.repeat(genomes, k, axis=0), np.tile(seeds, n), backend,
+                          None if policy is None else policy.reshape(n * k))
     per = lambda a: a.reshape(n, k, *a.shape[1:])  # noqa: E731
     return Evaluated(
         fitness=per(each.fitness).mean(axis=1),
@@ -205,7 +222,8 @@ def _evaluate_generation(scenario, campaign, ga, population, previous, trial, ge
     seeds = training_seeds(campaign, scenario.scenario, trial, generation)
     reuse = campaign.training == "fixed" and previous is not None and ga.n_elite > 0
     if not reuse:
-        return evaluate(scenario, population, seeds, backend)
+        policy = policy_seeds(campaign, scenario.scenario, trial, generation, len(population))
+        return evaluate(scenario, population, seeds, backend, policy)
     elite_results = previous.rows(ranking(previous.fitness)[: ga.n_elite])
     fresh = evaluate(scenario, population[ga.n_elite :], seeds, backend)
     joined = [np.concatenate([getattr(elite_results, f), getattr(fresh, f)])
