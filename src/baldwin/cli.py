@@ -287,6 +287,7 @@ def study_generalisation(
     quiet: QuietOpt = False,
 ):
     """Training regimes x {jitter, random} layouts, evolved and tested: one table (CSV, markdown) and one figure."""
+    from baldwin.analysis.generalisation import write_outputs
     from baldwin.study import Study, chosen_regimes, run_study
 
     study, names = Study(scenario, scale, seed), chosen_regimes(regimes)
@@ -296,11 +297,9 @@ def study_generalisation(
         return CampaignDisplay(campaign.trials, campaign.generations, enabled=not quiet, label=cell.name)
 
     with running_backend(backend, workers, ray_address) as runner:
-        run_study(out, study, runner, names, on_cell=lambda cell, s: _note(f"{cell.name}: evolved and tested ({s:.0f} s)"),
-                  display=display)
-    from baldwin.analysis.generalisation import write_outputs
-
-    _note(f"study: {', '.join(str(p) for p in write_outputs(out))}")
+        written = run_study(out, study, runner, names, display=display, write=write_outputs,
+                            on_cell=lambda cell, s: _note(f"{cell.name}: evolved and tested ({s:.0f} s)"))
+    _note(f"study: {', '.join(str(p) for p in written)}")
 
 
 @command()

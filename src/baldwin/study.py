@@ -168,8 +168,10 @@ def _add_wall_time(directory: Path, cell: Cell, seconds: float) -> None:
 
 
 def run_study(out: Path, study: Study, backend, regimes: tuple[str, ...] = REGIME_NAMES,
-              on_cell: Callable[[Cell, float], None] | None = None, display=None) -> list[Cell]:
-    """Evolve and test every chosen cell not yet done (resumable); returns the cells run.
+              on_cell: Callable[[Cell, float], None] | None = None, display=None,
+              write: Callable[[Path], list[Path]] | None = None) -> list[Path]:
+    """Evolve and test every chosen cell not yet done (resumable), then, still holding the study's
+    lock, `write(out)` its outputs (analysis.generalisation.write_outputs); returns what it wrote.
     `display(cell, campaign)` -> a context manager with an `update` callback, or None for none."""
     study.check()
     out = Path(out)
@@ -194,6 +196,6 @@ def run_study(out: Path, study: Study, backend, regimes: tuple[str, ...] = REGIM
             _add_wall_time(out, cell, elapsed)
             if on_cell is not None:
                 on_cell(cell, elapsed)
+        return [] if write is None else write(out)
     finally:
         lock.release()
-    return chosen

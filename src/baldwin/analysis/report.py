@@ -20,6 +20,7 @@ from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.files import make_directory, write_atomically
 from baldwin.store import STORE_NAME
+from baldwin.study import is_study
 
 STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
@@ -141,15 +142,32 @@ def _replays_html(run, out: Path) -> str:
             f"<p>{' · '.join(links)}</p>")
 
 
+def _study_section(root: Path, out: Path) -> str:
+    """A generalisation study (`baldwin study generalisation`): its table and figure."""
+    from baldwin.analysis.generalisation import study_figure, study_table
+
+    study, table, missing = study_table(root)
+    make_directory(out / "tables")
+    make_directory(out / "figures")
+    table.write_csv(out / "tables")
+    note = f"<p class='what'>Not finished yet: {html.escape(', '.join(missing))}.</p>" if missing else ""
+    return (f"<h2>Generalisation study, scenario {study.scenario.upper()}</h2>" + _table_html(table) + note
+            + _figure_html(study_figure(study, table, out / "figures")))
+
+
 def write_report(root: Path) -> Path:
+    """root/report/index.html of a run, a directory of runs, or a generalisation study."""
     root = Path(root)
     out = root / "report"
     runs = []
     try:
-        for directory in run_directories(root):  # every run is checked before anything is written
-            runs.append(_ready_run(directory))
-        make_directory(out / "tables")
-        sections = [_scenario_section(run, out) for run in runs]
+        if is_study(root):
+            sections = [_study_section(root, out)]
+        else:
+            for directory in run_directories(root):  # every run is checked before anything is written
+                runs.append(_ready_run(directory))
+            make_directory(out / "tables")
+            sections = [_scenario_section(run, out) for run in runs]
     finally:
         for run in runs:
             run.store.close()
