@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import re
 
 import pytest
@@ -19,8 +20,9 @@ from baldwin.protocol import TEST_SEEDS
 
 
 def help_text(*command: str) -> str:
+    """The help at 120 columns (a three-choice metavar such as --training's would wrap at 80)."""
     shown = io.StringIO()
-    with contextlib.redirect_stdout(shown):
+    with contextlib.redirect_stdout(shown), _columns(120):
         try:
             main([*command, "--help"])
         except SystemExit as stop:
@@ -28,14 +30,27 @@ def help_text(*command: str) -> str:
     return " ".join(shown.getvalue().replace("│", " ").split())
 
 
-@pytest.mark.parametrize("command", [[], ["simulate"], ["evolve"], ["test"], ["reproduce"], ["replay"], ["calibrate"]])
+@contextlib.contextmanager
+def _columns(width: int):
+    before = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = str(width)
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ["COLUMNS"]
+        else:
+            os.environ["COLUMNS"] = before
+
+
+@pytest.mark.parametrize("command", [[], ["simulate"], ["evolve"], ["test"], ["reproduce"], ["replay"], ["calibrate"], ["study", "generalisation"]])
 def test_flags_show_no_value_type(command):
     text = help_text(*command)
     assert "<bool>" not in text and re.search(r"--help Show this message", text)
 
 
 def test_fixed_sets_of_values_are_choices():
-    assert "[threads|serial|ray]" in help_text("evolve") and "[fixed|per-generation]" in help_text("evolve")
+    assert "[threads|serial|ray]" in help_text("evolve") and "[fixed|per-generation|fresh-actions]" in help_text("evolve")
     assert "[full|quick]" in help_text("reproduce") and "[threads|serial|ray]" in help_text("test")
     assert "[first|last]" in help_text("replay") and "[first|last]" in help_text("plot-lifetime")
 
