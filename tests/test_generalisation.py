@@ -122,3 +122,17 @@ def test_study_refusals():
         Study("a", "huge").check()
     with pytest.raises(BaldwinError, match="--scenario must be one of"):
         Study("c", "tiny").check()
+
+
+def test_fresh_actions_campaign_is_deterministic_across_backends(tmp_path):
+    from test_campaign import SMALL, dump
+
+    stores = []
+    for backend in ("threads", "serial"):
+        run = baldwin("evolve", "a", *SMALL, "--training", "fresh-actions", "--training-seeds", "2",
+                      "--backend", backend, "--out", str(tmp_path / backend), "--quiet")
+        assert run.returncode == 0, run.stderr
+        stores.append(dump(tmp_path / backend))
+    assert stores[0] == stores[1]
+    fixed = baldwin("evolve", "a", *SMALL, "--out", str(tmp_path / "fixed"), "--quiet")
+    assert fixed.returncode == 0 and dump(tmp_path / "fixed")["individuals"] != stores[0]["individuals"]
