@@ -33,14 +33,14 @@ COLUMNS = ["layout", "regime", "training", "K seeds", "generations", "lifetimes 
            "last gen success", "test success first", "test success last", "success t-test p", "success Mann-Whitney p",
            "test fitness first", "test fitness last", "fitness t-test p", "fitness Mann-Whitney p",
            "last elites under 20 % success", "train-test fitness gap", "wall time s"]
-SHORT = {"gen 1 mean fitness": "g1 mean", "gen 1 success": "g1 succ", "last gen mean fitness": "gN mean",
+SHORT = {"gen 1 mean fitness": "g1 mean", "last gen max fitness": "gN max", "gen 1 success": "g1 succ", "last gen mean fitness": "gN mean",
          "last gen success": "gN succ", "test success first": "test succ first", "test success last": "test succ last",
          "success t-test p": "succ t p", "success Mann-Whitney p": "succ MWU p", "test fitness first": "test fit first",
          "test fitness last": "test fit last", "fitness t-test p": "fit t p", "fitness Mann-Whitney p": "fit MWU p",
          "last elites under 20 % success": "elites < 20 %", "train-test fitness gap": "train-test gap",
          "lifetimes per trial": "lifetimes/trial", "generations": "gens"}
-MARKDOWN_COLUMNS = ["layout", "regime", "generations", "lifetimes per trial", "gen 1 mean fitness", "last gen mean fitness",
-                    "last gen success", "test success first", "test success last", "success t-test p",
+MARKDOWN_COLUMNS = ["layout", "regime", "generations", "lifetimes per trial", "gen 1 mean fitness", "gen 1 success",
+                    "last gen max fitness", "last gen mean fitness", "last gen success", "test success first", "test success last", "success t-test p",
                     "success Mann-Whitney p", "test fitness first", "test fitness last", "fitness t-test p",
                     "fitness Mann-Whitney p", "last elites under 20 % success", "train-test fitness gap"]
 
