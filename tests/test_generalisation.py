@@ -110,6 +110,11 @@ def test_tiny_study_runs_resumes_and_reports(tmp_path):
                     "--regimes", "fixed", "--quiet")
     assert again.returncode == 0, again.stderr
     assert (out / "random-fixed" / "store.sqlite").read_bytes() == stored, "a finished cell is not rerun"
+    whole = baldwin("study", "generalisation", "--scenario", "b", "--out", str(out), "--scale", "tiny", "--quiet")
+    assert whole.returncode == 0, whole.stderr  # the rest of the grid, the finished cells kept
+    assert len(list(csv.DictReader((out / "b_generalisation.csv").open()))) == 14
+    assert "Not finished" not in (out / "b_generalisation.md").read_text()
+    assert (out / "random-fixed" / "store.sqlite").read_bytes() == stored
     other = baldwin("study", "generalisation", "--scenario", "a", "--out", str(out), "--scale", "tiny", "--quiet")
     assert other.returncode == 2 and other.stderr.count("\n") == 1 and "holds a study of" in other.stderr
     report = baldwin("report", str(out))
