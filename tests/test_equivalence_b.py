@@ -64,6 +64,8 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"reward.mode": "outcome"},
     {"actions.search_cost_per": "tick"},
     {"actions.search_ends": "after_turn"},
+    {"bots.random_positions": {"min_spacing_m": 0.5, "wall_clearance_m": 0.25, "max_attempts": 1000}},
+    {"bots.random_positions": {"min_spacing_m": 1.2, "wall_clearance_m": 0.25, "max_attempts": 2}},  # fallback
 ]
 OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own and all together
     {"noise.distance_sd_m": 0.05, "noise.bearing_sd_deg": 5.0, "noise.dropout_probability": 0.1},
