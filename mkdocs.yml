@@ -56,3 +56,4 @@ nav:
       - What the project adds: explanation/beyond.md
       - Results of a full reproduction: explanation/results.md
       - "The future work, built and measured": future-work.md
+      - "Generalisation: training regimes against overfitting": generalisation.md
