@@ -158,3 +158,32 @@ def run_option_bench(plain: ScenarioConfig, options: dict[str, ScenarioConfig], 
         rate = {key: ticks / t for key, (t, ticks) in best.items()}
         costs.append(OptionCost(name, rate["option"], rate["plain"], rate["option"] / rate["plain"]))
     return costs
+
+
+def vector_table(cfg: ScenarioConfig, rows: list[dict]):
+    """run_vector_bench's rows as a table for the terminal."""
+    from rich.table import Table
+
+    table = Table("worlds", "steps/s", "decisions/s", "robot-ticks/s", title=f"Scenario {cfg.scenario}: vector env, random actions")
+    for row in rows:
+        table.add_row(f"{row['num_envs']:,}", f"{row['steps_per_s']:,.0f}", f"{row['decisions_per_s']:,.0f}",
+                      f"{row['robot_ticks_per_s']:,.0f}")
+    return table
+
+
+def bench_tables(cfg: ScenarioConfig, result: BenchResult, reference_ticks: int, costs: list[OptionCost]) -> list:
+    """The kernel-versus-reference figures (and each option's cost) as what the terminal shows."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table("measure", "robot-ticks/s", "ratio", title=f"Scenario {cfg.scenario}: {result.population} random genomes")
+    table.add_row(f"kernel, {result.threads} threads", f"{result.kernel_ticks_per_s:,.0f}", f"{result.speedup_vs_reference:,.0f}x reference")
+    table.add_row("kernel, 1 thread", f"{result.kernel_1thread_ticks_per_s:,.0f}", f"{result.parallel_speedup:.2f}x from threads")
+    table.add_row(f"reference ({reference_ticks} ticks each)", f"{result.reference_ticks_per_s:,.0f}", "1x")
+    shown = [table, f"compile (excluded): {result.compile_s:.1f} s"]
+    if costs:
+        table = Table("option", "robot-ticks/s", "plain", "relative", title="optional world features, all cores, timed in turn")
+        for c in costs:
+            table.add_row(escape(c.option), f"{c.kernel_ticks_per_s:,.0f}", f"{c.plain_ticks_per_s:,.0f}", f"{c.relative_throughput:.2f}")
+        shown.append(table)
+    return shown

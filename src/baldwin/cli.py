@@ -150,7 +150,7 @@ def bench(
     as_json: JsonOpt = False,
 ):
     """Kernel throughput (robot-ticks/s) on all cores and one thread, and the reference, in one run."""
-    from baldwin.bench import run_bench, run_option_bench, run_vector_bench
+    from baldwin.bench import bench_tables, run_bench, run_option_bench, run_vector_bench, vector_table
     from baldwin.config import load_scenario
 
     cfg = load_scenario(scenario)
@@ -158,33 +158,17 @@ def bench(
         rows = run_vector_bench(cfg)
         if as_json:
             print(json.dumps(rows))
-            return
-        table = Table("worlds", "steps/s", "decisions/s", "robot-ticks/s", title=f"Scenario {cfg.scenario}: vector env, random actions")
-        for row in rows:
-            table.add_row(f"{row['num_envs']:,}", f"{row['steps_per_s']:,.0f}", f"{row['decisions_per_s']:,.0f}", f"{row['robot_ticks_per_s']:,.0f}")
-        screen.print(table)
+        else:
+            screen.print(vector_table(cfg, rows))
         return
     options = {name: load_scenario(name) for name in option or []}
     with contextlib.nullcontext() if as_json else screen.status("benchmarking: compile, all cores, one thread, reference..."):
         result = run_bench(cfg, population=population, reference_ticks=reference_ticks)
         costs = run_option_bench(cfg, options, population=population) if options else []
     if as_json:
-        record = result.to_dict()
-        if costs:
-            record["options"] = [c.to_dict() for c in costs]
-        print(json.dumps(record))
+        print(json.dumps({**result.to_dict(), **({"options": [c.to_dict() for c in costs]} if costs else {})}))
         return
-    table = Table("measure", "robot-ticks/s", "ratio", title=f"Scenario {cfg.scenario}: {result.population} random genomes")
-    table.add_row(f"kernel, {result.threads} threads", f"{result.kernel_ticks_per_s:,.0f}", f"{result.speedup_vs_reference:,.0f}x reference")
-    table.add_row("kernel, 1 thread", f"{result.kernel_1thread_ticks_per_s:,.0f}", f"{result.parallel_speedup:.2f}x from threads")
-    table.add_row(f"reference ({reference_ticks} ticks each)", f"{result.reference_ticks_per_s:,.0f}", "1x")
-    screen.print(table)
-    screen.print(f"compile (excluded): {result.compile_s:.1f} s")
-    if costs:
-        table = Table("option", "robot-ticks/s", "plain", "relative", title="optional world features, all cores, timed in turn")
-        for c in costs:
-            table.add_row(escape(c.option), f"{c.kernel_ticks_per_s:,.0f}", f"{c.plain_ticks_per_s:,.0f}",
-                          f"{c.relative_throughput:.2f}")
+    for table in bench_tables(cfg, result, reference_ticks, costs):
         screen.print(table)
 
 
