@@ -11,13 +11,13 @@ from gymnasium import spaces
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.envs import check_reset, env_scenario
-from baldwin.envs.episode import final_info
-from baldwin.envs.render import ArenaPainter, check_render_mode, targets_b
+from baldwin.envs.episode import episode_end
+from baldwin.envs.render import ArenaRendering, targets_b
 from baldwin.sim import scenario_b
 from baldwin.simulate import MAX_SEED
 
 
-class ColorsBEnv(gym.Env):
+class ColorsBEnv(ArenaRendering, gym.Env):
     """Multi-colour contextual task (thesis 2.1.2) on the same physics code as the evolution kernels.
 
     One `step` is one (action, target colour) decision of Algorithm 2, run to its end tick by tick
@@ -57,13 +57,11 @@ class ColorsBEnv(gym.Env):
     `render_mode`: None or "rgb_array".
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    frame_targets = staticmethod(targets_b)
 
     def __init__(self, scenario: str | ScenarioBConfig = "b", render_mode: str | None = None):
-        check_render_mode(render_mode)
-        self.render_mode = render_mode
+        self._set_render_mode(render_mode)
         self.cfg = env_scenario(scenario, "b", ScenarioBConfig)
-        self._painter: ArenaPainter | None = None
         self._params = scenario_b.params_b(self.cfg)
         self.action_space = spaces.MultiDiscrete([len(scenario_b.ACTION_NAMES), len(COLOURS)])
         bound = self._reward_bound()
@@ -137,19 +135,7 @@ class ColorsBEnv(gym.Env):
         energy = float(w["energy_flow"]) if self.cfg.reward.mode == "outcome" else float(w["battery"]) - before
         reward = energy / self.cfg.reward.energy_scale_units
         self._average += self.cfg.reward.average_rate * (reward - self._average)
-        terminated = bool(w["died"])
-        truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
+        terminated, truncated, end = episode_end(self.cfg, w)
         info = self._info(ticks, captured, bool(gained[:, scenario_b.COUNT_PENALTY].any()))
-        if terminated or truncated:
-            info.update(final_info(self.cfg, w))
+        info.update(end)
         return self._observation(), reward, terminated, truncated, info
-
-    def render(self):
-        """An RGB frame (uint8, H x W x 3) of the arena when `render_mode="rgb_array"`, else None."""
-        if self.render_mode != "rgb_array":
-            return None
-        if self._worlds is None:
-            raise RuntimeError("call reset() before render()")
-        self._painter = self._painter or ArenaPainter(self.cfg)
-        w = self._worlds[0]
-        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), targets_b(self.cfg, w))

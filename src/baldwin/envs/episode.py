@@ -42,3 +42,11 @@ def final_info(cfg, w) -> dict[str, Any]:
     if world(cfg).per_phase_battery:
         info["phase_battery_sum"] = [float(v) for v in outputs[5][0]]
     return info
+
+
+def episode_end(cfg, w) -> tuple[bool, bool, dict[str, Any]]:
+    """(terminated, truncated, the end-of-life info or {}) after a step: terminated when the battery
+    is empty, truncated at `time.lifetime_ticks`."""
+    terminated = bool(w["died"])
+    truncated = not terminated and int(w["tick"]) >= cfg.time.lifetime_ticks
+    return terminated, truncated, final_info(cfg, w) if terminated or truncated else {}

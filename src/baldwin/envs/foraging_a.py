@@ -11,13 +11,13 @@ from gymnasium import spaces
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.envs import check_reset, env_scenario
-from baldwin.envs.episode import final_info
-from baldwin.envs.render import ArenaPainter, check_render_mode, targets_a
+from baldwin.envs.episode import episode_end
+from baldwin.envs.render import ArenaRendering, targets_a
 from baldwin.sim import scenario_a
 from baldwin.simulate import MAX_SEED
 
 
-class ForagingAEnv(gym.Env):
+class ForagingAEnv(ArenaRendering, gym.Env):
     """Energy-survival foraging (thesis 2.1.1) on the same physics code as the evolution kernels.
 
     One `step` is one durative action, run to its end tick by tick exactly as in a kernel lifetime.
@@ -54,13 +54,11 @@ class ForagingAEnv(gym.Env):
     (`gym.make("baldwin/ForagingA-v0", scenario="my.toml")`); `render_mode`: None or "rgb_array".
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    frame_targets = staticmethod(targets_a)
 
     def __init__(self, scenario: str | ScenarioAConfig = "a", render_mode: str | None = None):
-        check_render_mode(render_mode)
-        self.render_mode = render_mode
+        self._set_render_mode(render_mode)
         self.cfg = env_scenario(scenario, "a", ScenarioAConfig)
-        self._painter: ArenaPainter | None = None
         self._params = scenario_a.params_a(self.cfg)
         self.action_space = spaces.Discrete(scenario_a.N_ACTIONS)
         self.observation_space = spaces.Box(
@@ -113,19 +111,7 @@ class ForagingAEnv(gym.Env):
         captured, penalties = self._totals()
         w = self._worlds[0]
         reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
-        terminated = bool(w["died"])
-        truncated = not terminated and int(w["tick"]) >= self.cfg.time.lifetime_ticks
+        terminated, truncated, end = episode_end(self.cfg, w)
         info = self._info(ticks, captured - captured_before, penalties - penalties_before)
-        if terminated or truncated:
-            info.update(final_info(self.cfg, w))
+        info.update(end)
         return self._observation(), reward, terminated, truncated, info
-
-    def render(self):
-        """An RGB frame (uint8, H x W x 3) of the arena when `render_mode="rgb_array"`, else None."""
-        if self.render_mode != "rgb_array":
-            return None
-        if self._worlds is None:
-            raise RuntimeError("call reset() before render()")
-        self._painter = self._painter or ArenaPainter(self.cfg)
-        w = self._worlds[0]
-        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), targets_a(self.cfg, w))

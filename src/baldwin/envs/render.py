@@ -82,8 +82,27 @@ def targets_b(cfg, w) -> list[tuple]:
             for k, bot in enumerate(cfg.bots.layout)]
 
 
-def check_render_mode(render_mode) -> None:
-    if render_mode not in (None, "rgb_array"):
-        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r:.60}")
+class ArenaRendering:
+    """The rendering part of both environments: `render_mode`, `metadata` and `render()`; a subclass
+    names its targets (`targets_a` / `targets_b`) and keeps `cfg` and `_worlds`."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    frame_targets = None  # (cfg, world record) -> [(x, y, kind, active)]
+
+    def _set_render_mode(self, render_mode) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r:.60}")
+        self.render_mode = render_mode
+        self._painter: ArenaPainter | None = None
+
+    def render(self):
+        """An RGB frame (uint8, H x W x 3) of the arena when `render_mode="rgb_array"`, else None."""
+        if self.render_mode != "rgb_array":
+            return None
+        if self._worlds is None:
+            raise RuntimeError("call reset() before render()")
+        self._painter = self._painter or ArenaPainter(self.cfg)
+        w = self._worlds[0]
+        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), self.frame_targets(self.cfg, w))
 
 
