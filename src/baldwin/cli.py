@@ -273,7 +273,6 @@ def reproduce(
     import time
 
     from baldwin.analysis.report import write_report
-    from baldwin.config import load_scenario
     from baldwin.evolve.campaign import run_campaign
     from baldwin.evolve.scales import reproduced_scenarios, scale_of
     from baldwin.files import make_directory
@@ -287,10 +286,10 @@ def reproduce(
     if out.exists() and not out.is_dir():
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
     with running_backend(backend, workers, ray_address) as runner, _holding(RunLock(make_directory(out), "reproduce")):
-        for name, spec in names:
+        for name, scenario_cfg in names:
             display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
             with display:
-                run_campaign(load_scenario(spec), campaign, chosen.ga(), out / name, runner, display.update).close()
+                run_campaign(scenario_cfg, campaign, chosen.ga(), out / name, runner, display.update).close()
             run_tests(out / name, parse_seeds(chosen.test_seeds), runner).store.close()
             _note(f"scenario {name}: evolved and tested in {out / name}")
         index = write_report(out)

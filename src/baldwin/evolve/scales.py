@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from baldwin.config import load_scenario
+from baldwin.config import ScenarioConfig, load_scenario
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig
 from baldwin.evolve.ga import GAConfig
@@ -45,12 +45,12 @@ REPRODUCED = ("a", "b")
 """The scenarios `reproduce --scenario both` runs."""
 
 
-def reproduced_scenarios(choice: str) -> tuple[tuple[str, str], ...]:
+def reproduced_scenarios(choice: str) -> tuple[tuple[str, ScenarioConfig], ...]:
     """`--scenario a`, `b`, `both`, a shipped task's name or a TOML file -> (run directory name,
-    scenario spec) of each scenario to reproduce, in order. A task is checked here, before any work."""
+    scenario config) of each scenario to reproduce, in order, every one loaded (and checked) before
+    any work."""
     if choice == "both":
-        return tuple((name, name) for name in REPRODUCED)
+        return tuple((name, load_scenario(name)) for name in REPRODUCED)
     if not choice.strip():
         raise BaldwinError("--scenario is empty: give a, b, both, a shipped task's name or a scenario TOML file")
-    load_scenario(choice)  # refuses a missing or invalid file in one line
-    return ((Path(choice).stem if choice.endswith(".toml") else choice, choice),)
+    return ((Path(choice).stem if choice.endswith(".toml") else choice, load_scenario(choice)),)
