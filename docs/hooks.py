@@ -89,13 +89,10 @@ def _takes(info) -> str:
 
 
 def _model_of(annotation) -> type | None:
-    candidates = [annotation, *typing.get_args(annotation)]
-    for candidate in candidates:
-        inner = typing.get_args(candidate)
-        for c in (candidate, *inner):
-            if isinstance(c, type) and issubclass(c, BaseModel):
-                return c
-    return None
+    """The config record an annotation holds: itself, or one inside dict[...], list[...], X | None."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    return next((m for arg in typing.get_args(annotation) if (m := _model_of(arg)) is not None), None)
 
 
 def _keys(model: type, prefix: str = ""):
