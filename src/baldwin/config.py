@@ -29,7 +29,7 @@ from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is wh
     MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
     Metres, Coordinate, Speed, Name, Section,
     TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
-    BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, OptionalFeatures,
+    BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, RobotsConfig, OptionalFeatures,
     RandomPositions, Targets,
 )
 
@@ -152,6 +152,16 @@ class ScenarioBase(OptionalFeatures):
     def _check_random_positions(self, targets, what: str) -> None:
         if targets.random_positions is not None:
             targets.random_positions.check_feasible(self.arena.width_m, self.arena.length_m, len(targets.layout), what)
+
+    @model_validator(mode="after")
+    def _robots_fit(self) -> ScenarioBase:
+        if self.robots is not None and self.robots.on:
+            body = 2 * self.physics.body_radius_m
+            room = self.arena.width_m * self.arena.length_m / (4 * body * body)  # a quarter packing, generous
+            if self.robots.count > room:
+                raise ValueError(f"robots.count = {self.robots.count}: the {self.arena.width_m} x "
+                                 f"{self.arena.length_m} m arena holds at most {int(room)} learners")
+        return self
 
     @property
     def env_names(self) -> list[str]:

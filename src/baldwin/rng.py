@@ -29,6 +29,7 @@ STREAM_POLICY = 2
 STREAM_NOISE = 3
 STREAM_FAULT = 4
 STREAM_WANDER = 5
+STREAM_COMPANIONS = 7  # the other learners of an arena (docs/scenarios.md [robots]), from either key
 
 
 def mix64(z: int) -> int:

@@ -259,7 +259,25 @@ class ObstaclesConfig(Section):
         return bool(self.discs or self.walls)
 
 
-OPTION_SECTIONS = ("noise", "fault", "wander", "obstacles")
+MAX_ROBOTS = 8
+
+
+class RobotsConfig(Section):
+    """Several learners in one arena (docs/scenarios.md): the evaluated learner shares the targets
+    with companions and bumps into them."""
+
+    count: number(1, MAX_ROBOTS, integer=True) = 1
+    """Learners in the arena, the evaluated one included."""
+    companions: Literal["clones", "population"] = "clones"
+    """Who the other learners are in training: clones of the evaluated genome, or members of its
+    generation drawn at random (the test protocol always uses clones)."""
+
+    @property
+    def on(self) -> bool:
+        return self.count > 1
+
+
+OPTION_SECTIONS = ("noise", "fault", "wander", "obstacles", "robots")
 """The optional sections of a scenario; absent (None) they are off and not serialised."""
 
 
@@ -270,6 +288,7 @@ class OptionalFeatures(Section):
     fault: FaultConfig | None = None
     wander: WanderConfig | None = None
     obstacles: ObstaclesConfig | None = None
+    robots: RobotsConfig | None = None
 
     @model_serializer(mode="wrap")
     def _without_absent_options(self, handler) -> dict:

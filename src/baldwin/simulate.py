@@ -104,20 +104,43 @@ def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds, policy_seeds=None)
 
 
 def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True,
-                   policy_seeds=None) -> PopulationResult:
+                   policy_seeds=None, companions: np.ndarray | None = None) -> PopulationResult:
     """Run one lifetime per genome row; `seeds` is one simulation seed or one per genome. With
-    `policy_seeds`, the arena comes from `seeds` and the action-sampling stream from `policy_seeds`."""
+    `policy_seeds`, the arena comes from `seeds` and the action-sampling stream from `policy_seeds`.
+
+    With [robots], row i's learner shares its arena with companions[i] (rows of genomes; default:
+    clones of genome i); only its own lifetime is reported."""
     n_rows = np.shape(genomes)[0] if np.ndim(genomes) == 2 else 1
-    require_lifetimes(cfg, n_rows, f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
+    require_lifetimes(cfg, n_rows * robot_count(cfg), f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds, policy_seeds)
     outputs = lifetime_outputs(cfg, genomes.shape[0])
     kind = world(cfg)
-    kernel = kind.population_parallel if parallel else kind.population_serial
+    params = kind.params(cfg)
     # lifetimes differ in length (early deaths): hand them out one at a time to whichever core is
     # free (a lifetime takes milliseconds, the hand-out microseconds)
     with numba.parallel_chunksize(1):
-        kernel(kind.params(cfg), genomes, arena_keys, policy_keys, *outputs)
+        if robot_count(cfg) > 1:
+            kernel = kind.arena_parallel if parallel else kind.arena_serial
+            kernel(params, genomes, _companions(cfg, genomes, companions), arena_keys, policy_keys, *outputs)
+        else:
+            kernel = kind.population_parallel if parallel else kind.population_serial
+            kernel(params, genomes, arena_keys, policy_keys, *outputs)
     return population_result(cfg, *outputs)
+
+
+def robot_count(cfg: ScenarioConfig) -> int:
+    """Learners in one arena ([robots] count; 1 without the section)."""
+    return 1 if cfg.robots is None else cfg.robots.count
+
+
+def _companions(cfg: ScenarioConfig, genomes: np.ndarray, companions: np.ndarray | None) -> np.ndarray:
+    shape = (genomes.shape[0], robot_count(cfg) - 1, genomes.shape[1])
+    if companions is None:
+        return np.ascontiguousarray(np.broadcast_to(genomes[:, None, :], shape))
+    companions = np.ascontiguousarray(companions, dtype=np.float64)
+    if companions.shape != shape:
+        raise BaldwinError(f"companions must have shape {shape} (genomes, robots.count - 1, genes), got {companions.shape}")
+    return companions
 
 
 def lifetime_outputs(cfg: ScenarioConfig, n: int) -> list[np.ndarray]:

@@ -65,6 +65,10 @@ def check_request(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConf
     campaign.check()
     if not isinstance(ga.population, int) or ga.population < MIN_POPULATION:
         raise BaldwinError(f"--population must be an integer of at least {MIN_POPULATION}, got {ga.population!r}")
+    robots = scenario.robots
+    if robots is not None and robots.companions == "population" and robots.count > ga.population:
+        raise BaldwinError(f"robots.count = {robots.count} with companions drawn from the population needs "
+                           f"--population {robots.count} or more, got {ga.population}")
     require_lifetimes(scenario, ga.population * campaign.training_seeds,
                       f"a generation of --population {ga.population:,} x --training-seeds {campaign.training_seeds}",
                       "choose a smaller --population")
@@ -96,6 +100,25 @@ def policy_seeds(campaign: CampaignConfig, scenario_id: str, trial: int, generat
                       for k in range(campaign.training_seeds)] for i in range(n)], dtype=np.int64)
 
 
+def population_companions(campaign: CampaignConfig, scenario: ScenarioConfig, trial: int, generation: int,
+                          population: np.ndarray, n_seeds: int) -> np.ndarray | None:
+    """With [robots] companions = "population": the other learners of every (individual, seed)
+    lifetime of (trial, generation), (n, seeds, count - 1, genes), each row count - 1 distinct
+    members other than the individual, drawn uniformly. None with clones (or a lone learner)."""
+    robots = scenario.robots
+    if robots is None or not robots.on or robots.companions != "population":
+        return None
+    n, others = len(population), robots.count - 1
+    u = rng.uniforms(rng.derive_key(campaign.seed, scenario.scenario, trial, generation, "companions"),
+                     n * n_seeds * others).reshape(n, n_seeds, others)
+    rows = np.empty((n, n_seeds, others), dtype=np.int64)
+    for i in range(n):
+        for k in range(n_seeds):
+            pool = [m for m in range(n) if m != i]
+            rows[i, k] = [pool.pop(int(u[i, k, c] * len(pool))) for c in range(others)]
+    return population[rows]
+
+
 def ga_key(campaign: CampaignConfig, scenario_id: str, trial: int, generation: int) -> int:
     return rng.derive_key(campaign.seed, scenario_id, trial, generation, "ga")
 
@@ -114,16 +137,19 @@ def extra_columns(result: PopulationResult) -> np.ndarray:
 
 
 def evaluate_chunk(chunk: tuple, parallel: bool) -> PopulationResult:
-    """One task: (scenario config, genome rows, simulation seeds, policy seeds or None) -> their lifetimes."""
-    scenario, genomes, seeds, policy = chunk
-    return run_population(scenario, genomes, seeds, parallel=parallel, policy_seeds=policy)
+    """One task: (scenario config, genome rows, simulation seeds, policy seeds or None, companions or
+    None) -> their lifetimes."""
+    scenario, genomes, seeds, policy, companions = chunk
+    return run_population(scenario, genomes, seeds, parallel=parallel, policy_seeds=policy, companions=companions)
 
 
 def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend,
-                   policy: np.ndarray | None = None) -> Evaluated:
+                   policy: np.ndarray | None = None, companions: np.ndarray | None = None) -> Evaluated:
     """One lifetime per (genome row, seed) pair, through the backend; `policy`: per pair, the seed of
-    the action-sampling stream (default: the seed's own)."""
-    tasks = [(scenario, genomes[part], seeds[part], None if policy is None else policy[part])
+    the action-sampling stream (default: the seed's own); `companions`: per pair, the genomes of the
+    other learners in its arena ([robots]; default: clones)."""
+    part_of = lambda a, part: None if a is None else a[part]  # noqa: E731
+    tasks = [(scenario, genomes[part], seeds[part], part_of(policy, part), part_of(companions, part))
              for part in backend.chunks(len(genomes))]
     parts = backend.map(functools.partial(evaluate_chunk, parallel=backend.kernel_parallel), tasks)
     cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
@@ -141,12 +167,14 @@ def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndar
 
 
 def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend,
-             policy: np.ndarray | None = None) -> Evaluated:
+             policy: np.ndarray | None = None, companions: np.ndarray | None = None) -> Evaluated:
     """Every genome on every seed; per genome, the means over its seeds (counts summed). `policy`:
-    (genomes, seeds) seeds of the action-sampling streams (default: each seed's own)."""
+    (genomes, seeds) seeds of the action-sampling streams (default: each seed's own); `companions`:
+    (genomes, seeds, robots - 1, genes), the other learners of each lifetime's arena (default: clones)."""
     n, k = len(genomes), len(seeds)
     each = evaluate_pairs(scenario, np.repeat(genomes, k, axis=0), np.tile(seeds, n), backend,
-                          None if policy is None else policy.reshape(n * k))
+                          None if policy is None else policy.reshape(n * k),
+                          None if companions is None else companions.reshape(n * k, *companions.shape[2:]))
     per = lambda a: a.reshape(n, k, *a.shape[1:])  # noqa: E731
     return Evaluated(
         fitness=per(each.fitness).mean(axis=1),
@@ -220,10 +248,11 @@ def _run_trials(store, scenario, campaign, ga, directory, backend, on_generation
 def _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend) -> Evaluated:
     """With a fixed training arena an elite's lifetime repeats exactly: reuse it instead of rerunning."""
     seeds = training_seeds(campaign, scenario.scenario, trial, generation)
-    reuse = campaign.training == "fixed" and previous is not None and ga.n_elite > 0
+    companions = population_companions(campaign, scenario, trial, generation, population, len(seeds))
+    reuse = campaign.training == "fixed" and previous is not None and ga.n_elite > 0 and companions is None
     if not reuse:
         policy = policy_seeds(campaign, scenario.scenario, trial, generation, len(population))
-        return evaluate(scenario, population, seeds, backend, policy)
+        return evaluate(scenario, population, seeds, backend, policy, companions)
     elite_results = previous.rows(ranking(previous.fitness)[: ga.n_elite])
     fresh = evaluate(scenario, population[ga.n_elite :], seeds, backend)
     joined = [np.concatenate([getattr(elite_results, f), getattr(fresh, f)])

@@ -20,19 +20,21 @@ NOISE_SLOTS = 8
 class WorldOptions:
     """The options of one simulation seed; `targets` are the objects (with x, y) that may wander."""
 
-    def __init__(self, cfg, seed: int, targets: list):
+    def __init__(self, cfg, seed: int, targets: list, robot_key: int | None = None):
+        """`robot_key`: the key of a companion's noise and fault (default: the arena's, learner 0's)."""
         arena_key = rng.stream_key(seed, rng.STREAM_ARENA)
+        robot_key = arena_key if robot_key is None else robot_key
         self.cfg = cfg
         self.noise = cfg.noise if cfg.noise is not None and cfg.noise.on else None
         self.fault = cfg.fault if cfg.fault is not None and cfg.fault.on else None
         self.walk = cfg.wander if cfg.wander is not None and cfg.wander.on else None
-        self.noise_key = rng.sub_key(arena_key, rng.STREAM_NOISE)
+        self.noise_key = rng.sub_key(robot_key, rng.STREAM_NOISE)
         self.fault_ticks = range(0)
         if self.fault is not None:
             start = self.fault.start_tick
             spread = self.fault.start_spread_ticks
             if spread > 0:
-                u = rng.uniform_at(rng.sub_key(arena_key, rng.STREAM_FAULT), 0)
+                u = rng.uniform_at(rng.sub_key(robot_key, rng.STREAM_FAULT), 0)
                 start += min(int(u * (spread + 1)), spread)
             end = start + self.fault.duration_ticks if self.fault.duration_ticks is not None else math.inf
             self.fault_ticks = (start, end)

@@ -16,9 +16,11 @@ from baldwin.config import ScenarioAConfig
 from baldwin.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 from baldwin.reference.options import WorldOptions
+from baldwin.reference.robots import bumps, companion_key, companion_pose
 from baldwin.reference.layout import drawn_positions
 
 SEARCH, WAIT, CAPTURE = 0, 1, 2
+ACTION_NAMES = ("SEARCH", "WAIT", "CAPTURE")
 
 
 @dataclass
@@ -38,33 +40,47 @@ class Sighting:
 
 
 class World(LifetimeClock):
-    """The arena, the packs, the robot and the environment schedule of one simulation seed."""
+    """The arena, the packs, the robot and the environment schedule of one simulation seed.
 
-    def __init__(self, cfg: ScenarioAConfig, seed: int):
+    With `arena` (the worlds of learners 0 .. j-1 of an arena of several learners, [robots]) the
+    world is companion j's: it shares learner 0's packs, and draws its start pose (again while its
+    body would overlap an earlier one), its noise and its fault from its own stream."""
+
+    def __init__(self, cfg: ScenarioAConfig, seed: int, arena: list[World] | None = None):
         super().__init__(cfg)
-        arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
+        arena_key = rng.stream_key(seed, rng.STREAM_ARENA)
+        stream = SplitMix64(arena_key)
         half_w, half_l = cfg.arena.width_m / 2, cfg.arena.length_m / 2
         jitter = cfg.packs.position_jitter_m
         margin = cfg.physics.body_radius_m + cfg.start.wall_margin_m
         self.packs = []
-        if cfg.packs.random_positions is not None:  # [layout-random]: the start pose first, then the packs
-            self.robot = start_pose(arena, half_w - margin, half_l - margin)
-            spots = drawn_positions(cfg, cfg.packs, arena, (self.robot.x, self.robot.y))
+        if arena:
+            self.packs = arena[0].packs
+            key = companion_key(arena_key, len(arena))
+            self.robot = companion_pose(cfg, SplitMix64(key), [w.robot for w in arena], half_w - margin, half_l - margin)
+        elif cfg.packs.random_positions is not None:  # [layout-random]: the start pose first, then the packs
+            self.robot = start_pose(stream, half_w - margin, half_l - margin)
+            spots = drawn_positions(cfg, cfg.packs, stream, (self.robot.x, self.robot.y))
             self.packs = [Pack(x, y, spot.envs) for (x, y), spot in zip(spots, cfg.packs.layout)]
         else:
             for spot in cfg.packs.layout:
-                x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
-                y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
+                x = spot.x_m + (2.0 * stream.uniform() - 1.0) * jitter
+                y = spot.y_m + (2.0 * stream.uniform() - 1.0) * jitter
                 self.packs.append(Pack(min(max(x, -half_w), half_w), min(max(y, -half_l), half_l), spot.envs))
-            self.robot = start_pose(arena, half_w - margin, half_l - margin)
+            self.robot = start_pose(stream, half_w - margin, half_l - margin)
         self.phase = -1
+        self.packs_phase = -1
         self.env = ""
         n_phases = len(cfg.time.phases)
         names = ["SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY", "TICKS_SEARCH", "TICKS_WAIT", "TICKS_CAPTURE",
                  "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"]
         self.counts = {name: [0] * n_phases for name in names}
-        self.options = WorldOptions(cfg, seed, self.packs)
-        self.start_tick()
+        self.options = WorldOptions(cfg, seed, self.packs, None if not arena else key)
+        self.others: list = []  # the other learners' bodies, in an arena of several
+        if arena:
+            self.sense()
+        else:
+            self.start_tick()
 
     def target_marks(self) -> list[tuple[float, float, int]]:
         """(x, y, kind) of every pack for a replay: kind is the index of its environment (-1: none)."""
@@ -92,17 +108,28 @@ class World(LifetimeClock):
 
     def start_tick(self) -> None:
         """Wandering, phase switch, reactivation and sensing at the start of self.tick."""
-        self.options.wander(self.tick, self.packs)
-        phase = self.cfg.time.phase_at(self.tick)
-        if phase != self.phase:
-            self.phase = phase
-            self.env = self.cfg.time.phases[phase]
+        self.advance_packs(self.tick)
+        self.sense()
+
+    def advance_packs(self, tick: int) -> None:
+        """The packs' part of the start of `tick`: wandering, the phase switch, reactivation (once per
+        tick in an arena of several learners, by learner 0's world)."""
+        self.options.wander(tick, self.packs)
+        phase = self.cfg.time.phase_at(tick)
+        env = self.cfg.time.phases[phase]
+        if phase != self.packs_phase:
+            self.packs_phase = phase
             for pack in self.packs:
-                pack.active = self.env in pack.envs
+                pack.active = env in pack.envs
                 pack.ready_tick = 0
         for pack in self.packs:
-            if not pack.active and self.env in pack.envs and pack.ready_tick <= self.tick:
+            if not pack.active and env in pack.envs and pack.ready_tick <= tick:
                 pack.active = True
+
+    def sense(self) -> None:
+        """The robot's phase and readings at the start of self.tick."""
+        self.phase = self.cfg.time.phase_at(self.tick)
+        self.env = self.cfg.time.phases[self.phase]
         self.sighting = self.nearest_visible()  # hasBattery, distance and angle of Alg. 1 l.2
         recharging = self.cfg.sensor.recharging_packs_in_distance
         self.distance_sighting = self.nearest_visible(True) if recharging else self.sighting
@@ -122,56 +149,71 @@ class World(LifetimeClock):
 
     def run_action(self, action: int) -> int:
         """Run one action to its end; returns its duration in ticks."""
-        cfg, a = self.cfg, self.cfg.actions
-        name = ("SEARCH", "WAIT", "CAPTURE")[action]
-        self.counts[name][self.phase] += 1
-        start_phase = self.phase
-        self.current = (action, -1)
-        ticks = 0
+        self.begin_action(action)
         while True:
-            ticks += 1
-            env = cfg.envs[self.env]
-            v_left = v_right = 0.0
-            if action == SEARCH:
-                speed = cfg.motion.search_wheel_speed_cm_s / 100.0
-                v_left, v_right = -speed, speed
-                self.battery -= a.search_cost_per_tick
-                ended = ticks >= a.search_ticks
-            elif action == WAIT:
-                self.battery -= a.wait_cost_per_tick
-                ended = self.sighting is not None or ticks >= a.wait_max_ticks
-            else:
-                seen = self.sighting
-                if seen is None:
-                    if ticks == 1:
-                        self.battery -= a.capture_penalty_units
-                        self.counts["PENALTY"][self.phase] += 1
-                    ended = True
-                elif seen.distance <= cfg.packs.capture_radius_m:
-                    self.battery = min(cfg.battery.capacity_units, self.battery + cfg.packs.capture_gain_units)
-                    seen.pack.active = False
-                    seen.pack.ready_tick = self.tick + env.reactivation_ticks
-                    self.counts["CAPTURED"][self.phase] += 1
-                    ended = True
-                else:
-                    turn = cfg.motion.steering_gain_cm_s_per_rad / 100.0 * seen.bearing
-                    forward = cfg.motion.forward_speed_cm_s / 100.0
-                    v_left, v_right = forward - turn, forward + turn
-                    ended = ticks >= a.capture_timeout_ticks
-            x0, y0 = self.robot.x, self.robot.y
-            moved = self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
-            if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
-                self.options.obstacles.collide(self.robot, x0, y0)
-                dx, dy = self.robot.x - x0, self.robot.y - y0
-                moved = math.sqrt(dx * dx + dy * dy)
-            if action == CAPTURE:
-                self.battery -= env.movement_cost_per_m * moved
+            ended = self.act()
             over = self.end_tick()
             if not over:
                 self.start_tick()
             if over or ended:
-                self.counts[f"TICKS_{name}"][start_phase] += ticks
-                return ticks
+                return self.finish_action()
+
+    def begin_action(self, action: int) -> None:
+        self.action, self.action_phase, self.action_ticks = action, self.phase, 0
+        self.counts[ACTION_NAMES[action]][self.phase] += 1
+        self.current = (action, -1)
+
+    def finish_action(self) -> int:
+        self.counts[f"TICKS_{ACTION_NAMES[self.action]}"][self.action_phase] += self.action_ticks
+        return self.action_ticks
+
+    def act(self) -> bool:
+        """One tick of the current action: controller, motion, energy. True when the action ended."""
+        cfg, a, action = self.cfg, self.cfg.actions, self.action
+        self.action_ticks += 1
+        ticks = self.action_ticks
+        env = cfg.envs[self.env]
+        seen = self.sighting
+        if seen is not None and not seen.pack.active:
+            seen = None  # another learner captured it earlier in this tick
+        v_left = v_right = 0.0
+        if action == SEARCH:
+            speed = cfg.motion.search_wheel_speed_cm_s / 100.0
+            v_left, v_right = -speed, speed
+            self.battery -= a.search_cost_per_tick
+            ended = ticks >= a.search_ticks
+        elif action == WAIT:
+            self.battery -= a.wait_cost_per_tick
+            ended = seen is not None or ticks >= a.wait_max_ticks
+        else:
+            if seen is None:
+                if ticks == 1:
+                    self.battery -= a.capture_penalty_units
+                    self.counts["PENALTY"][self.phase] += 1
+                ended = True
+            elif seen.distance <= cfg.packs.capture_radius_m:
+                self.battery = min(cfg.battery.capacity_units, self.battery + cfg.packs.capture_gain_units)
+                seen.pack.active = False
+                seen.pack.ready_tick = self.tick + env.reactivation_ticks
+                self.counts["CAPTURED"][self.phase] += 1
+                ended = True
+            else:
+                turn = cfg.motion.steering_gain_cm_s_per_rad / 100.0 * seen.bearing
+                forward = cfg.motion.forward_speed_cm_s / 100.0
+                v_left, v_right = forward - turn, forward + turn
+                ended = ticks >= a.capture_timeout_ticks
+        x0, y0 = self.robot.x, self.robot.y
+        moved = self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
+        if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
+            self.options.obstacles.collide(self.robot, x0, y0)
+            dx, dy = self.robot.x - x0, self.robot.y - y0
+            moved = math.sqrt(dx * dx + dy * dy)
+        if self.others and (self.robot.x, self.robot.y) != (x0, y0) and bumps(cfg, self.robot, self.others):
+            self.robot.x, self.robot.y = x0, y0  # [robots]: it would overlap another learner
+            moved = 0.0
+        if action == CAPTURE:
+            self.battery -= env.movement_cost_per_m * moved
+        return ended
 
 
 class ActorCriticA(ActorCritic):
@@ -208,6 +250,52 @@ class ReferenceResult:
     decisions: list[tuple[int, int]]  # (start tick, action)
 
 
+class LearnerA:
+    """One learner's side of Alg. 1: its actor-critic, action stream, state and decisions."""
+
+    def __init__(self, genome, policy_key: int, world: World, recorder=None):
+        self.agent = ActorCriticA(genome)
+        self.rng = SplitMix64(policy_key)
+        self.recorder = recorder
+        self.s = world.observation()
+        self.decisions: list[tuple[int, int]] = []
+        self.non_finite = False
+
+    def decide(self, world: World) -> int | None:
+        """The next action (Alg. 1 l.3-7), or None when the policy is not finite."""
+        chosen = self.agent.policy(self.s)
+        u = self.rng.uniform()
+        if chosen is None:
+            self.non_finite = True
+            return None
+        self.probs, self.hidden = chosen
+        action = sample(self.probs, u)
+        self.decisions.append((world.tick, action))
+        world.counts[self.agent.beta_zone(self.s[1])][world.phase] += 1
+        if self.recorder is not None:
+            self.recorder.decision(world, action, -1, self.probs, self.agent.beta(self.s[1]), self.agent.value(self.s))
+        self.action, self.before = action, world.battery
+        return action
+
+    def learn(self, world: World, ticks: int) -> bool:
+        """The TD update of the action that just ended (Alg. 1 l.20-24); False when not finite."""
+        cfg = world.cfg
+        s_next = world.observation()
+        reward = (world.battery - self.before) / cfg.reward.energy_scale_units
+        if not self.agent.learn(self.s, self.action, self.probs, self.hidden, reward, ticks / cfg.time.ticks_per_second,
+                                s_next):
+            self.non_finite = True
+            return False
+        if self.recorder is not None:
+            self.recorder.learned(self.agent.last_delta, reward)
+        self.s = s_next
+        return True
+
+    def result(self, world: World) -> ReferenceResult:
+        return ReferenceResult(world.tick, world.died, self.non_finite, world.battery_sum, world.battery, world.counts,
+                               self.decisions)
+
+
 def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
     """One Scenario A lifetime (Alg. 1). `max_ticks` shortens the life (for benchmarks); a
     `recorder` (replay/trace.py) is told every tick and every decision."""
@@ -215,33 +303,54 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
         cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
     world = World(cfg, seed)
     world.recorder = recorder
-    agent = ActorCriticA(genome)
-    policy_rng = SplitMix64(rng.stream_key(seed, rng.STREAM_POLICY))
-    s = world.observation()
-    decisions = []
-    non_finite = False
+    learner = LearnerA(genome, rng.stream_key(seed, rng.STREAM_POLICY), world, recorder)
     while True:
-        chosen = agent.policy(s)
-        u = policy_rng.uniform()
-        if chosen is None:
-            non_finite = True
+        action = learner.decide(world)
+        if action is None:
             break
-        probs, hidden = chosen
-        action = sample(probs, u)
-        decisions.append((world.tick, action))
-        world.counts[agent.beta_zone(s[1])][world.phase] += 1
-        if recorder is not None:
-            recorder.decision(world, action, -1, probs, agent.beta(s[1]), agent.value(s))
-        before = world.battery
         ticks = world.run_action(action)
-        if world.over:
+        if world.over or not learner.learn(world, ticks):
             break
-        s_next = world.observation()
-        reward = (world.battery - before) / cfg.reward.energy_scale_units
-        if not agent.learn(s, action, probs, hidden, reward, ticks / cfg.time.ticks_per_second, s_next):
-            non_finite = True
+    return learner.result(world)
+
+
+def run_arena(cfg: ScenarioAConfig, genomes, seed: int, recorder=None) -> list[ReferenceResult]:
+    """The lifetimes of len(genomes) learners sharing one arena ([robots]; sim/arena_a.py), tick by
+    tick: every living learner acts, then the packs and the robots start the next tick, then the
+    learners whose action ended learn and choose again. A `recorder` is told every learner's ticks."""
+    worlds: list[World] = []
+    for _ in genomes:
+        worlds.append(World(cfg, seed, worlds) if worlds else World(cfg, seed))
+    for w in worlds:
+        w.others = [o.robot for o in worlds if o is not w]
+        w.recorder = recorder
+    policy_key = rng.stream_key(seed, rng.STREAM_POLICY)
+    learners = [LearnerA(g, policy_key if j == 0 else companion_key(policy_key, j), w)
+                for j, (g, w) in enumerate(zip(genomes, worlds))]
+    alive = [learner.decide(w) is not None for learner, w in zip(learners, worlds)]
+    for j, (w, learner) in enumerate(zip(worlds, learners)):
+        if alive[j]:
+            w.begin_action(learner.action)
+    while any(alive):
+        ended = {}
+        for j, w in enumerate(worlds):
+            if alive[j]:
+                ended[j] = w.act()
+                if w.end_tick():
+                    w.finish_action()
+                    alive[j] = False
+        living = [j for j in range(len(worlds)) if alive[j]]
+        if not living:
             break
-        if recorder is not None:
-            recorder.learned(agent.last_delta, reward)
-        s = s_next
-    return ReferenceResult(world.tick, world.died, non_finite, world.battery_sum, world.battery, world.counts, decisions)
+        worlds[0].advance_packs(worlds[living[0]].tick)
+        for j in living:
+            worlds[j].sense()
+        for j in living:
+            if ended[j]:
+                w, learner = worlds[j], learners[j]
+                ticks = w.finish_action()
+                if not learner.learn(w, ticks) or learner.decide(w) is None:
+                    alive[j] = False
+                else:
+                    w.begin_action(learner.action)
+    return [learner.result(w) for learner, w in zip(learners, worlds)]

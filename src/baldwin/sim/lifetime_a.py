@@ -17,6 +17,26 @@ from baldwin.sim.common import lifetime_over
 from baldwin.sim.scenario_a import COUNT_BETA, new_world_a, observe_a, run_action
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def decide_a(w, m):
+    """The next action at state m.s (Alg. 1 l.3-7), counted in its beta zone; -1 if not finite."""
+    action = select_action_a(m, rng.next_uniform(m.rng))
+    if action >= 0:
+        w.counts[w.phase, COUNT_BETA + beta_zone(m.s[1], m.en1, m.en2)] += 1
+    return action
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def learn_after_a(w, p, m, action, battery_before, ticks):
+    """The TD update of an action that ended (Alg. 1 l.20-24), the battery change its reward; False
+    if not finite."""
+    observe_a(w, p, m.s_next)
+    if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks):
+        return False
+    advance_state(m)
+    return True
+
+
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
@@ -35,7 +55,7 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     non_finite = False
     decisions = 0
     while True:
-        action = select_action_a(m, rng.next_uniform(m.rng))  # Alg. 1 l.3-7
+        action = decide_a(w, m)  # Alg. 1 l.3-7
         if action < 0:
             non_finite = True
             break
@@ -43,16 +63,13 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
             decision_log[decisions, 0] = w.tick
             decision_log[decisions, 1] = action
         decisions += 1
-        w.counts[w.phase, COUNT_BETA + beta_zone(m.s[1], m.en1, m.en2)] += 1
         battery_before = w.battery
         ticks = run_action(w, p, action)  # Alg. 1 l.8-19
         if lifetime_over(w, p):  # Alg. 1 l.27: nothing left to learn for
             break
-        observe_a(w, p, m.s_next)
-        if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks):  # Alg. 1 l.20-24
+        if not learn_after_a(w, p, m, action, battery_before, ticks):  # Alg. 1 l.20-24
             non_finite = True
             break
-        advance_state(m)
     end = worlds[0]
     counts[:] = end.counts[: counts.shape[0]]
     learners[0].s[:] = 0.0  # keeps `learners` alive through the loop

@@ -38,6 +38,8 @@ OPTION_PARAM_FIELDS = [
     ("wander_turn_rad", np.float64),  # largest heading change per tick
     ("wander_x_max_m", np.float64),  # targets stay in [-max, max]
     ("wander_y_max_m", np.float64),
+    ("n_robots", np.int64),  # [robots]: learners in the arena, the evaluated one included
+    ("robot_contact_m", np.float64),  # two body centres closer than this overlap: 2 body radii
 ]
 
 OPTION_WORLD_FIELDS = [
@@ -53,6 +55,8 @@ OPTION_WORLD_FIELDS = [
 def fill_option_params(p, cfg) -> None:
     """Set the OPTION_PARAM_FIELDS of record `p` from a validated scenario config (absent: off)."""
     n, f, wd = cfg.noise, cfg.fault, cfg.wander
+    p["n_robots"] = 1 if cfg.robots is None else cfg.robots.count
+    p["robot_contact_m"] = 2.0 * cfg.physics.body_radius_m
     if n is not None and n.on:
         p["noise_on"] = True
         p["distance_sd_m"] = n.distance_sd_m
@@ -76,21 +80,28 @@ def fill_option_params(p, cfg) -> None:
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def start_options(w, p, arena_key, n_targets):
     """At the world's creation: the option streams' keys, the fault's window, the targets' headings."""
+    start_robot_options(w, p, arena_key)
+    if p.wander_on:
+        w.wander_key = rng.sub_key_nb(arena_key, rng.STREAM_WANDER)
+        for k in range(n_targets):  # draws 0 .. n-1: the initial headings
+            w.target_heading[k] = (2.0 * rng.uniform_at_nb(w.wander_key, k) - 1.0) * math.pi
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def start_robot_options(w, p, key):
+    """The options that belong to the robot, not to the arena: its noise stream and fault window,
+    from `key` (the arena key, or a companion's key in an arena of several learners)."""
     if p.noise_on:
-        w.noise_key = rng.sub_key_nb(arena_key, rng.STREAM_NOISE)
+        w.noise_key = rng.sub_key_nb(key, rng.STREAM_NOISE)
     w.fault_from_tick = NO_TICK
     w.fault_until_tick = NO_TICK
     if p.fault_on:
         start = p.fault_start_tick
         if p.fault_start_spread_ticks > 0:
-            u = rng.uniform_at_nb(rng.sub_key_nb(arena_key, rng.STREAM_FAULT), 0)
+            u = rng.uniform_at_nb(rng.sub_key_nb(key, rng.STREAM_FAULT), 0)
             start += min(np.int64(u * (p.fault_start_spread_ticks + 1)), p.fault_start_spread_ticks)
         w.fault_from_tick = start
         w.fault_until_tick = min(start + p.fault_duration_ticks, NO_TICK)
-    if p.wander_on:
-        w.wander_key = rng.sub_key_nb(arena_key, rng.STREAM_WANDER)
-        for k in range(n_targets):  # draws 0 .. n-1: the initial headings
-            w.target_heading[k] = (2.0 * rng.uniform_at_nb(w.wander_key, k) - 1.0) * math.pi
 
 
 # --- sensor noise ------------------------------------------------------------------------------

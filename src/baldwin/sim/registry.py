@@ -16,7 +16,7 @@ import numpy as np
 from baldwin.config import COLOURS, ScenarioConfig
 from baldwin.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
-from baldwin.sim import lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
+from baldwin.sim import arena_a, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
 
 PopulationResult = Any  # simulate.PopulationResult, which sits above this module
 
@@ -73,6 +73,8 @@ class WorldKind:
     params: Callable[[ScenarioConfig], np.ndarray]
     population_parallel: Callable
     population_serial: Callable
+    arena_parallel: Callable  # the same with companions in each arena ([robots], sim/arena_*.py)
+    arena_serial: Callable
     lifetime: Callable  # one lifetime with its decision log (equivalence tests, traces)
     action_names: tuple[str, ...]
     target_names: tuple[str, ...]  # the second head's choices; () without one
@@ -172,6 +174,7 @@ WORLDS: dict[str, WorldKind] = {
     "a": WorldKind(
         id="a", title="Scenario A: energy survival foraging", layout=LAYOUT_A, params=scenario_a.params_a,
         population_parallel=lifetime_a.population_a_parallel, population_serial=lifetime_a.population_a_serial,
+        arena_parallel=arena_a.arena_population_a_parallel, arena_serial=arena_a.arena_population_a_serial,
         lifetime=lifetime_a.lifetime_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
         count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
         finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
@@ -182,6 +185,7 @@ WORLDS: dict[str, WorldKind] = {
     "b": WorldKind(
         id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
         population_parallel=lifetime_b.population_b_parallel, population_serial=lifetime_b.population_b_serial,
+        arena_parallel=None, arena_serial=None,
         lifetime=lifetime_b.lifetime_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
         count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
         extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),

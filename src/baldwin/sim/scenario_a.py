@@ -32,6 +32,7 @@ from baldwin.sim.common import (
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked
+from baldwin.sim.robots import NO_ROBOTS, stay_clear_of_robots
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
 from baldwin.sim.layout import LAYOUT_PARAM_FIELDS, fill_layout_params, place_targets
@@ -128,15 +129,21 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
 
 @nb.njit(cache=True, error_model="numpy")
 def new_world_a(p, arena_key):
-    """A 1-element WORLD_A array at the start of tick 0: jittered (or drawn) packs, random start pose.
+    """A 1-element WORLD_A array at the start of tick 0 (init_world_a)."""
+    worlds = np.zeros(1, dtype=WORLD_A)
+    init_world_a(worlds[0], p, arena_key)
+    return worlds  # the caller keeps `worlds` alive while it uses the record
+
+
+@nb.njit(cache=True, error_model="numpy")
+def init_world_a(w, p, arena_key):
+    """Fill the zeroed record `w` at the start of tick 0: jittered (or drawn) packs, random start pose.
 
     Draw order on the arena stream: (dx, dy) per pack in layout order, then x, y, heading; with
     random positions x, y, heading, then the packs (sim/layout.py).
     """
     state = np.empty(1, dtype=np.uint64)
     state[0] = arena_key
-    worlds = np.zeros(1, dtype=WORLD_A)
-    w = worlds[0]
     if p.random_layout:
         place_robot(w, p, state)
         place_targets(w.pack_x, w.pack_y, p.n_packs, p, state, w.x, w.y)
@@ -150,7 +157,6 @@ def new_world_a(p, arena_key):
     start_options(w, p, arena_key, p.n_packs)
     enter_tick(w, p)
     sense(w, p)
-    return worlds  # the caller keeps `worlds` alive while it uses the record
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -244,67 +250,97 @@ def run_action(w, p, action):
     ahead_pack = -1  # the pack whose world-frame direction `ahead_angle` was computed last tick
     ahead_angle = 0.0
     while True:
-        t = w.tick
-        env = w.env
-        v_left = 0.0
-        v_right = 0.0
-        ended = False
         ticks_done += 1
-        if action == SEARCH:  # rotate on the spot (Alg. 1 l.12-14)
-            v_left = -p.search_speed_m_s
-            v_right = p.search_speed_m_s
-            w.battery -= p.search_cost
-            ended = ticks_done >= p.search_ticks
-        elif action == WAIT:  # motors stopped; a battery in view ends it early (Alg. 1 l.15-17)
-            w.battery -= p.wait_cost
-            ended = w.nearest >= 0 or ticks_done >= p.wait_max_ticks
-        else:  # CAPTURE (Alg. 1 l.9-11)
-            k = w.nearest
-            if k < 0:  # nothing in view: a penalty if it was so from the start, else the target is lost
-                if ticks_done == 1:
-                    w.battery -= p.capture_penalty
-                    w.counts[w.phase, COUNT_PENALTY] += 1
-                ended = True
-            elif w.nearest_d2 <= p.capture_radius_sq:
-                w.battery = min(p.capacity, w.battery + p.capture_gain)
-                w.pack_active[k] = 0
-                w.pack_ready_tick[k] = t + p.reactivation_ticks[env]
-                w.counts[w.phase, COUNT_CAPTURED] += 1
-                ended = True
-            else:  # differential steering towards the nearest visible pack
-                if k == ahead_pack and not p.wander_on:  # a wandering pack has moved since
-                    b = wrap_angle(ahead_angle - w.heading)
-                else:
-                    b = bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
-                if p.noise_on:
-                    b = perceived_bearing(w, 0, b)
-                turn = p.steering_gain_m_s_per_rad * b
-                v_left = p.forward_speed_m_s - turn
-                v_right = p.forward_speed_m_s + turn
-                ended = ticks_done >= p.capture_timeout_ticks
-        x0 = w.x
-        y0 = w.y
-        if p.fault_on:
-            v_left, v_right = faulty_wheels(w, p, v_left, v_right)
-        footbot_step(w, v_left, v_right, p)
-        if p.obstacles_on and (w.x != x0 or w.y != y0):
-            push_out_of_obstacles(w, p, x0, y0)
-        if action == CAPTURE:  # movement cost per metre actually driven in this tick
-            dx = w.x - x0
-            dy = w.y - y0
-            w.battery -= p.movement_cost_per_m[env] * math.sqrt(dx * dx + dy * dy)
-            if not ended:  # the next tick most likely steers to the same pack: start its atan2 now,
-                ahead_pack = w.nearest  # where it overlaps the sensing instead of waiting for it
-                ahead_angle = math.atan2(w.pack_y[ahead_pack] - w.y, w.pack_x[ahead_pack] - w.x)
+        ended, ahead_pack, ahead_angle = act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, NO_ROBOTS, 0)
         if close_tick(w, p):  # Alg. 1 l.27
             break
-        enter_tick(w, p)
-        if ended or action != SEARCH:  # a SEARCH under way reads no sensor
-            sense(w, p)
+        next_tick(w, p, action, ended)
         if ended:
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
     return ticks_done
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
+    """Tick w.tick of `action`, its `ticks_done`-th: the controller's step, physics and energy.
+    Returns (ended, ahead_pack, ahead_angle).
+
+    With several learners in the arena, `robots` holds their bodies' centres and `me` is this one's
+    row: a body that would end the tick overlapping another stays where the tick began.
+    """
+    t = w.tick
+    env = w.env
+    v_left = 0.0
+    v_right = 0.0
+    ended = False
+    if action == SEARCH:  # rotate on the spot (Alg. 1 l.12-14)
+        v_left = -p.search_speed_m_s
+        v_right = p.search_speed_m_s
+        w.battery -= p.search_cost
+        ended = ticks_done >= p.search_ticks
+    elif action == WAIT:  # motors stopped; a battery in view ends it early (Alg. 1 l.15-17)
+        w.battery -= p.wait_cost
+        ended = w.nearest >= 0 or ticks_done >= p.wait_max_ticks
+    else:  # CAPTURE (Alg. 1 l.9-11)
+        k = w.nearest
+        if k < 0:  # nothing in view: a penalty if it was so from the start, else the target is lost
+            if ticks_done == 1:
+                w.battery -= p.capture_penalty
+                w.counts[w.phase, COUNT_PENALTY] += 1
+            ended = True
+        elif w.nearest_d2 <= p.capture_radius_sq:
+            w.battery = min(p.capacity, w.battery + p.capture_gain)
+            w.pack_active[k] = 0
+            w.pack_ready_tick[k] = t + p.reactivation_ticks[env]
+            w.counts[w.phase, COUNT_CAPTURED] += 1
+            ended = True
+        else:  # differential steering towards the nearest visible pack
+            if k == ahead_pack and not p.wander_on:  # a wandering pack has moved since
+                b = wrap_angle(ahead_angle - w.heading)
+            else:
+                b = bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
+            if p.noise_on:
+                b = perceived_bearing(w, 0, b)
+            turn = p.steering_gain_m_s_per_rad * b
+            v_left = p.forward_speed_m_s - turn
+            v_right = p.forward_speed_m_s + turn
+            ended = ticks_done >= p.capture_timeout_ticks
+    x0 = w.x
+    y0 = w.y
+    if p.fault_on:
+        v_left, v_right = faulty_wheels(w, p, v_left, v_right)
+    footbot_step(w, v_left, v_right, p)
+    if p.obstacles_on and (w.x != x0 or w.y != y0):
+        push_out_of_obstacles(w, p, x0, y0)
+    if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
+        stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
+    if action == CAPTURE:  # movement cost per metre actually driven in this tick
+        dx = w.x - x0
+        dy = w.y - y0
+        w.battery -= p.movement_cost_per_m[env] * math.sqrt(dx * dx + dy * dy)
+        if not ended:  # the next tick most likely steers to the same pack: start its atan2 now,
+            ahead_pack = w.nearest  # where it overlaps the sensing instead of waiting for it
+            ahead_angle = math.atan2(w.pack_y[ahead_pack] - w.y, w.pack_x[ahead_pack] - w.x)
+    return ended, ahead_pack, ahead_angle
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def next_tick(w, p, action, ended):
+    """The start of the next tick: phase switch, and the sensing the action or the next decision reads."""
+    enter_tick(w, p)
+    if ended or action != SEARCH:  # a SEARCH under way reads no sensor
+        sense(w, p)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def pack_taken(w, k, ready_tick):
+    """Another learner captured pack k this tick: it recharges, and this robot's reading of it is void."""
+    w.pack_active[k] = 0
+    w.pack_ready_tick[k] = ready_tick
+    if w.nearest == k:
+        w.nearest = -1
+        w.nearest_d2 = math.inf
 
 
 @nb.njit(cache=True, error_model="numpy")

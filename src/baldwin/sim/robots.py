@@ -1,0 +1,77 @@
+"""Several learners in one arena (docs/scenarios.md [robots]): what the worlds share about the
+companions of the evaluated learner. Each learner keeps its own world record (its body, battery,
+counters and a copy of the targets, all built from the same arena key); the arena kernels
+(sim/arena_a.py, sim/arena_b.py) keep the copies of the targets equal by telling every copy of each
+capture, and keep the bodies apart.
+
+Learner 0 is the evaluated one and is born exactly as a lone learner; companion j >= 1 draws its
+start pose, its noise and its fault from its own key, `companion_key(arena key, j)`, and samples its
+actions from `companion_key(policy key, j)`.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from baldwin import rng
+from baldwin.sim.common import place_robot
+
+NO_ROBOTS = np.empty((0, 2))
+"""The `robots` argument of a lone learner's tick: no other body to keep clear of."""
+MAX_START_DRAWS = 1000
+"""A companion redraws its start pose this many times at most while it would overlap another body."""
+
+
+def companion_key(key: int, j: int) -> int:
+    """The key of companion j's stream derived from an arena or a policy key."""
+    return rng.sub_key(rng.sub_key(key, rng.STREAM_COMPANIONS), j)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def companion_key_nb(key, j):
+    return rng.sub_key_nb(rng.sub_key_nb(key, rng.STREAM_COMPANIONS), j)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def overlaps_robot(robots, me, x, y, contact_m):
+    """Whether a body centred at (x, y) overlaps the body of another learner (rows other than `me`)."""
+    for j in range(robots.shape[0]):
+        if j != me:
+            dx = x - robots[j, 0]
+            dy = y - robots[j, 1]
+            if dx * dx + dy * dy < contact_m * contact_m:
+                return True
+    return False
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def stay_clear_of_robots(w, robots, me, contact_m, x0, y0):
+    """After the tick's motion: a body that would overlap another learner's stays at (x0, y0)."""
+    if overlaps_robot(robots, me, w.x, w.y, contact_m):
+        w.x = x0
+        w.y = y0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def place_companion(w, p, key, robots, j):
+    """Companion j's start pose and battery (common.place_robot on `key`'s stream), drawn again while
+    its body would overlap one of robots[:j]."""
+    state = np.empty(1, dtype=np.uint64)
+    state[0] = key
+    for _ in range(MAX_START_DRAWS):
+        place_robot(w, p, state)
+        if not overlaps_robot(robots[:j], j, w.x, w.y, p.robot_contact_m):
+            break
+    w.trig_stale = False
+
+
+@nb.njit(cache=True, error_model="numpy")
+def companion_policy_keys(policy_key, n):
+    """The action-sampling keys of an arena's n learners: the evaluated learner's own, then each
+    companion's."""
+    keys = np.empty(n, dtype=np.uint64)
+    keys[0] = policy_key
+    for j in range(1, n):
+        keys[j] = companion_key_nb(policy_key, j)
+    return keys

@@ -1,0 +1,151 @@
+"""Several learners in one arena ([robots], sim/arena_a.py) as rules and against the reference:
+one learner is the lone lifetime bit for bit; the kernel's arena equals the reference's, options
+on; bodies never overlap; learners compete for the packs; the GA's companions are drawn as stated."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baldwin import rng
+from baldwin.errors import BaldwinError, ConfigError
+from baldwin.evolve.campaign import CampaignConfig, check_request, population_companions
+from baldwin.evolve.ga import GAConfig
+from baldwin.evolve.genome import LAYOUT_A
+from baldwin.reference import scenario_a as ref
+from baldwin.sim import arena_a, lifetime_a
+from baldwin.sim.registry import world
+from baldwin.sim.robots import companion_policy_keys
+from baldwin.simulate import run_population, seed_keys
+from conftest import scenario_with
+
+SHORT = {"time.lifetime_ticks": 2400, "time.phase_ticks": 600}
+OPTIONS = {"noise.distance_sd_m": 0.05, "noise.dropout_probability": 0.05, "fault.speed_loss_fraction": 0.4,
+           "fault.start_spread_ticks": 1200, "wander.speed_cm_s": 2.0,
+           "obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.2}]}
+
+
+def arena(cfg, genomes, seed, log=4000):
+    """The kernel's arena: per learner (ticks, died, non_finite, battery_sum, counts, decisions)."""
+    n, kind = len(genomes), world(cfg)
+    arena_keys, policy_keys = seed_keys(np.array([seed]))
+    out = (np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_), np.zeros(n))
+    counts = np.zeros((n, len(cfg.time.phases), kind.n_counts), dtype=np.int64)
+    logs, n_logged = np.zeros((n, log, 2), dtype=np.int64), np.zeros(n, dtype=np.int64)
+    arena_a.arena_lifetime_a(kind.params(cfg)[0], np.ascontiguousarray(genomes), arena_keys[0],
+                             companion_policy_keys(policy_keys[0], n), counts, *out, logs, n_logged)
+    return [(int(out[0][j]), bool(out[1][j]), bool(out[2][j]), float(out[3][j]), counts[j],
+             [tuple(map(int, d)) for d in logs[j, : min(n_logged[j], log)]]) for j in range(n)]
+
+
+def reference_rows(cfg, genomes, seed, log=4000):
+    names = world(cfg).count_names
+    return [(r.ticks, r.died, r.non_finite, r.battery_sum, np.array([r.counts[c] for c in names]).T, r.decisions[:log])
+            for r in ref.run_arena(cfg, genomes, seed)]
+
+
+def same_rows(a, b) -> bool:
+    return all(x[:4] == y[:4] and np.array_equal(x[4], y[4]) and x[5] == y[5] for x, y in zip(a, b))
+
+
+def test_one_learner_in_an_arena_is_the_lone_lifetime_bit_for_bit():
+    cfg = scenario_with("a", **SHORT)
+    genomes = LAYOUT_A.random(rng.derive_key("robots", 1), 4)
+    kind = world(cfg)
+    for seed, genome in enumerate(genomes):
+        counts = np.zeros((len(cfg.time.phases), kind.n_counts), dtype=np.int64)
+        log = np.zeros((4000, 2), dtype=np.int64)
+        arena_keys, policy_keys = seed_keys(np.array([seed]))
+        ticks, died, non_finite, battery_sum, n = lifetime_a.lifetime_a(kind.params(cfg)[0], genome, arena_keys[0],
+                                                                        policy_keys[0], counts, log)
+        (row,) = arena(cfg, genome[None, :], seed)
+        assert row[:4] == (ticks, died, non_finite, battery_sum)
+        assert np.array_equal(row[4], counts) and row[5] == [tuple(d) for d in log[:n].tolist()]
+        lone = ref.run_lifetime(cfg, genome, seed)
+        (shared,) = ref.run_arena(cfg, genome[None, :], seed)
+        assert (shared.ticks, shared.battery_sum, shared.decisions) == (lone.ticks, lone.battery_sum, lone.decisions)
+
+
+@pytest.mark.parametrize("options", [{}, OPTIONS], ids=["plain", "every-option"])
+def test_the_arena_kernel_equals_the_reference(options):
+    cfg = scenario_with("a", **SHORT, **{"robots.count": 3}, **options)
+    for seed in range(3):
+        genomes = LAYOUT_A.random(rng.derive_key("robots", 2, seed), 3)
+        assert same_rows(arena(cfg, genomes, seed), reference_rows(cfg, genomes, seed))
+
+
+class Bodies:
+    """A recorder (LifetimeClock.recorder) of every learner's centre after each of its ticks."""
+
+    def __init__(self):
+        self.at: dict[int, dict[int, tuple[float, float]]] = {}
+
+    def tick(self, w) -> None:
+        self.at.setdefault(w.tick, {})[id(w)] = (w.robot.x, w.robot.y)
+
+
+def test_learners_never_overlap_and_do_meet():
+    cfg = scenario_with("a", **SHORT, **{"robots.count": 8})
+    contact = 2 * cfg.physics.body_radius_m
+    nearest = np.inf
+    for seed in range(2):
+        bodies = Bodies()
+        ref.run_arena(cfg, LAYOUT_A.random(rng.derive_key("robots", 3, seed), 8), seed, recorder=bodies)
+        for centres in bodies.at.values():
+            xy = np.array(list(centres.values()))
+            d = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(axis=2))[np.triu_indices(len(xy), 1)]
+            if d.size:
+                assert d.min() >= contact
+                nearest = min(nearest, d.min())
+    assert nearest < contact + 0.01  # bodies do come into contact: the rule acts
+
+
+def test_clones_compete_for_the_packs():
+    """Alone a learner captures more packs than each of four clones sharing its arena."""
+    cfg = scenario_with("a", **SHORT)
+    crowded = scenario_with("a", **SHORT, **{"robots.count": 4})
+    genomes = np.tile(LAYOUT_A.random(rng.derive_key("robots", 4), 1), (40, 1))
+    captured = lambda c: run_population(c, genomes, np.arange(40)).counts[:, :, 3].sum()  # noqa: E731
+    assert captured(crowded) < 0.9 * captured(cfg)
+
+
+def test_run_population_uses_clones_by_default_and_checks_companions():
+    cfg = scenario_with("a", **SHORT, **{"robots.count": 2})
+    genomes = LAYOUT_A.random(rng.derive_key("robots", 5), 6)
+    clones = run_population(cfg, genomes, np.arange(6), parallel=False)
+    given = run_population(cfg, genomes, np.arange(6), companions=genomes[:, None, :])
+    assert np.array_equal(clones.ticks, given.ticks) and np.array_equal(clones.counts, given.counts)
+    others = run_population(cfg, genomes, np.arange(6), companions=genomes[::-1, None, :])
+    assert not np.array_equal(others.counts, clones.counts)
+    with pytest.raises(BaldwinError, match="companions must have shape"):
+        run_population(cfg, genomes, np.arange(6), companions=genomes)
+
+
+def test_population_companions_are_other_members_drawn_per_generation():
+    cfg = scenario_with("a", **{"robots.count": 4, "robots.companions": "population"})
+    campaign = CampaignConfig(seed=3)
+    population = LAYOUT_A.random(rng.derive_key("robots", 6), 10)
+    drawn = population_companions(campaign, cfg, 0, 0, population, 2)
+    assert drawn.shape == (10, 2, 3, LAYOUT_A.size)
+    rows = [[int(np.flatnonzero((population == c).all(axis=1))[0]) for c in drawn[i, k]] for i in range(10) for k in range(2)]
+    assert all(len(set(r)) == 3 and i // 2 not in r for i, r in enumerate(rows))
+    assert np.array_equal(drawn, population_companions(campaign, cfg, 0, 0, population, 2))
+    assert not np.array_equal(drawn, population_companions(campaign, cfg, 0, 1, population, 2))
+    assert population_companions(campaign, scenario_with("a", **{"robots.count": 4}), 0, 0, population, 2) is None
+    eight = scenario_with("a", **{"robots.count": 8, "robots.companions": "population"})
+    with pytest.raises(BaldwinError, match="--population 8 or more"):
+        check_request(eight, campaign, GAConfig(population=6))
+
+
+@pytest.mark.parametrize("key, value", [("robots.count", 0), ("robots.count", 9), ("robots.companions", "rivals"),
+                                        ("robots.count", 2.0)])
+def test_bad_robots_values_are_refused_in_one_line(key, value):
+    with pytest.raises(ConfigError) as err:
+        scenario_with("a", **{key: value})
+    assert "\n" not in str(err.value) and "robots" in str(err.value)
+
+
+def test_an_arena_too_small_for_the_learners_is_refused():
+    with pytest.raises(ConfigError, match="holds at most"):
+        scenario_with("a", **{"robots.count": 8, "arena.width_m": 0.6, "arena.length_m": 0.6,
+                              "start.wall_margin_m": 0.0, "packs.layout": [{"x_m": 0.0, "y_m": 0.0, "env": "ENV1"}]})
