@@ -1,4 +1,4 @@
-"""Several learners in one arena ([robots], sim/arena_a.py) as rules and against the reference:
+"""Several learners in one arena ([robots], sim/arena_a.py, arena_b.py) as rules and against the reference:
 one learner is the lone lifetime bit for bit; the kernel's arena equals the reference's, options
 on; bodies never overlap; learners compete for the packs; the GA's companions are drawn as stated."""
 
@@ -11,18 +11,29 @@ from baldwin import rng
 from baldwin.errors import BaldwinError, ConfigError
 from baldwin.evolve.campaign import CampaignConfig, check_request, population_companions
 from baldwin.evolve.ga import GAConfig
-from baldwin.evolve.genome import LAYOUT_A
-from baldwin.reference import scenario_a as ref
-from baldwin.sim import arena_a, lifetime_a
+from baldwin.evolve.genome import LAYOUT_A, LAYOUT_B
+from baldwin.reference import scenario_a as ref_a
+from baldwin.reference import scenario_b as ref_b
+from baldwin.sim import arena_a, arena_b
 from baldwin.sim.registry import world
 from baldwin.sim.robots import companion_policy_keys
 from baldwin.simulate import run_population, seed_keys
 from conftest import scenario_with
 
 SHORT = {"time.lifetime_ticks": 2400, "time.phase_ticks": 600}
+SHORT_B = {"time.lifetime_ticks": 3000, "time.phase_ticks": 1000}
 OPTIONS = {"noise.distance_sd_m": 0.05, "noise.dropout_probability": 0.05, "fault.speed_loss_fraction": 0.4,
            "fault.start_spread_ticks": 1200, "wander.speed_cm_s": 2.0,
            "obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.2}]}
+
+
+REFERENCE = {"a": ref_a, "b": ref_b}
+KERNEL = {"a": arena_a.arena_lifetime_a, "b": arena_b.arena_lifetime_b}
+LAYOUTS = {"a": LAYOUT_A, "b": LAYOUT_B}
+
+
+def short(kind, **more):
+    return scenario_with(kind, **(SHORT if kind == "a" else SHORT_B), **more)
 
 
 def arena(cfg, genomes, seed, log=4000):
@@ -31,9 +42,10 @@ def arena(cfg, genomes, seed, log=4000):
     arena_keys, policy_keys = seed_keys(np.array([seed]))
     out = (np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_), np.zeros(n))
     counts = np.zeros((n, len(cfg.time.phases), kind.n_counts), dtype=np.int64)
-    logs, n_logged = np.zeros((n, log, 2), dtype=np.int64), np.zeros(n, dtype=np.int64)
-    arena_a.arena_lifetime_a(kind.params(cfg)[0], np.ascontiguousarray(genomes), arena_keys[0],
-                             companion_policy_keys(policy_keys[0], n), counts, *out, logs, n_logged)
+    logs, n_logged = np.zeros((n, log, kind.decision_width), dtype=np.int64), np.zeros(n, dtype=np.int64)
+    battery = (np.zeros((n, len(cfg.time.phases))),) if kind.per_phase_battery else ()
+    KERNEL[cfg.scenario](kind.params(cfg)[0], np.ascontiguousarray(genomes), arena_keys[0],
+                         companion_policy_keys(policy_keys[0], n), counts, *battery, *out, logs, n_logged)
     return [(int(out[0][j]), bool(out[1][j]), bool(out[2][j]), float(out[3][j]), counts[j],
              [tuple(map(int, d)) for d in logs[j, : min(n_logged[j], log)]]) for j in range(n)]
 
@@ -41,36 +53,38 @@ def arena(cfg, genomes, seed, log=4000):
 def reference_rows(cfg, genomes, seed, log=4000):
     names = world(cfg).count_names
     return [(r.ticks, r.died, r.non_finite, r.battery_sum, np.array([r.counts[c] for c in names]).T, r.decisions[:log])
-            for r in ref.run_arena(cfg, genomes, seed)]
+            for r in REFERENCE[cfg.scenario].run_arena(cfg, genomes, seed)]
 
 
 def same_rows(a, b) -> bool:
     return all(x[:4] == y[:4] and np.array_equal(x[4], y[4]) and x[5] == y[5] for x, y in zip(a, b))
 
 
-def test_one_learner_in_an_arena_is_the_lone_lifetime_bit_for_bit():
-    cfg = scenario_with("a", **SHORT)
-    genomes = LAYOUT_A.random(rng.derive_key("robots", 1), 4)
-    kind = world(cfg)
-    for seed, genome in enumerate(genomes):
-        counts = np.zeros((len(cfg.time.phases), kind.n_counts), dtype=np.int64)
-        log = np.zeros((4000, 2), dtype=np.int64)
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_one_learner_in_an_arena_is_the_lone_lifetime_bit_for_bit(kind):
+    cfg = short(kind)
+    world_kind = world(cfg)
+    for seed, genome in enumerate(LAYOUTS[kind].random(rng.derive_key("robots", 1, kind), 3)):
+        counts = np.zeros((len(cfg.time.phases), world_kind.n_counts), dtype=np.int64)
+        battery = (np.zeros(len(cfg.time.phases)),) if world_kind.per_phase_battery else ()
+        log = np.zeros((4000, world_kind.decision_width), dtype=np.int64)
         arena_keys, policy_keys = seed_keys(np.array([seed]))
-        ticks, died, non_finite, battery_sum, n = lifetime_a.lifetime_a(kind.params(cfg)[0], genome, arena_keys[0],
-                                                                        policy_keys[0], counts, log)
+        ticks, died, non_finite, battery_sum, n = world_kind.lifetime(world_kind.params(cfg)[0], genome, arena_keys[0],
+                                                                      policy_keys[0], counts, *battery, log)
         (row,) = arena(cfg, genome[None, :], seed)
         assert row[:4] == (ticks, died, non_finite, battery_sum)
         assert np.array_equal(row[4], counts) and row[5] == [tuple(d) for d in log[:n].tolist()]
-        lone = ref.run_lifetime(cfg, genome, seed)
-        (shared,) = ref.run_arena(cfg, genome[None, :], seed)
-        assert (shared.ticks, shared.battery_sum, shared.decisions) == (lone.ticks, lone.battery_sum, lone.decisions)
+        alone = REFERENCE[kind].run_lifetime(cfg, genome, seed)
+        (shared,) = REFERENCE[kind].run_arena(cfg, genome[None, :], seed)
+        assert (shared.ticks, shared.battery_sum, shared.decisions) == (alone.ticks, alone.battery_sum, alone.decisions)
 
 
+@pytest.mark.parametrize("kind", ["a", "b"])
 @pytest.mark.parametrize("options", [{}, OPTIONS], ids=["plain", "every-option"])
-def test_the_arena_kernel_equals_the_reference(options):
-    cfg = scenario_with("a", **SHORT, **{"robots.count": 3}, **options)
+def test_the_arena_kernel_equals_the_reference(kind, options):
+    cfg = short(kind, **{"robots.count": 3}, **options)
     for seed in range(3):
-        genomes = LAYOUT_A.random(rng.derive_key("robots", 2, seed), 3)
+        genomes = LAYOUTS[kind].random(rng.derive_key("robots", 2, seed), 3)
         assert same_rows(arena(cfg, genomes, seed), reference_rows(cfg, genomes, seed))
 
 
@@ -84,13 +98,14 @@ class Bodies:
         self.at.setdefault(w.tick, {})[id(w)] = (w.robot.x, w.robot.y)
 
 
-def test_learners_never_overlap_and_do_meet():
-    cfg = scenario_with("a", **SHORT, **{"robots.count": 8})
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_learners_never_overlap_and_do_meet(kind):
+    cfg = short(kind, **{"robots.count": 8})
     contact = 2 * cfg.physics.body_radius_m
     nearest = np.inf
     for seed in range(2):
         bodies = Bodies()
-        ref.run_arena(cfg, LAYOUT_A.random(rng.derive_key("robots", 3, seed), 8), seed, recorder=bodies)
+        REFERENCE[kind].run_arena(cfg, LAYOUTS[kind].random(rng.derive_key("robots", 3, seed), 8), seed, recorder=bodies)
         for centres in bodies.at.values():
             xy = np.array(list(centres.values()))
             d = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(axis=2))[np.triu_indices(len(xy), 1)]
@@ -149,3 +164,15 @@ def test_an_arena_too_small_for_the_learners_is_refused():
     with pytest.raises(ConfigError, match="holds at most"):
         scenario_with("a", **{"robots.count": 8, "arena.width_m": 0.6, "arena.length_m": 0.6,
                               "start.wall_margin_m": 0.0, "packs.layout": [{"x_m": 0.0, "y_m": 0.0, "env": "ENV1"}]})
+
+
+def test_one_learner_tools_refuse_an_arena_of_several_in_one_line():
+    from baldwin.baselines import play
+    from baldwin.envs.foraging_a import ForagingAEnv
+    from baldwin.replay.trace import record
+
+    cfg = short("a", **{"robots.count": 2})
+    for attempt in (lambda: record(cfg, LAYOUT_A.random(1, 1)[0], 0), lambda: play(cfg, "random", [0]),
+                    lambda: ForagingAEnv(cfg)):
+        with pytest.raises(BaldwinError, match=r"runs one lone learner.*\[robots\] count = 2"):
+            attempt()

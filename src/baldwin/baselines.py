@@ -38,6 +38,7 @@ def one_environment(cfg: ScenarioConfig, env: str) -> ScenarioConfig:
 
 def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str] | None = None) -> PopulationResult:
     """One lifetime of `strategy` per seed. A's phase-oracle plays env_strategy[env] in each env."""
+    cfg.require_lone_learner("a scripted strategy")
     names = strategies(cfg)
     if strategy not in names:
         raise ValueError(f"unknown strategy {strategy!r} for scenario {cfg.scenario}: use one of {', '.join(names)}")

@@ -21,7 +21,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, ValidationError, model_serializer, model_validator
 
-from baldwin.errors import ConfigError, brief
+from baldwin.errors import BaldwinError, ConfigError, brief
 from baldwin.files import read_bounded
 from baldwin.ranges import number
 from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is where users look
@@ -162,6 +162,12 @@ class ScenarioBase(OptionalFeatures):
                 raise ValueError(f"robots.count = {self.robots.count}: the {self.arena.width_m} x "
                                  f"{self.arena.length_m} m arena holds at most {int(room)} learners")
         return self
+
+    def require_lone_learner(self, what: str) -> None:
+        """Refuse `what` (something that shows or drives one learner) in an arena of several."""
+        if self.robots is not None and self.robots.on:
+            raise BaldwinError(f"{what} runs one lone learner, but this scenario has [robots] count = "
+                               f"{self.robots.count}: use a scenario without [robots]")
 
     @property
     def env_names(self) -> list[str]:

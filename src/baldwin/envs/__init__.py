@@ -22,6 +22,7 @@ def env_scenario(scenario: Any, kind: str, config_type: type):
     if not isinstance(scenario, config_type) or scenario.scenario != kind:
         raise ValueError(f"scenario must be a Scenario {kind.upper()} id or TOML path (e.g. {kind!r}) or a "
                          f"{config_type.__name__}, got {scenario!r:.60}")
+    scenario.require_lone_learner("a Gymnasium environment")
     return scenario
 
 

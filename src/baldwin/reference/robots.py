@@ -31,3 +31,47 @@ def companion_pose(cfg, stream: SplitMix64, earlier: list[Robot], half_width: fl
         if not overlapping(cfg, robot.x, robot.y, earlier):
             break
     return robot
+
+
+def run_arena(world_type, learner_type, cfg, genomes, seed: int, recorder=None) -> list:
+    """The lifetimes of len(genomes) learners sharing one arena (sim/arena_a.py, arena_b.py), tick by
+    tick: every living learner acts and closes its tick, then the targets and the robots start the
+    next tick, then the learners whose action ended learn and choose again. `world_type` and
+    `learner_type` are a scenario's World and Learner; a `recorder` is told every learner's ticks."""
+    worlds: list = []
+    for _ in genomes:
+        worlds.append(world_type(cfg, seed, worlds) if worlds else world_type(cfg, seed))
+    for w in worlds:
+        w.others = [o.robot for o in worlds if o is not w]
+        w.recorder = recorder
+    policy_key = rng.stream_key(seed, rng.STREAM_POLICY)
+    learners = [learner_type(g, policy_key if j == 0 else companion_key(policy_key, j), w)
+                for j, (g, w) in enumerate(zip(genomes, worlds))]
+    alive = [begin(w, learner) for w, learner in zip(worlds, learners)]
+    while any(alive):
+        ended = {}
+        for j, w in enumerate(worlds):
+            if alive[j]:
+                ended[j] = w.act()
+                if w.end_tick():
+                    w.finish_action()
+                    alive[j] = False
+        living = [j for j in range(len(worlds)) if alive[j]]
+        if living:
+            worlds[0].advance_targets(worlds[living[0]].tick)
+        for j in living:
+            worlds[j].sense()
+        for j in living:
+            w, learner = worlds[j], learners[j]
+            if w.action_done(ended[j]):
+                alive[j] = learner.learn(w, w.finish_action()) and begin(w, learner)
+    return [learner.result(w) for learner, w in zip(learners, worlds)]
+
+
+def begin(world, learner) -> bool:
+    """The learner's next decision, begun in its world; False when its policy is not finite."""
+    chosen = learner.decide(world)
+    if chosen is None:
+        return False
+    world.begin_action(*chosen)
+    return True

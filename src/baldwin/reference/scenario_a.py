@@ -16,6 +16,7 @@ from baldwin.config import ScenarioAConfig
 from baldwin.genome import LAYOUT_A
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 from baldwin.reference.options import WorldOptions
+from baldwin.reference import robots
 from baldwin.reference.robots import bumps, companion_key, companion_pose
 from baldwin.reference.layout import drawn_positions
 
@@ -108,10 +109,10 @@ class World(LifetimeClock):
 
     def start_tick(self) -> None:
         """Wandering, phase switch, reactivation and sensing at the start of self.tick."""
-        self.advance_packs(self.tick)
+        self.advance_targets(self.tick)
         self.sense()
 
-    def advance_packs(self, tick: int) -> None:
+    def advance_targets(self, tick: int) -> None:
         """The packs' part of the start of `tick`: wandering, the phase switch, reactivation (once per
         tick in an arena of several learners, by learner 0's world)."""
         self.options.wander(tick, self.packs)
@@ -166,6 +167,10 @@ class World(LifetimeClock):
     def finish_action(self) -> int:
         self.counts[f"TICKS_{ACTION_NAMES[self.action]}"][self.action_phase] += self.action_ticks
         return self.action_ticks
+
+    def action_done(self, ended: bool) -> bool:
+        """Whether the action is over once the next tick has been sensed (it is when act said so)."""
+        return ended
 
     def act(self) -> bool:
         """One tick of the current action: controller, motion, energy. True when the action ended."""
@@ -261,8 +266,8 @@ class LearnerA:
         self.decisions: list[tuple[int, int]] = []
         self.non_finite = False
 
-    def decide(self, world: World) -> int | None:
-        """The next action (Alg. 1 l.3-7), or None when the policy is not finite."""
+    def decide(self, world: World) -> tuple[int] | None:
+        """The next decision, (action,) (Alg. 1 l.3-7), or None when the policy is not finite."""
         chosen = self.agent.policy(self.s)
         u = self.rng.uniform()
         if chosen is None:
@@ -275,7 +280,7 @@ class LearnerA:
         if self.recorder is not None:
             self.recorder.decision(world, action, -1, self.probs, self.agent.beta(self.s[1]), self.agent.value(self.s))
         self.action, self.before = action, world.battery
-        return action
+        return (action,)
 
     def learn(self, world: World, ticks: int) -> bool:
         """The TD update of the action that just ended (Alg. 1 l.20-24); False when not finite."""
@@ -305,52 +310,15 @@ def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None 
     world.recorder = recorder
     learner = LearnerA(genome, rng.stream_key(seed, rng.STREAM_POLICY), world, recorder)
     while True:
-        action = learner.decide(world)
-        if action is None:
+        chosen = learner.decide(world)
+        if chosen is None:
             break
-        ticks = world.run_action(action)
+        ticks = world.run_action(*chosen)
         if world.over or not learner.learn(world, ticks):
             break
     return learner.result(world)
 
 
 def run_arena(cfg: ScenarioAConfig, genomes, seed: int, recorder=None) -> list[ReferenceResult]:
-    """The lifetimes of len(genomes) learners sharing one arena ([robots]; sim/arena_a.py), tick by
-    tick: every living learner acts, then the packs and the robots start the next tick, then the
-    learners whose action ended learn and choose again. A `recorder` is told every learner's ticks."""
-    worlds: list[World] = []
-    for _ in genomes:
-        worlds.append(World(cfg, seed, worlds) if worlds else World(cfg, seed))
-    for w in worlds:
-        w.others = [o.robot for o in worlds if o is not w]
-        w.recorder = recorder
-    policy_key = rng.stream_key(seed, rng.STREAM_POLICY)
-    learners = [LearnerA(g, policy_key if j == 0 else companion_key(policy_key, j), w)
-                for j, (g, w) in enumerate(zip(genomes, worlds))]
-    alive = [learner.decide(w) is not None for learner, w in zip(learners, worlds)]
-    for j, (w, learner) in enumerate(zip(worlds, learners)):
-        if alive[j]:
-            w.begin_action(learner.action)
-    while any(alive):
-        ended = {}
-        for j, w in enumerate(worlds):
-            if alive[j]:
-                ended[j] = w.act()
-                if w.end_tick():
-                    w.finish_action()
-                    alive[j] = False
-        living = [j for j in range(len(worlds)) if alive[j]]
-        if not living:
-            break
-        worlds[0].advance_packs(worlds[living[0]].tick)
-        for j in living:
-            worlds[j].sense()
-        for j in living:
-            if ended[j]:
-                w, learner = worlds[j], learners[j]
-                ticks = w.finish_action()
-                if not learner.learn(w, ticks) or learner.decide(w) is None:
-                    alive[j] = False
-                else:
-                    w.begin_action(learner.action)
-    return [learner.result(w) for learner, w in zip(learners, worlds)]
+    """Several learners sharing one arena ([robots]; sim/arena_a.py): reference/robots.run_arena."""
+    return robots.run_arena(World, LearnerA, cfg, genomes, seed, recorder)

@@ -14,6 +14,8 @@ from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.genome import LAYOUT_B
 from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
 from baldwin.reference.options import WorldOptions
+from baldwin.reference import robots
+from baldwin.reference.robots import bumps, companion_key, companion_pose
 from baldwin.reference.layout import drawn_positions
 
 SEARCH, CAPTURE = 0, 1
@@ -36,30 +38,40 @@ class Sighting:
 
 
 class World(LifetimeClock):
-    """The arena, the ColorBots, the robot and the reward schedule of one simulation seed."""
+    """The arena, the ColorBots, the robot and the reward schedule of one simulation seed; with
+    `arena`, companion j's world in an arena of several learners (as in reference/scenario_a.py)."""
 
-    def __init__(self, cfg: ScenarioBConfig, seed: int):
+    def __init__(self, cfg: ScenarioBConfig, seed: int, arena: list[World] | None = None):
         super().__init__(cfg)
-        arena = SplitMix64(rng.stream_key(seed, rng.STREAM_ARENA))
-        jitter = cfg.bots.position_jitter_m
+        arena_key = rng.stream_key(seed, rng.STREAM_ARENA)
+        stream = SplitMix64(arena_key)
+        jitter, half = cfg.bots.position_jitter_m, cfg.start.half_extent_m
         self.bots = []
-        if cfg.bots.random_positions is not None:  # [layout-random]: the start pose first, then the ColorBots
-            self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
-            spots = drawn_positions(cfg, cfg.bots, arena, (self.robot.x, self.robot.y))
+        if arena:
+            self.bots = arena[0].bots
+            key = companion_key(arena_key, len(arena))
+            self.robot = companion_pose(cfg, SplitMix64(key), [w.robot for w in arena], half, half)
+        elif cfg.bots.random_positions is not None:  # [layout-random]: the start pose first, then the ColorBots
+            self.robot = start_pose(stream, half, half)
+            spots = drawn_positions(cfg, cfg.bots, stream, (self.robot.x, self.robot.y))
             self.bots = [ColorBot(x, y, COLOURS.index(spot.colour)) for (x, y), spot in zip(spots, cfg.bots.layout)]
         else:
             for spot in cfg.bots.layout:
-                x = spot.x_m + (2.0 * arena.uniform() - 1.0) * jitter
-                y = spot.y_m + (2.0 * arena.uniform() - 1.0) * jitter
+                x = spot.x_m + (2.0 * stream.uniform() - 1.0) * jitter
+                y = spot.y_m + (2.0 * stream.uniform() - 1.0) * jitter
                 self.bots.append(ColorBot(x, y, COLOURS.index(spot.colour)))
-            self.robot = start_pose(arena, cfg.start.half_extent_m, cfg.start.half_extent_m)
+            self.robot = start_pose(stream, half, half)
         n = len(cfg.time.phases)
         self.phase_battery = [0.0] * n
         names = (["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS]
                  + ["PENALTY", "TICKS_SEARCH", "TICKS_CAPTURE", "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"])
         self.counts = {name: [0] * n for name in names}
-        self.options = WorldOptions(cfg, seed, self.bots)
-        self.start_tick()
+        self.options = WorldOptions(cfg, seed, self.bots, key if arena else None)
+        self.others: list = []  # the other learners' bodies, in an arena of several
+        if arena:
+            self.sense()
+        else:
+            self.start_tick()
 
     def target_marks(self) -> list[tuple[float, float, int]]:
         """(x, y, kind) of every ColorBot for a replay: kind is its colour index."""
@@ -80,10 +92,19 @@ class World(LifetimeClock):
 
     def start_tick(self) -> None:
         """Wandering, reactivation and sensing at the start of self.tick."""
-        self.options.wander(self.tick, self.bots)
+        self.advance_targets(self.tick)
+        self.sense()
+
+    def advance_targets(self, tick: int) -> None:
+        """The ColorBots' part of the start of `tick`: wandering and reactivation (once per tick in an
+        arena of several learners, by learner 0's world)."""
+        self.options.wander(tick, self.bots)
         for bot in self.bots:
-            if not bot.active and bot.ready_tick <= self.tick:
+            if not bot.active and bot.ready_tick <= tick:
                 bot.active = True
+
+    def sense(self) -> None:
+        """The nearest visible ColorBot and the nearest of each colour at the start of self.tick."""
         self.nearest = None
         self.nearest_of = [None, None, None]
         for bot in self.bots:
@@ -134,77 +155,99 @@ class World(LifetimeClock):
     def capture_sighting(self, target: int) -> Sighting | None:
         """What CAPTURE(target) drives to, or None when Alg. 2 l.14's check fails."""
         if self.cfg.actions.capture_rule == "nearest":
-            seen = self.nearest
+            seen = still_there(self.nearest)
             return seen if seen is not None and seen.bot.colour == target else None
-        return self.nearest_of[target]
+        return still_there(self.nearest_of[target])
 
     def run_action(self, action: int, target: int) -> int:
         """Run one (action, target colour) decision to its end (Alg. 2 l.9-22); returns its ticks.
         `self.outcome` sums its energy terms before the clamp at capacity."""
-        cfg, a = self.cfg, self.cfg.actions
-        start_phase = self.phase
-        name = ("SEARCH", "CAPTURE")[action]
-        self.counts[name][start_phase] += 1
-        self.counts[f"TARGET_{COLOURS[target]}"][start_phase] += 1
-        self.current = (action, target)
-        self.outcome = 0.0
-        ticks = 0
+        self.begin_action(action, target)
         while True:
-            ticks += 1
-            phase = self.phase
-            v_left = v_right = 0.0
-            x0, y0 = self.robot.x, self.robot.y
-            if action == SEARCH:
-                if ticks == 1 or a.search_cost_per == "tick":
-                    self.battery -= a.search_cost_units
-                    self.outcome -= a.search_cost_units
-                if self.nearest_of[target] is not None and a.search_ends == "in_view":
-                    ended = True
-                else:
-                    speed = cfg.motion.search_wheel_speed_cm_s / 100.0
-                    v_left, v_right = -speed, speed
-                    ended = ticks >= a.search_timeout_ticks
-            else:
-                seen = self.capture_sighting(target)
-                if seen is None:
-                    self.battery -= a.capture_penalty_units
-                    self.outcome -= a.capture_penalty_units
-                    self.counts["PENALTY"][phase] += 1
-                    ended = True
-                elif seen.distance <= cfg.bots.capture_radius_m:
-                    correct, wrong = self.capture_units
-                    gain = correct if target == self.rewarded_colour else wrong
-                    self.battery = min(cfg.battery.capacity_units, self.battery + gain)
-                    self.outcome += gain
-                    seen.bot.active = False
-                    seen.bot.ready_tick = self.tick + cfg.bots.reactivation_ticks
-                    self.counts[f"CAPTURED_{COLOURS[target]}"][phase] += 1
-                    ended = True
-                else:
-                    turn = cfg.motion.steering_gain_cm_s_per_rad / 100.0 * seen.bearing
-                    forward = cfg.motion.forward_speed_cm_s / 100.0
-                    v_left, v_right = forward - turn, forward + turn
-                    ended = ticks >= a.capture_timeout_ticks
-            self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
-            if (self.robot.x, self.robot.y) != (x0, y0):  # only a moving body can run into a ColorBot
-                self.collide(x0, y0)
-            if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
-                self.options.obstacles.collide(self.robot, x0, y0)
-            if action == CAPTURE:
-                dx, dy = self.robot.x - x0, self.robot.y - y0
-                cost = a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
-                self.battery -= cost
-                self.outcome -= cost
-            if self.battery > 0.0:
-                self.phase_battery[phase] += self.battery
+            ended = self.act()
             over = self.end_tick()
             if not over:
                 self.start_tick()
-                if action == SEARCH and a.search_ends == "after_turn" and self.nearest_of[target] is not None:
-                    ended = True
+                ended = self.action_done(ended)
             if over or ended:
-                self.counts[f"TICKS_{name}"][start_phase] += ticks
-                return ticks
+                return self.finish_action()
+
+    def begin_action(self, action: int, target: int) -> None:
+        self.action, self.target, self.action_phase, self.action_ticks = action, target, self.phase, 0
+        self.counts[("SEARCH", "CAPTURE")[action]][self.phase] += 1
+        self.counts[f"TARGET_{COLOURS[target]}"][self.phase] += 1
+        self.current = (action, target)
+        self.outcome = 0.0
+
+    def finish_action(self) -> int:
+        self.counts[f"TICKS_{('SEARCH', 'CAPTURE')[self.action]}"][self.action_phase] += self.action_ticks
+        return self.action_ticks
+
+    def action_done(self, ended: bool) -> bool:
+        """Whether the decision is over once the next tick has been sensed: when act said so, or a
+        SEARCH with search_ends "after_turn" whose turn left the prioritised colour in the cone."""
+        return ended or (self.action == SEARCH and self.cfg.actions.search_ends == "after_turn"
+                         and self.nearest_of[self.target] is not None)
+
+    def act(self) -> bool:
+        """One tick of the current decision: controller, motion, energy. True when it ended."""
+        cfg, a, action, target = self.cfg, self.cfg.actions, self.action, self.target
+        self.action_ticks += 1
+        ticks = self.action_ticks
+        phase = self.phase
+        v_left = v_right = 0.0
+        x0, y0 = self.robot.x, self.robot.y
+        if action == SEARCH:
+            if ticks == 1 or a.search_cost_per == "tick":
+                self.battery -= a.search_cost_units
+                self.outcome -= a.search_cost_units
+            if still_there(self.nearest_of[target]) is not None and a.search_ends == "in_view":
+                ended = True
+            else:
+                speed = cfg.motion.search_wheel_speed_cm_s / 100.0
+                v_left, v_right = -speed, speed
+                ended = ticks >= a.search_timeout_ticks
+        else:
+            seen = self.capture_sighting(target)
+            if seen is None:
+                self.battery -= a.capture_penalty_units
+                self.outcome -= a.capture_penalty_units
+                self.counts["PENALTY"][phase] += 1
+                ended = True
+            elif seen.distance <= cfg.bots.capture_radius_m:
+                correct, wrong = self.capture_units
+                gain = correct if target == self.rewarded_colour else wrong
+                self.battery = min(cfg.battery.capacity_units, self.battery + gain)
+                self.outcome += gain
+                seen.bot.active = False
+                seen.bot.ready_tick = self.tick + cfg.bots.reactivation_ticks
+                self.counts[f"CAPTURED_{COLOURS[target]}"][phase] += 1
+                ended = True
+            else:
+                turn = cfg.motion.steering_gain_cm_s_per_rad / 100.0 * seen.bearing
+                forward = cfg.motion.forward_speed_cm_s / 100.0
+                v_left, v_right = forward - turn, forward + turn
+                ended = ticks >= a.capture_timeout_ticks
+        self.robot.drive(cfg, *self.options.wheels(self.tick, v_left, v_right))
+        if (self.robot.x, self.robot.y) != (x0, y0):  # only a moving body can run into a ColorBot
+            self.collide(x0, y0)
+        if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
+            self.options.obstacles.collide(self.robot, x0, y0)
+        if self.others and (self.robot.x, self.robot.y) != (x0, y0) and bumps(cfg, self.robot, self.others):
+            self.robot.x, self.robot.y = x0, y0  # [robots]: it would overlap another learner
+        if action == CAPTURE:
+            dx, dy = self.robot.x - x0, self.robot.y - y0
+            cost = a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+            self.battery -= cost
+            self.outcome -= cost
+        if self.battery > 0.0:
+            self.phase_battery[phase] += self.battery
+        return ended
+
+
+def still_there(seen: Sighting | None) -> Sighting | None:
+    """A sighting of this tick, unless another learner captured its ColorBot earlier in the tick."""
+    return seen if seen is not None and seen.bot.active else None
 
 
 class ActorCriticB(ActorCritic):
@@ -256,6 +299,57 @@ class ReferenceResult:
     decisions: list[tuple[int, int, int]]  # (start tick, action, target)
 
 
+class LearnerB:
+    """One learner's side of Alg. 2: its actor-critic, action stream, running average reward, state."""
+
+    def __init__(self, genome, policy_key: int, world: World, recorder=None):
+        self.agent = ActorCriticB(genome)
+        self.rng = SplitMix64(policy_key)
+        self.recorder = recorder
+        self.average = 0.0
+        self.s = world.observation(self.average)
+        self.decisions: list[tuple[int, int, int]] = []
+        self.non_finite = False
+
+    def decide(self, world: World) -> tuple[int, int] | None:
+        """The next (action, target) (Alg. 2 l.3-8), or None when the policy is not finite."""
+        x = beta_input(world.cfg, world, self.average)
+        chosen = self.agent.policy(self.s, self.agent.beta(x))
+        u_action, u_target = self.rng.uniform(), self.rng.uniform()
+        if chosen is None:
+            self.non_finite = True
+            return None
+        self.p_action, self.p_target, self.hidden = chosen
+        self.action, self.target = sample(self.p_action, u_action), sample(self.p_target, u_target)
+        self.decisions.append((world.tick, self.action, self.target))
+        world.counts[self.agent.beta_zone(x)][world.phase] += 1
+        if self.recorder is not None:
+            self.recorder.decision(world, self.action, self.target, self.p_action + self.p_target, self.agent.beta(x),
+                                   self.agent.value(self.s))
+        self.before = world.battery
+        return self.action, self.target
+
+    def learn(self, world: World, ticks: int) -> bool:
+        """Alg. 2 l.26-28 after the decision that just ended; False when not finite."""
+        cfg = world.cfg
+        energy = world.outcome if cfg.reward.mode == "outcome" else world.battery - self.before
+        reward = energy / cfg.reward.energy_scale_units
+        self.average += cfg.reward.average_rate * (reward - self.average)
+        s_next = world.observation(self.average)
+        if not self.agent.learn(self.s, self.action, self.target, self.p_action, self.p_target, self.hidden, reward,
+                                ticks / cfg.time.ticks_per_second, s_next):
+            self.non_finite = True
+            return False
+        if self.recorder is not None:
+            self.recorder.learned(self.agent.last_delta, reward)
+        self.s = s_next
+        return True
+
+    def result(self, world: World) -> ReferenceResult:
+        return ReferenceResult(world.tick, world.died, self.non_finite, world.battery_sum, world.phase_battery,
+                               world.counts, self.decisions)
+
+
 def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
     """One Scenario B lifetime (Alg. 2). `max_ticks` shortens the life (for benchmarks); a
     `recorder` (replay/trace.py) is told every tick and every decision."""
@@ -263,37 +357,17 @@ def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None 
         cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
     world = World(cfg, seed)
     world.recorder = recorder
-    agent = ActorCriticB(genome)
-    policy_rng = SplitMix64(rng.stream_key(seed, rng.STREAM_POLICY))
-    average = 0.0
-    s = world.observation(average)
-    decisions = []
-    non_finite = False
+    learner = LearnerB(genome, rng.stream_key(seed, rng.STREAM_POLICY), world, recorder)
     while True:
-        x = beta_input(cfg, world, average)
-        chosen = agent.policy(s, agent.beta(x))
-        u_action, u_target = policy_rng.uniform(), policy_rng.uniform()
+        chosen = learner.decide(world)
         if chosen is None:
-            non_finite = True
             break
-        p_action, p_target, hidden = chosen
-        action, target = sample(p_action, u_action), sample(p_target, u_target)
-        decisions.append((world.tick, action, target))
-        world.counts[agent.beta_zone(x)][world.phase] += 1
-        if recorder is not None:
-            recorder.decision(world, action, target, p_action + p_target, agent.beta(x), agent.value(s))
-        before = world.battery
-        ticks = world.run_action(action, target)
-        if world.over:
+        ticks = world.run_action(*chosen)
+        if world.over or not learner.learn(world, ticks):
             break
-        energy = world.outcome if cfg.reward.mode == "outcome" else world.battery - before
-        reward = energy / cfg.reward.energy_scale_units
-        average += cfg.reward.average_rate * (reward - average)
-        s_next = world.observation(average)
-        if not agent.learn(s, action, target, p_action, p_target, hidden, reward, ticks / cfg.time.ticks_per_second, s_next):
-            non_finite = True
-            break
-        if recorder is not None:
-            recorder.learned(agent.last_delta, reward)
-        s = s_next
-    return ReferenceResult(world.tick, world.died, non_finite, world.battery_sum, world.phase_battery, world.counts, decisions)
+    return learner.result(world)
+
+
+def run_arena(cfg: ScenarioBConfig, genomes, seed: int, recorder=None) -> list[ReferenceResult]:
+    """Several learners sharing one arena ([robots]; sim/arena_b.py): reference/robots.run_arena."""
+    return robots.run_arena(World, LearnerB, cfg, genomes, seed, recorder)

@@ -171,6 +171,7 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
 def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
     """Trace one lifetime; raises if the reference and the kernel ever disagreed on it."""
     check_seed(seed)
+    scenario.require_lone_learner("a replay")
     genome = layout_for(scenario).check(genome)
     require_memory(f"recording a lifetime of {scenario.time.lifetime_ticks:,} ticks",
                    scenario.time.lifetime_ticks * RECORD_BYTES_PER_TICK, "record a shorter lifetime")

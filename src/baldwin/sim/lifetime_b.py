@@ -31,6 +31,33 @@ def beta_input_b(w, p, average_reward):
     return performance_metric(average_reward)  # eq. 3.2
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def decide_b(w, p, m):
+    """The next (action, target) at state m.s (Alg. 2 l.3-8), counted in its beta zone; action -1
+    if not finite."""
+    beta_input = beta_input_b(w, p, m.average_reward)
+    u_action = rng.next_uniform(m.rng)
+    u_target = rng.next_uniform(m.rng)
+    action, target = select_b(m, beta_input, u_action, u_target)
+    if action >= 0:
+        w.counts[w.phase, COUNT_BETA + beta_zone(beta_input, m.en1, m.en2)] += 1
+    return action, target
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def learn_after_b(w, p, m, action, target, battery_before, ticks):
+    """The reward of an action that ended (Alg. 2 l.26), the running average and the TD update
+    (l.27-28); False if not finite."""
+    energy = w.energy_flow if p.reward_from_outcome else w.battery - battery_before
+    reward = energy / p.reward_scale
+    m.average_reward += p.average_rate * (reward - m.average_reward)
+    observe_b(w, p, m.average_reward, m.s_next)
+    if not learn_b(m, action, target, reward, ticks):
+        return False
+    advance_state(m)
+    return True
+
+
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
     """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
@@ -48,10 +75,7 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
     non_finite = False
     decisions = 0
     while True:
-        beta_input = beta_input_b(w, p, m.average_reward)
-        u_action = rng.next_uniform(m.rng)
-        u_target = rng.next_uniform(m.rng)
-        action, target = select_b(m, beta_input, u_action, u_target)  # Alg. 2 l.3-8
+        action, target = decide_b(w, p, m)  # Alg. 2 l.3-8
         if action < 0:
             non_finite = True
             break
@@ -60,19 +84,13 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
             decision_log[decisions, 1] = action
             decision_log[decisions, 2] = target
         decisions += 1
-        w.counts[w.phase, COUNT_BETA + beta_zone(beta_input, m.en1, m.en2)] += 1
         battery_before = w.battery
         ticks = run_action_b(w, p, action, target)  # Alg. 2 l.9-22
         if lifetime_over(w, p):  # Alg. 2 l.32
             break
-        energy = w.energy_flow if p.reward_from_outcome else w.battery - battery_before
-        reward = energy / p.reward_scale  # Alg. 2 l.26
-        m.average_reward += p.average_rate * (reward - m.average_reward)
-        observe_b(w, p, m.average_reward, m.s_next)
-        if not learn_b(m, action, target, reward, ticks):  # Alg. 2 l.27-28
+        if not learn_after_b(w, p, m, action, target, battery_before, ticks):  # Alg. 2 l.26-28
             non_finite = True
             break
-        advance_state(m)
     end = worlds[0]
     counts[:] = end.counts[: counts.shape[0]]
     phase_battery[:] = end.phase_battery_sum[: phase_battery.shape[0]]

@@ -16,7 +16,7 @@ import numpy as np
 from baldwin.config import COLOURS, ScenarioConfig
 from baldwin.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
-from baldwin.sim import arena_a, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
+from baldwin.sim import arena_a, arena_b, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
 
 PopulationResult = Any  # simulate.PopulationResult, which sits above this module
 
@@ -185,7 +185,7 @@ WORLDS: dict[str, WorldKind] = {
     "b": WorldKind(
         id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
         population_parallel=lifetime_b.population_b_parallel, population_serial=lifetime_b.population_b_serial,
-        arena_parallel=None, arena_serial=None,
+        arena_parallel=arena_b.arena_population_b_parallel, arena_serial=arena_b.arena_population_b_serial,
         lifetime=lifetime_b.lifetime_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
         count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
         extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),

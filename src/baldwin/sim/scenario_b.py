@@ -33,6 +33,7 @@ from baldwin.sim.common import (
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked
+from baldwin.sim.robots import NO_ROBOTS, stay_clear_of_robots
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
 from baldwin.sim.layout import LAYOUT_PARAM_FIELDS, fill_layout_params, place_targets
@@ -149,15 +150,21 @@ def params_b(cfg: ScenarioBConfig) -> np.ndarray:
 
 @nb.njit(cache=True, error_model="numpy")
 def new_world_b(p, arena_key):
-    """A 1-element WORLD_B array at the start of tick 0: jittered (or drawn) ColorBots, random start pose.
+    """A 1-element WORLD_B array at the start of tick 0 (init_world_b)."""
+    worlds = np.zeros(1, dtype=WORLD_B)
+    init_world_b(worlds[0], p, arena_key)
+    return worlds  # the caller keeps `worlds` alive while it uses the record
+
+
+@nb.njit(cache=True, error_model="numpy")
+def init_world_b(w, p, arena_key):
+    """Fill the zeroed record `w` at the start of tick 0: jittered (or drawn) ColorBots, random start pose.
 
     Draw order on the arena stream: (dx, dy) per ColorBot in layout order, then x, y, heading; with
     random positions x, y, heading, then the ColorBots (sim/layout.py).
     """
     state = np.empty(1, dtype=np.uint64)
     state[0] = arena_key
-    worlds = np.zeros(1, dtype=WORLD_B)
-    w = worlds[0]
     if p.random_layout:
         place_robot(w, p, state)
         place_targets(w.bot_x, w.bot_y, p.n_bots, p, state, w.x, w.y)
@@ -172,7 +179,6 @@ def new_world_b(p, arena_key):
     w.bots_changed = True  # nothing sensed yet
     enter_tick(w, p)
     sense(w, p)
-    return worlds  # the caller keeps `worlds` alive while it uses the record
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -307,78 +313,115 @@ def run_action_b(w, p, action, target):
 
     `w.energy_flow` sums the decision's energy terms before the clamp at capacity.
     """
+    begin_action_b(w, action, target)
     start_phase = w.phase
-    w.counts[start_phase, action] += 1
-    w.counts[start_phase, COUNT_TARGET + target] += 1
-    w.energy_flow = 0.0
     ticks_done = 0
     while True:
-        t = w.tick
-        v_left = 0.0
-        v_right = 0.0
-        ended = False
         ticks_done += 1
-        if action == SEARCH:  # rotate until the prioritised colour is in view (Alg. 2 l.10-12)
-            if ticks_done == 1 or p.search_cost_every_tick:
-                w.battery -= p.search_cost
-                w.energy_flow -= p.search_cost
-            if w.colour_d2[target] < math.inf and not p.search_turns_first:
-                ended = True
-            else:
-                v_left = -p.search_speed_m_s
-                v_right = p.search_speed_m_s
-                ended = ticks_done >= p.search_timeout_ticks
-        else:  # CAPTURE (Alg. 2 l.13-20)
-            k = capture_target(w, p, target)
-            if k < 0:  # Alg. 2 l.14-16: no target, or the wrong one
-                w.battery -= p.capture_penalty
-                w.energy_flow -= p.capture_penalty
-                w.counts[w.phase, COUNT_PENALTY] += 1
-                ended = True
-            elif w.colour_d2[target] <= p.capture_radius_sq:
-                gain = p.env_correct_units[w.env] if p.env_colour[w.env] == target else p.env_wrong_units[w.env]
-                w.battery = min(p.capacity, w.battery + gain)
-                w.energy_flow += gain
-                w.bot_active[k] = 0
-                w.bot_ready_tick[k] = t + p.reactivation_ticks
-                w.bots_changed = True
-                w.counts[w.phase, COUNT_CAPTURED + target] += 1
-                ended = True
-            else:  # differential steering towards it
-                b = bearing(w.bot_x[k] - w.x, w.bot_y[k] - w.y, w.heading)
-                if p.noise_on:
-                    b = perceived_bearing(w, target, b)
-                turn = p.steering_gain_m_s_per_rad * b
-                v_left = p.forward_speed_m_s - turn
-                v_right = p.forward_speed_m_s + turn
-                ended = ticks_done >= p.capture_timeout_ticks
-        x0 = w.x
-        y0 = w.y
-        if p.fault_on:
-            v_left, v_right = faulty_wheels(w, p, v_left, v_right)
-        footbot_step(w, v_left, v_right, p)
-        if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
-            push_out_of_bots(w, p, x0, y0)
-        if p.obstacles_on and (w.x != x0 or w.y != y0):
-            push_out_of_obstacles(w, p, x0, y0)
-        if action == CAPTURE:  # movement cost per metre actually driven in this tick
-            dx = w.x - x0
-            dy = w.y - y0
-            moved_cost = p.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
-            w.battery -= moved_cost
-            w.energy_flow -= moved_cost
-        if w.battery > 0.0:
-            w.phase_battery_sum[w.phase] += w.battery
+        ended = act_tick_b(w, p, action, target, ticks_done, NO_ROBOTS, 0)
         if close_tick(w, p):  # Alg. 2 l.32
             break
-        enter_tick(w, p)
-        sense(w, p)
-        if action == SEARCH and p.search_turns_first and w.colour_d2[target] < math.inf:
-            ended = True  # the turn brought (or kept) the prioritised colour in the cone
-        if ended:
+        if next_tick_b(w, p, action, target, ended):
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
     return ticks_done
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def begin_action_b(w, action, target):
+    w.counts[w.phase, action] += 1
+    w.counts[w.phase, COUNT_TARGET + target] += 1
+    w.energy_flow = 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def act_tick_b(w, p, action, target, ticks_done, robots, me):
+    """Tick w.tick of (`action`, `target`), its `ticks_done`-th: the controller's step, physics and
+    energy; True when the action ended. `robots`, `me`: as scenario_a.act_tick."""
+    t = w.tick
+    v_left = 0.0
+    v_right = 0.0
+    ended = False
+    if action == SEARCH:  # rotate until the prioritised colour is in view (Alg. 2 l.10-12)
+        if ticks_done == 1 or p.search_cost_every_tick:
+            w.battery -= p.search_cost
+            w.energy_flow -= p.search_cost
+        if w.colour_d2[target] < math.inf and not p.search_turns_first:
+            ended = True
+        else:
+            v_left = -p.search_speed_m_s
+            v_right = p.search_speed_m_s
+            ended = ticks_done >= p.search_timeout_ticks
+    else:  # CAPTURE (Alg. 2 l.13-20)
+        k = capture_target(w, p, target)
+        if k < 0:  # Alg. 2 l.14-16: no target, or the wrong one
+            w.battery -= p.capture_penalty
+            w.energy_flow -= p.capture_penalty
+            w.counts[w.phase, COUNT_PENALTY] += 1
+            ended = True
+        elif w.colour_d2[target] <= p.capture_radius_sq:
+            gain = p.env_correct_units[w.env] if p.env_colour[w.env] == target else p.env_wrong_units[w.env]
+            w.battery = min(p.capacity, w.battery + gain)
+            w.energy_flow += gain
+            w.bot_active[k] = 0
+            w.bot_ready_tick[k] = t + p.reactivation_ticks
+            w.bots_changed = True
+            w.counts[w.phase, COUNT_CAPTURED + target] += 1
+            ended = True
+        else:  # differential steering towards it
+            b = bearing(w.bot_x[k] - w.x, w.bot_y[k] - w.y, w.heading)
+            if p.noise_on:
+                b = perceived_bearing(w, target, b)
+            turn = p.steering_gain_m_s_per_rad * b
+            v_left = p.forward_speed_m_s - turn
+            v_right = p.forward_speed_m_s + turn
+            ended = ticks_done >= p.capture_timeout_ticks
+    x0 = w.x
+    y0 = w.y
+    if p.fault_on:
+        v_left, v_right = faulty_wheels(w, p, v_left, v_right)
+    footbot_step(w, v_left, v_right, p)
+    if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
+        push_out_of_bots(w, p, x0, y0)
+    if p.obstacles_on and (w.x != x0 or w.y != y0):
+        push_out_of_obstacles(w, p, x0, y0)
+    if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
+        stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
+    if action == CAPTURE:  # movement cost per metre actually driven in this tick
+        dx = w.x - x0
+        dy = w.y - y0
+        moved_cost = p.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+        w.battery -= moved_cost
+        w.energy_flow -= moved_cost
+    if w.battery > 0.0:
+        w.phase_battery_sum[w.phase] += w.battery
+    return ended
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def next_tick_b(w, p, action, target, ended):
+    """The start of the next tick (phase switch, sensing); True when the action has ended."""
+    enter_tick(w, p)
+    sense(w, p)
+    if action == SEARCH and p.search_turns_first and w.colour_d2[target] < math.inf:
+        ended = True  # the turn brought (or kept) the prioritised colour in the cone
+    return ended
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def bot_taken(w, k, ready_tick):
+    """Another learner captured ColorBot k this tick: it goes dark, and this robot's readings of it
+    are void until it senses again."""
+    w.bot_active[k] = 0
+    w.bot_ready_tick[k] = ready_tick
+    w.bots_changed = True
+    if w.nearest == k:
+        w.nearest = -1
+        w.nearest_d2 = math.inf
+    for c in range(N_COLOURS):
+        if w.colour_nearest[c] == k:
+            w.colour_nearest[c] = -1
+            w.colour_d2[c] = math.inf
 
 
 @nb.njit(cache=True)
