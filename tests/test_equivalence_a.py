@@ -90,6 +90,7 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
      "obstacles.discs": [{"x_m": -0.625, "y_m": 0.875, "radius_m": 0.15}, {"x_m": 0.625, "y_m": 0.875, "radius_m": 0.15}]},
     {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.5}], "obstacles.occlude_sensor": False,
      "wander.speed_cm_s": 4.0, "sensor.recharging_packs_in_distance": True},
+    {"reward.action_duration": "step_counter"},  # a reading (docs/assumptions.md [A-duration]), not an option
 ]
 
 

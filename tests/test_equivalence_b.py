@@ -64,6 +64,7 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"reward.mode": "outcome"},
     {"actions.search_cost_per": "tick"},
     {"actions.search_ends": "after_turn"},
+    {"reward.action_duration": "step_counter"},
     {"bots.random_positions": {"min_spacing_m": 0.5, "wall_clearance_m": 0.25, "max_attempts": 1000}},
     {"bots.random_positions": {"min_spacing_m": 1.2, "wall_clearance_m": 0.25, "max_attempts": 2}},  # fallback
 ]

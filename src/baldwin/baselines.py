@@ -76,12 +76,16 @@ def environment_scores(cfg: ScenarioConfig, seeds) -> dict[str, dict[str, float]
 
 def baseline_results(cfg: ScenarioConfig, seeds) -> tuple[dict, dict[str, PopulationResult]]:
     """(A's "environments" and "oracle" entries, or {}; per-seed results of every scripted strategy
-    and of the no-evolution actor-critic)."""
+    and of the no-evolution actor-critic). With [robots] the scripted strategies play alone (their
+    names say so) and no-evolution learns beside clones of itself."""
     extras, table = {}, None
+    lone, suffix = cfg, ""
+    if cfg.robots is not None and cfg.robots.on:
+        lone, suffix = cfg.model_copy(update={"robots": None}), " (alone)"
     if ORACLE in strategies(cfg):  # it plays, in each environment, the fixed strategy that scores best there
-        extras["environments"] = environment_scores(cfg, seeds)
+        extras["environments"] = environment_scores(lone, seeds)
         table = extras["oracle"] = {env: max(s, key=s.get) for env, s in extras["environments"].items()}
-    results = {name: play(cfg, name, seeds, table) for name in strategies(cfg)}
+    results = {name + suffix: play(lone, name, seeds, table) for name in strategies(cfg)}
     results[NO_EVOLUTION] = no_evolution(cfg, seeds)
     return extras, results
 

@@ -97,6 +97,17 @@ class StartConfig(Section):
 class RewardConfig(Section):
     energy_scale_units: Positive
     """The critic's reward is the battery change over an action divided by this, units."""
+    action_duration: Literal["ticks_run", "step_counter"] = "ticks_run"
+    """Delta t of eq. 1.4: 'ticks_run' is the ticks the action ran / ticks_per_second (a one-tick
+    action lasts 0.5 s); 'step_counter' is (stepCounter - start_step) / TICKS_PER_SEC as Alg. 1 l.22
+    and Alg. 2 l.25 compute it within the control step that ends the action: one tick less (0 s
+    for an action that ends in the tick it was chosen)."""
+
+    @model_serializer(mode="wrap")
+    def _without_default_duration(self, handler) -> dict:
+        # the default is not serialised, so the stored config (and its hash) of existing runs holds
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "action_duration" and v == "ticks_run")}
 
 
 class ScenarioBase(OptionalFeatures):

@@ -131,6 +131,9 @@ def _replays_html(run, out: Path) -> str:
     from baldwin.replay.trace import record
 
     seed = run.store.test_seeds(None)[0]
+    if run.scenario.robots is not None and run.scenario.robots.on:
+        return ("<h3>Replays</h3><p class='what'>None: a replay shows one lone learner, and this run's learners "
+                f"share their arena ([robots] count = {run.scenario.robots.count}).</p>")
     make_directory(out / "replays")
     links = []
     for trial in range(run.campaign.trials):

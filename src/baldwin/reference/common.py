@@ -108,6 +108,12 @@ class LifetimeClock:
         return self.died or self.tick >= self.cfg.time.lifetime_ticks
 
 
+def action_duration_s(cfg, ticks: int) -> float:
+    """Delta t of eq. 1.4 for an action that ran `ticks` ticks (reward.action_duration)."""
+    counted = ticks - 1 if cfg.reward.action_duration == "step_counter" else ticks
+    return counted / cfg.time.ticks_per_second
+
+
 def start_pose(arena: SplitMix64, half_width: float, half_length: float) -> Robot:
     """Position uniform in the centred rectangle, heading uniform (drawn x, y, heading)."""
     x = -half_width + arena.uniform() * (2 * half_width)

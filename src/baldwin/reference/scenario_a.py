@@ -14,7 +14,8 @@ from dataclasses import dataclass
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.genome import LAYOUT_A
-from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, sample, softmax,
+                                     start_pose)
 from baldwin.reference.options import WorldOptions
 from baldwin.reference import robots
 from baldwin.reference.robots import bumps, companion_key, companion_pose
@@ -287,7 +288,7 @@ class LearnerA:
         cfg = world.cfg
         s_next = world.observation()
         reward = (world.battery - self.before) / cfg.reward.energy_scale_units
-        if not self.agent.learn(self.s, self.action, self.probs, self.hidden, reward, ticks / cfg.time.ticks_per_second,
+        if not self.agent.learn(self.s, self.action, self.probs, self.hidden, reward, action_duration_s(cfg, ticks),
                                 s_next):
             self.non_finite = True
             return False

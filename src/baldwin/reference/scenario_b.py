@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.genome import LAYOUT_B
-from baldwin.reference.common import ActorCritic, LifetimeClock, SplitMix64, sample, softmax, start_pose
+from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, sample, softmax,
+                                     start_pose)
 from baldwin.reference.options import WorldOptions
 from baldwin.reference import robots
 from baldwin.reference.robots import bumps, companion_key, companion_pose
@@ -337,7 +338,7 @@ class LearnerB:
         self.average += cfg.reward.average_rate * (reward - self.average)
         s_next = world.observation(self.average)
         if not self.agent.learn(self.s, self.action, self.target, self.p_action, self.p_target, self.hidden, reward,
-                                ticks / cfg.time.ticks_per_second, s_next):
+                                action_duration_s(cfg, ticks), s_next):
             self.non_finite = True
             return False
         if self.recorder is not None:

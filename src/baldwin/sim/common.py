@@ -70,6 +70,7 @@ COMMON_PARAM_FIELDS = [  # kernel units: m, m/s, s, ticks, energy units
     ("start_y_min_m", np.float64),
     ("start_y_max_m", np.float64),
     ("reward_scale", np.float64),
+    ("duration_lag_ticks", np.int64),  # eq. 1.4's dt is (ticks run - this) / ticks_per_second
 ] + OPTION_PARAM_FIELDS + OBSTACLE_PARAM_FIELDS
 
 
@@ -103,6 +104,7 @@ def fill_common_params(p, cfg, start_half_width_m: float, start_half_length_m: f
     p["start_x_min_m"], p["start_x_max_m"] = -start_half_width_m, start_half_width_m
     p["start_y_min_m"], p["start_y_max_m"] = -start_half_length_m, start_half_length_m
     p["reward_scale"] = cfg.reward.energy_scale_units
+    p["duration_lag_ticks"] = 1 if cfg.reward.action_duration == "step_counter" else 0
     fill_option_params(p, cfg)
     fill_obstacle_params(p, cfg)
 

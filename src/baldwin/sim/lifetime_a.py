@@ -31,7 +31,7 @@ def learn_after_a(w, p, m, action, battery_before, ticks):
     """The TD update of an action that ended (Alg. 1 l.20-24), the battery change its reward; False
     if not finite."""
     observe_a(w, p, m.s_next)
-    if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks):
+    if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks - p.duration_lag_ticks):
         return False
     advance_state(m)
     return True

@@ -52,7 +52,7 @@ def learn_after_b(w, p, m, action, target, battery_before, ticks):
     reward = energy / p.reward_scale
     m.average_reward += p.average_rate * (reward - m.average_reward)
     observe_b(w, p, m.average_reward, m.s_next)
-    if not learn_b(m, action, target, reward, ticks):
+    if not learn_b(m, action, target, reward, ticks - p.duration_lag_ticks):
         return False
     advance_state(m)
     return True
