@@ -91,6 +91,13 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
     {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.5}], "obstacles.occlude_sensor": False,
      "wander.speed_cm_s": 4.0, "sensor.recharging_packs_in_distance": True},
     {"reward.action_duration": "step_counter"},  # a reading (docs/assumptions.md [A-duration]), not an option
+    {"obstacles.maze": {"cells_x": 5, "cells_y": 7}},  # a perfect maze of 0.5 m cells
+    {"obstacles.maze": {"cells_x": 4, "cells_y": 6, "extra_openings_fraction": 0.3},  # loops, and with the rest
+     "obstacles.walls": [{"x0_m": -0.9, "y0_m": 0.1, "x1_m": 0.9, "y1_m": 0.1}],
+     "obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.1}], "noise.distance_sd_m": 0.05,
+     "sensor.recharging_packs_in_distance": True},
+    {"obstacles.maze": {"cells_x": 3, "cells_y": 5}, "obstacles.occlude_sensor": False, "wander.speed_cm_s": 3.0,
+     "packs.random_positions": {"min_spacing_m": 0.4, "wall_clearance_m": 0.2, "max_attempts": 1000}},
 ]
 
 

@@ -1,4 +1,4 @@
-"""The optional world features (docs/scenarios.md: [noise], [fault], [wander]) as rules: off they
+"""The optional world features (docs/scenarios.md: [noise], [fault], [wander], [obstacles]) as rules: off they
 change nothing bit for bit, on they do what they say, deterministically per seed. Their kernel /
 reference equivalence is in tests/test_equivalence_a.py and test_equivalence_b.py (OPTIONS)."""
 
@@ -49,8 +49,9 @@ def test_zero_strength_is_the_plain_world_bit_for_bit(kind, zero):
 @pytest.mark.parametrize("kind", ["a", "b"])
 @pytest.mark.parametrize("on", [{"noise.distance_sd_m": 0.05}, {"noise.dropout_probability": 0.2},
                                 {"fault.speed_loss_fraction": 0.5}, {"wander.speed_cm_s": 2.0},
-                                {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.4}]}],
-                         ids=["distance", "dropout", "fault", "wander", "obstacles"])
+                                {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.4}]},
+                                {"obstacles.maze": {"cells_x": 4, "cells_y": 5}}],
+                         ids=["distance", "dropout", "fault", "wander", "obstacles", "maze"])
 def test_an_option_on_changes_the_lives_and_repeats_per_seed(kind, on):
     cfg = short(kind, **on)
     first = outcome(cfg)
@@ -63,6 +64,8 @@ def test_absent_sections_keep_the_stored_config_and_its_hash():
     assert not {"noise", "fault", "wander"} & set(cfg.model_dump())
     assert config_digest(cfg) == config_digest(scenario_with("a"))
     assert "noise" in scenario_with("a", **{"noise.distance_sd_m": 0.1}).model_dump()
+    # a key added since (a maze) is not stored when unset
+    assert "maze" not in load_scenario("a_obstacles").model_dump()["obstacles"]
 
 
 @pytest.mark.parametrize("key, value", [("noise.dropout_probability", 1.5), ("noise.distance_sd_m", -0.1),

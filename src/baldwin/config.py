@@ -30,7 +30,7 @@ from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is wh
     Metres, Coordinate, Speed, Name, Section,
     TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
     BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, RobotsConfig, OptionalFeatures,
-    RandomPositions, Targets,
+    RandomPositions, Targets, MazeConfig, MAZE_PASSAGE_BODY_RADII,
 )
 
 if sys.version_info >= (3, 11):
@@ -154,6 +154,17 @@ class ScenarioBase(OptionalFeatures):
             if name not in envs:
                 raise ValueError(f"time.phases[{i}]: unknown environment {name!r} (known: {', '.join(envs)})")
 
+    def _check_options(self, envs: dict) -> None:
+        """A maze's passages are wide enough for the body."""
+        maze = self.obstacles.maze if self.obstacles is not None else None
+        if maze is not None:
+            cell_w, cell_l = maze.cell_size_m(self.arena.width_m, self.arena.length_m)
+            least = MAZE_PASSAGE_BODY_RADII * self.physics.body_radius_m
+            if min(cell_w, cell_l) < least:
+                raise ValueError(f"obstacles.maze: cells of {cell_w:g} x {cell_l:g} m are too narrow for the robot: "
+                                 f"each side must be at least {MAZE_PASSAGE_BODY_RADII:g} body radii ({least:g} m); "
+                                 f"use fewer cells")
+
     def _check_inside_arena(self, placements: list, what: str) -> None:
         half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2
         for i, spot in enumerate(placements):
@@ -198,6 +209,7 @@ class ScenarioAConfig(ScenarioBase):
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioAConfig:
         self._check_phases(self.envs)
+        self._check_options(self.envs)
         self._check_inside_arena(self.packs.layout, "packs.layout")
         self._check_random_positions(self.packs, "packs.random_positions")
         for i, pack in enumerate(self.packs.layout):
@@ -328,6 +340,7 @@ class ScenarioBConfig(ScenarioBase):
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioBConfig:
         self._check_phases(self.envs)
+        self._check_options(self.envs)
         self._check_inside_arena(self.bots.layout, "bots.layout")
         self._check_random_positions(self.bots, "bots.random_positions")
         if self.start.half_extent_m + self.physics.body_radius_m >= min(self.arena.width_m, self.arena.length_m) / 2:

@@ -246,17 +246,52 @@ class WallObstacle(Section):
     y1_m: Coordinate
 
 
+MAX_MAZE_CELLS = 16
+"""Most maze cells along each side of the arena."""
+MAX_MAZE_WALLS = (MAX_MAZE_CELLS - 1) ** 2
+"""Interior walls a perfect maze of MAX_MAZE_CELLS x MAX_MAZE_CELLS cells keeps."""
+MAZE_PASSAGE_BODY_RADII = 3.0
+"""A maze cell's sides must be at least this many body radii: the body's diameter plus one radius of
+play, so that a robot can turn a corner (docs/assumptions.md [maze-passage])."""
+
+
+class MazeConfig(Section):
+    """A procedural maze (docs/scenarios.md): a grid of cells over the whole arena, a perfect maze
+    carved per simulation seed, its remaining cell sides walls."""
+
+    cells_x: number(1, MAX_MAZE_CELLS, integer=True)
+    """Cells along x (the arena's width); each cell is arena.width_m / cells_x wide, metres."""
+    cells_y: number(1, MAX_MAZE_CELLS, integer=True)
+    """Cells along y (the arena's length); each cell is arena.length_m / cells_y long, metres."""
+    extra_openings_fraction: number(0, 1) = 0.0
+    """Fraction of the walls the perfect maze keeps that are removed as well, drawn per seed (the count
+    rounded to the nearest integer); each removal opens a loop. 0: a perfect maze (one path between
+    any two cells), 1: no interior wall."""
+
+    def cell_size_m(self, width_m: float, length_m: float) -> tuple[float, float]:
+        """(width, length) of one cell, metres."""
+        return width_m / self.cells_x, length_m / self.cells_y
+
+
 class ObstaclesConfig(Section):
-    """Static obstacles (docs/scenarios.md): they stop the learner and may hide targets."""
+    """Static obstacles and a procedural maze (docs/scenarios.md): they stop the learner and may hide targets."""
 
     discs: list[DiscObstacle] = Field(default=[], max_length=MAX_DISCS)
     walls: list[WallObstacle] = Field(default=[], max_length=MAX_WALLS)
+    maze: MazeConfig | None = None
+    """A maze generated per simulation seed, its walls added to `walls`; absent: none."""
     occlude_sensor: StrictBool = True
     """Whether an obstacle between the robot and a target hides the target."""
 
     @property
     def on(self) -> bool:
-        return bool(self.discs or self.walls)
+        return bool(self.discs or self.walls) or self.maze is not None
+
+    @model_serializer(mode="wrap")
+    def _without_unset_maze(self, handler) -> dict:
+        # unset, it serialises as before it existed: a stored config (and its hash) is unchanged
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "maze" and v is None)}
 
 
 MAX_ROBOTS = 8

@@ -1,5 +1,6 @@
 """Reference of the optional world features (sim/options.py): sensor noise, an actuator fault and
-wandering targets, in plain Python. Off (section absent or zero), every method is the identity.
+wandering targets, in plain Python, and the obstacles (reference/obstacles.py). Off (section absent
+or zero), every method is the identity.
 
 Draws are counter-based, as in the kernels: draw i of a stream is `rng.uniform_at(key, i)`; noise
 slot j of tick t uses draws 2 (8 t + j) and 2 (8 t + j) + 1.
@@ -18,9 +19,10 @@ NOISE_SLOTS = 8
 
 
 class WorldOptions:
-    """The options of one simulation seed; `targets` are the objects (with x, y) that may wander."""
+    """The options of one simulation seed; `targets` are the objects (with x, y) that may wander; a
+    maze settles them and the `robot` inside their cells."""
 
-    def __init__(self, cfg, seed: int, targets: list, robot_key: int | None = None):
+    def __init__(self, cfg, seed: int, targets: list, robot, robot_key: int | None = None):
         """`robot_key`: the key of a companion's noise and fault (default: the arena's, learner 0's)."""
         arena_key = rng.stream_key(seed, rng.STREAM_ARENA)
         robot_key = arena_key if robot_key is None else robot_key
@@ -38,7 +40,8 @@ class WorldOptions:
                 start += min(int(u * (spread + 1)), spread)
             end = start + self.fault.duration_ticks if self.fault.duration_ticks is not None else math.inf
             self.fault_ticks = (start, end)
-        self.obstacles = Obstacles(cfg)
+        self.obstacles = Obstacles(cfg, arena_key)
+        self.obstacles.settle([robot, *targets])
         self.wander_key = rng.sub_key(arena_key, rng.STREAM_WANDER)
         self.headings = [(2.0 * rng.uniform_at(self.wander_key, k) - 1.0) * math.pi for k in range(len(targets))]
 

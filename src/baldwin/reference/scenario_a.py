@@ -77,7 +77,7 @@ class World(LifetimeClock):
         names = ["SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY", "TICKS_SEARCH", "TICKS_WAIT", "TICKS_CAPTURE",
                  "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"]
         self.counts = {name: [0] * n_phases for name in names}
-        self.options = WorldOptions(cfg, seed, self.packs, None if not arena else key)
+        self.options = WorldOptions(cfg, seed, self.packs, self.robot, None if not arena else key)
         self.others: list = []  # the other learners' bodies, in an arena of several
         if arena:
             self.sense()

@@ -67,7 +67,7 @@ class World(LifetimeClock):
         names = (["SEARCH", "CAPTURE"] + [f"TARGET_{c}" for c in COLOURS] + [f"CAPTURED_{c}" for c in COLOURS]
                  + ["PENALTY", "TICKS_SEARCH", "TICKS_CAPTURE", "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"])
         self.counts = {name: [0] * n for name in names}
-        self.options = WorldOptions(cfg, seed, self.bots, key if arena else None)
+        self.options = WorldOptions(cfg, seed, self.bots, self.robot, key if arena else None)
         self.others: list = []  # the other learners' bodies, in an arena of several
         if arena:
             self.sense()

@@ -15,7 +15,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.config import MAX_PHASES
-from baldwin.sim.obstacles import OBSTACLE_PARAM_FIELDS, fill_obstacle_params
+from baldwin.sim.obstacles import OBSTACLE_PARAM_FIELDS, OBSTACLE_WORLD_FIELDS, fill_obstacle_params
 from baldwin.sim.options import OPTION_PARAM_FIELDS, OPTION_WORLD_FIELDS, fill_option_params
 
 BETA_ZONE_NAMES = ("BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2")
@@ -41,7 +41,7 @@ ROBOT_FIELDS = [
     ("died", np.bool_),
     ("nearest", np.int64),  # nearest visible target at this tick, -1 if none
     ("nearest_d2", np.float64),
-] + OPTION_WORLD_FIELDS  # the optional features' state (sim/options.py)
+] + OPTION_WORLD_FIELDS + OBSTACLE_WORLD_FIELDS  # the optional features' state (sim/options.py), the walls
 
 COMMON_PARAM_FIELDS = [  # kernel units: m, m/s, s, ticks, energy units
     ("tick_s", np.float64),

@@ -1,10 +1,28 @@
-"""Static obstacles (docs/scenarios.md [obstacles]): discs and wall segments that stop the learner's
-body and, with `occlude_sensor`, hide the targets behind them. Off (no obstacle) the worlds take
-none of these branches.
+"""Static obstacles and the procedural maze (docs/scenarios.md [obstacles]): discs and wall segments
+that stop the learner's body and, with `occlude_sensor`, hide the targets behind them. Off (no
+obstacle) the worlds take none of these branches.
+
+The discs are constants (PARAMS). The walls the kernels read live in the world record
+(OBSTACLE_WORLD_FIELDS), because a maze differs from seed to seed: at the world's creation
+`start_obstacles` copies the config's walls in, then appends the seed's maze walls.
 
 A body that ends a tick overlapping an obstacle is moved back to contact: out of each disc along the
 centre line, then off each wall along the line from its closest point, then inside the arena; if it
 still overlaps one (a corner, a gap narrower than the body) it stays where the tick began.
+
+The maze (`carve_maze`) is a grid of cells over the whole arena (the arena's walls are its outer
+walls). Its interior cell sides are numbered: first the sides between cells (i, j) and (i + 1, j),
+j-major (j * (cells_x - 1) + i), then those between (i, j) and (i, j + 1) (after the first
+(cells_x - 1) * cells_y: j * cells_x + i); cell (i, j) is number j * cells_x + i. A randomized
+depth-first search (recursive backtracker) from cell 0 carves a perfect maze: at the cell on top of
+the stack, the unvisited neighbours in the order -x, +x, -y, +y; none: pop; else draw u (the next
+draw of the maze stream, from draw 0) and open the side to neighbour min(floor(u m), m - 1) of the m,
+which is pushed. Then `extra_openings_fraction` of the k remaining sides, n = floor(f k + 0.5), are
+opened by a partial Fisher-Yates shuffle of the remaining sides in number order (step t < n: draw u,
+swap entry t with entry t + min(floor(u (k - t)), k - t - 1), open entry t). The sides still closed
+become walls, in number order, after the config's walls. Finally the start position and every
+target are moved (each coordinate clamped) at least a body radius inside their cell, so that no
+target lies behind or on a wall out of reach and the body starts clear of every maze wall.
 """
 
 from __future__ import annotations
@@ -14,10 +32,14 @@ import math
 import numba as nb
 import numpy as np
 
-from baldwin.sections import MAX_DISCS, MAX_WALLS
+from baldwin import rng
+from baldwin.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS
 
 SLACK_M = 1e-9
 """A body pushed to contact may lie this much inside by rounding without counting as overlapping, m."""
+
+MAX_WORLD_WALLS = MAX_WALLS + MAX_MAZE_WALLS
+"""Walls of one world: the config's and the seed's maze walls."""
 
 OBSTACLE_PARAM_FIELDS = [
     ("obstacles_on", np.bool_),
@@ -28,11 +50,27 @@ OBSTACLE_PARAM_FIELDS = [
     ("disc_y", np.float64, (MAX_DISCS,)),
     ("disc_r", np.float64, (MAX_DISCS,)),
     ("disc_contact_m", np.float64, (MAX_DISCS,)),  # radius + body radius
+    ("n_static_walls", np.int64),  # the config's walls, copied into every world
+    ("static_wall_x0", np.float64, (MAX_WALLS,)),
+    ("static_wall_y0", np.float64, (MAX_WALLS,)),
+    ("static_wall_x1", np.float64, (MAX_WALLS,)),
+    ("static_wall_y1", np.float64, (MAX_WALLS,)),
+    ("maze_on", np.bool_),
+    ("maze_cells_x", np.int64),
+    ("maze_cells_y", np.int64),
+    ("maze_cell_w_m", np.float64),  # arena.width_m / cells_x
+    ("maze_cell_l_m", np.float64),  # arena.length_m / cells_y
+    ("maze_half_w_m", np.float64),  # half the arena's width and length
+    ("maze_half_l_m", np.float64),
+    ("maze_extra_fraction", np.float64),
+]
+
+OBSTACLE_WORLD_FIELDS = [
     ("n_walls", np.int64),
-    ("wall_x0", np.float64, (MAX_WALLS,)),
-    ("wall_y0", np.float64, (MAX_WALLS,)),
-    ("wall_x1", np.float64, (MAX_WALLS,)),
-    ("wall_y1", np.float64, (MAX_WALLS,)),
+    ("wall_x0", np.float64, (MAX_WORLD_WALLS,)),
+    ("wall_y0", np.float64, (MAX_WORLD_WALLS,)),
+    ("wall_x1", np.float64, (MAX_WORLD_WALLS,)),
+    ("wall_y1", np.float64, (MAX_WORLD_WALLS,)),
 ]
 
 
@@ -47,23 +85,148 @@ def fill_obstacle_params(p, cfg) -> None:
     p["n_discs"] = len(o.discs)
     for i, d in enumerate(o.discs):
         p["disc_x"][i], p["disc_y"][i], p["disc_r"][i], p["disc_contact_m"][i] = d.x_m, d.y_m, d.radius_m, d.radius_m + r
-    p["n_walls"] = len(o.walls)
+    p["n_static_walls"] = len(o.walls)
     for j, s in enumerate(o.walls):
-        p["wall_x0"][j], p["wall_y0"][j], p["wall_x1"][j], p["wall_y1"][j] = s.x0_m, s.y0_m, s.x1_m, s.y1_m
+        p["static_wall_x0"][j], p["static_wall_y0"][j] = s.x0_m, s.y0_m
+        p["static_wall_x1"][j], p["static_wall_y1"][j] = s.x1_m, s.y1_m
+    if o.maze is not None:
+        p["maze_on"] = True
+        p["maze_cells_x"], p["maze_cells_y"] = o.maze.cells_x, o.maze.cells_y
+        p["maze_cell_w_m"], p["maze_cell_l_m"] = o.maze.cell_size_m(cfg.arena.width_m, cfg.arena.length_m)
+        p["maze_half_w_m"], p["maze_half_l_m"] = cfg.arena.width_m / 2, cfg.arena.length_m / 2
+        p["maze_extra_fraction"] = o.maze.extra_openings_fraction
+
+
+@nb.njit(cache=True, error_model="numpy")
+def start_obstacles(w, p, arena_key, xs, ys, n_targets):
+    """At the world's creation, after the start pose and the targets: the config's walls, then the
+    seed's maze walls; with a maze, the start position and targets 0..n-1 settled in their cells."""
+    if not p.obstacles_on:
+        return
+    for j in range(p.n_static_walls):
+        w.wall_x0[j] = p.static_wall_x0[j]
+        w.wall_y0[j] = p.static_wall_y0[j]
+        w.wall_x1[j] = p.static_wall_x1[j]
+        w.wall_y1[j] = p.static_wall_y1[j]
+    w.n_walls = p.n_static_walls
+    if p.maze_on:
+        carve_maze(w, p, rng.sub_key_nb(arena_key, rng.STREAM_MAZE))
+        w.x, w.y = settle_in_cell(p, w.x, w.y)
+        for k in range(n_targets):
+            xs[k], ys[k] = settle_in_cell(p, xs[k], ys[k])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def carve_maze(w, p, key):
+    """Append the maze walls of stream `key` to the world's walls (see the module docstring)."""
+    cx = p.maze_cells_x
+    cy = p.maze_cells_y
+    n_between_x = (cx - 1) * cy  # sides between (i, j) and (i + 1, j); then those between (i, j), (i, j + 1)
+    n_sides = n_between_x + cx * (cy - 1)
+    closed = np.ones(n_sides, dtype=np.uint8)
+    visited = np.zeros(cx * cy, dtype=np.uint8)
+    stack = np.empty(cx * cy, dtype=np.int64)
+    next_cell = np.empty(4, dtype=np.int64)
+    next_side = np.empty(4, dtype=np.int64)
+    draw = 0
+    visited[0] = 1
+    stack[0] = 0
+    top = 0
+    while top >= 0:
+        c = stack[top]
+        i = c % cx
+        j = c // cx
+        m = 0
+        if i > 0 and visited[c - 1] == 0:
+            next_cell[m] = c - 1
+            next_side[m] = j * (cx - 1) + i - 1
+            m += 1
+        if i < cx - 1 and visited[c + 1] == 0:
+            next_cell[m] = c + 1
+            next_side[m] = j * (cx - 1) + i
+            m += 1
+        if j > 0 and visited[c - cx] == 0:
+            next_cell[m] = c - cx
+            next_side[m] = n_between_x + (j - 1) * cx + i
+            m += 1
+        if j < cy - 1 and visited[c + cx] == 0:
+            next_cell[m] = c + cx
+            next_side[m] = n_between_x + j * cx + i
+            m += 1
+        if m == 0:
+            top -= 1
+            continue
+        u = rng.uniform_at_nb(key, draw)
+        draw += 1
+        pick = min(np.int64(u * m), m - 1)
+        closed[next_side[pick]] = 0
+        visited[next_cell[pick]] = 1
+        top += 1
+        stack[top] = next_cell[pick]
+    remaining = np.empty(n_sides, dtype=np.int64)
+    k = 0
+    for e in range(n_sides):
+        if closed[e] == 1:
+            remaining[k] = e
+            k += 1
+    n_open = np.int64(p.maze_extra_fraction * k + 0.5)
+    for t in range(n_open):
+        u = rng.uniform_at_nb(key, draw)
+        draw += 1
+        s = t + min(np.int64(u * (k - t)), k - t - 1)
+        e = remaining[s]
+        remaining[s] = remaining[t]
+        remaining[t] = e
+        closed[e] = 0
+    n = w.n_walls
+    for e in range(n_sides):
+        if closed[e] == 0:
+            continue
+        if e < n_between_x:
+            i = e % (cx - 1)
+            j = e // (cx - 1)
+            x = -p.maze_half_w_m + (i + 1) * p.maze_cell_w_m
+            w.wall_x0[n] = x
+            w.wall_x1[n] = x
+            w.wall_y0[n] = -p.maze_half_l_m + j * p.maze_cell_l_m
+            w.wall_y1[n] = -p.maze_half_l_m + (j + 1) * p.maze_cell_l_m
+        else:
+            i = (e - n_between_x) % cx
+            j = (e - n_between_x) // cx
+            y = -p.maze_half_l_m + (j + 1) * p.maze_cell_l_m
+            w.wall_x0[n] = -p.maze_half_w_m + i * p.maze_cell_w_m
+            w.wall_x1[n] = -p.maze_half_w_m + (i + 1) * p.maze_cell_w_m
+            w.wall_y0[n] = y
+            w.wall_y1[n] = y
+        n += 1
+    w.n_walls = n
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def closest_on_wall(p, j, x, y):
-    ex = p.wall_x1[j] - p.wall_x0[j]
-    ey = p.wall_y1[j] - p.wall_y0[j]
+def settle_in_cell(p, x, y):
+    """(x, y) clamped to at least a body radius inside its maze cell."""
+    i = min(max(np.int64(math.floor((x + p.maze_half_w_m) / p.maze_cell_w_m)), 0), p.maze_cells_x - 1)
+    j = min(max(np.int64(math.floor((y + p.maze_half_l_m) / p.maze_cell_l_m)), 0), p.maze_cells_y - 1)
+    r = p.body_radius_m
+    x_lo = -p.maze_half_w_m + i * p.maze_cell_w_m
+    x_hi = -p.maze_half_w_m + (i + 1) * p.maze_cell_w_m
+    y_lo = -p.maze_half_l_m + j * p.maze_cell_l_m
+    y_hi = -p.maze_half_l_m + (j + 1) * p.maze_cell_l_m
+    return min(max(x, x_lo + r), x_hi - r), min(max(y, y_lo + r), y_hi - r)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def closest_on_wall(w, j, x, y):
+    ex = w.wall_x1[j] - w.wall_x0[j]
+    ey = w.wall_y1[j] - w.wall_y0[j]
     length2 = ex * ex + ey * ey
-    t = 0.0 if length2 == 0.0 else ((x - p.wall_x0[j]) * ex + (y - p.wall_y0[j]) * ey) / length2
+    t = 0.0 if length2 == 0.0 else ((x - w.wall_x0[j]) * ex + (y - w.wall_y0[j]) * ey) / length2
     t = min(max(t, 0.0), 1.0)
-    return p.wall_x0[j] + t * ex, p.wall_y0[j] + t * ey
+    return w.wall_x0[j] + t * ex, w.wall_y0[j] + t * ey
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def overlaps_obstacle(p, x, y):
+def overlaps_obstacle(w, p, x, y):
     for i in range(p.n_discs):
         dx = x - p.disc_x[i]
         dy = y - p.disc_y[i]
@@ -71,8 +234,8 @@ def overlaps_obstacle(p, x, y):
         if dx * dx + dy * dy < c * c:
             return True
     c = p.body_radius_m - SLACK_M
-    for j in range(p.n_walls):
-        qx, qy = closest_on_wall(p, j, x, y)
+    for j in range(w.n_walls):
+        qx, qy = closest_on_wall(w, j, x, y)
         dx = x - qx
         dy = y - qy
         if dx * dx + dy * dy < c * c:
@@ -95,8 +258,8 @@ def push_out_of_obstacles(w, p, x0, y0):
             x = p.disc_x[i] + dx / d * c
             y = p.disc_y[i] + dy / d * c
     r = p.body_radius_m
-    for j in range(p.n_walls):
-        qx, qy = closest_on_wall(p, j, x, y)
+    for j in range(w.n_walls):
+        qx, qy = closest_on_wall(w, j, x, y)
         dx = x - qx
         dy = y - qy
         d2 = dx * dx + dy * dy
@@ -106,7 +269,7 @@ def push_out_of_obstacles(w, p, x0, y0):
             y = qy + dy / d * r
     x = min(max(x, p.x_min_m), p.x_max_m)
     y = min(max(y, p.y_min_m), p.y_max_m)
-    if overlaps_obstacle(p, x, y):
+    if overlaps_obstacle(w, p, x, y):
         x = x0
         y = y0
     w.x = x
@@ -114,7 +277,7 @@ def push_out_of_obstacles(w, p, x0, y0):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def sight_blocked(p, x, y, tx, ty):
+def sight_blocked(w, p, x, y, tx, ty):
     """Whether an obstacle lies on the line of sight from (x, y) to a target at (tx, ty): a disc
     closer to the segment than its radius, or a wall crossing it."""
     sx = tx - x
@@ -127,13 +290,13 @@ def sight_blocked(p, x, y, tx, ty):
         dy = p.disc_y[i] - (y + t * sy)
         if dx * dx + dy * dy < p.disc_r[i] * p.disc_r[i]:
             return True
-    for j in range(p.n_walls):
-        ex = p.wall_x1[j] - p.wall_x0[j]
-        ey = p.wall_y1[j] - p.wall_y0[j]
-        side_a = ex * (y - p.wall_y0[j]) - ey * (x - p.wall_x0[j])
-        side_b = ex * (ty - p.wall_y0[j]) - ey * (tx - p.wall_x0[j])
-        side_0 = sx * (p.wall_y0[j] - y) - sy * (p.wall_x0[j] - x)
-        side_1 = sx * (p.wall_y1[j] - y) - sy * (p.wall_x1[j] - x)
+    for j in range(w.n_walls):
+        ex = w.wall_x1[j] - w.wall_x0[j]
+        ey = w.wall_y1[j] - w.wall_y0[j]
+        side_a = ex * (y - w.wall_y0[j]) - ey * (x - w.wall_x0[j])
+        side_b = ex * (ty - w.wall_y0[j]) - ey * (tx - w.wall_x0[j])
+        side_0 = sx * (w.wall_y0[j] - y) - sy * (w.wall_x0[j] - x)
+        side_1 = sx * (w.wall_y1[j] - y) - sy * (w.wall_x1[j] - x)
         if side_a * side_b < 0.0 and side_0 * side_1 < 0.0:
             return True
     return False

@@ -31,7 +31,7 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
-from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked
+from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked, start_obstacles
 from baldwin.sim.robots import NO_ROBOTS, stay_clear_of_robots
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
@@ -155,6 +155,7 @@ def init_world_a(w, p, arena_key):
             w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
         place_robot(w, p, state)
     start_options(w, p, arena_key, p.n_packs)
+    start_obstacles(w, p, arena_key, w.pack_x, w.pack_y, p.n_packs)
     enter_tick(w, p)
     sense(w, p)
 
@@ -196,14 +197,14 @@ def sense(w, p):
             if w.pack_ready_tick[k] > t:
                 if p.recharging_in_distance:
                     d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
-                    if p.occlude and d2 >= 0.0 and sight_blocked(p, x, y, w.pack_x[k], w.pack_y[k]):
+                    if p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]):
                         d2 = -1.0
                     if d2 >= 0.0 and d2 < recharging_d2:
                         recharging_d2 = d2
                 continue
             w.pack_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
-        if p.occlude and d2 >= 0.0 and sight_blocked(p, x, y, w.pack_x[k], w.pack_y[k]):
+        if p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]):
             d2 = -1.0  # [obstacles]: hidden behind one
         if d2 >= 0.0 and d2 < nearest_d2:
             nearest = k

@@ -32,7 +32,7 @@ from baldwin.sim.common import (
     switch_phase,
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
-from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked
+from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked, start_obstacles
 from baldwin.sim.robots import NO_ROBOTS, stay_clear_of_robots
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
@@ -176,6 +176,7 @@ def init_world_b(w, p, arena_key):
     for k in range(p.n_bots):
         w.bot_active[k] = 1
     start_options(w, p, arena_key, p.n_bots)
+    start_obstacles(w, p, arena_key, w.bot_x, w.bot_y, p.n_bots)
     w.bots_changed = True  # nothing sensed yet
     enter_tick(w, p)
     sense(w, p)
@@ -220,7 +221,7 @@ def sense(w, p):
                 continue
             w.bot_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.bot_x[k] - x, w.bot_y[k] - y, cos_h, sin_h, p.range_sq, p.cone_cos_sq)
-        if p.occlude and d2 >= 0.0 and sight_blocked(p, x, y, w.bot_x[k], w.bot_y[k]):
+        if p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.bot_x[k], w.bot_y[k]):
             d2 = -1.0  # [obstacles]: hidden behind one
         if d2 >= 0.0:
             c = p.bot_colour[k]
