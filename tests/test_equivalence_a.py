@@ -91,6 +91,8 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
     {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.5}], "obstacles.occlude_sensor": False,
      "wander.speed_cm_s": 4.0, "sensor.recharging_packs_in_distance": True},
     {"reward.action_duration": "step_counter"},  # a reading (docs/assumptions.md [A-duration]), not an option
+    {"fault.speed_loss_fraction": 0.8, "fault.envs": ["ENV2"]},  # faulty in the ENV2 phases only
+    {"fault.wheel": "right", "fault.speed_loss_fraction": 1.0, "fault.envs": ["ENV1"], "fault.start_tick": 900},
     {"obstacles.maze": {"cells_x": 5, "cells_y": 7}},  # a perfect maze of 0.5 m cells
     {"obstacles.maze": {"cells_x": 4, "cells_y": 6, "extra_openings_fraction": 0.3},  # loops, and with the rest
      "obstacles.walls": [{"x0_m": -0.9, "y0_m": 0.1, "x1_m": 0.9, "y1_m": 0.1}],

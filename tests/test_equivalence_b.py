@@ -81,6 +81,8 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
      "obstacles.discs": [{"x_m": -0.9, "y_m": -0.9, "radius_m": 0.2}, {"x_m": 0.0, "y_m": 0.0, "radius_m": 0.1}]},
     {"obstacles.discs": [{"x_m": 1.0, "y_m": 0.0, "radius_m": 0.2}], "obstacles.occlude_sensor": False,
      "wander.speed_cm_s": 4.0},
+    {"fault.speed_loss_fraction": 0.8, "fault.envs": ["TYPE2"]},  # faulty in the TYPE2 phase only
+    {"fault.speed_loss_fraction": 1.0, "fault.envs": ["TYPE1", "TYPE3"], "fault.duration_ticks": 2500},
     {"obstacles.maze": {"cells_x": 6, "cells_y": 6}},  # a perfect maze of 0.67 m cells
     {"obstacles.maze": {"cells_x": 8, "cells_y": 5, "extra_openings_fraction": 0.5}, "noise.bearing_sd_deg": 5.0,
      "bots.random_positions": {"min_spacing_m": 0.5, "wall_clearance_m": 0.25, "max_attempts": 1000}},

@@ -64,14 +64,16 @@ def test_absent_sections_keep_the_stored_config_and_its_hash():
     assert not {"noise", "fault", "wander"} & set(cfg.model_dump())
     assert config_digest(cfg) == config_digest(scenario_with("a"))
     assert "noise" in scenario_with("a", **{"noise.distance_sd_m": 0.1}).model_dump()
-    # a key added since (a maze) is not stored when unset
+    # the keys added since (a fault's environments, a maze) are not stored when unset
+    assert "envs" not in load_scenario("a_fault").model_dump()["fault"]
     assert "maze" not in load_scenario("a_obstacles").model_dump()["obstacles"]
 
 
 @pytest.mark.parametrize("key, value", [("noise.dropout_probability", 1.5), ("noise.distance_sd_m", -0.1),
                                         ("fault.wheel", "middle"), ("fault.speed_loss_fraction", 2),
                                         ("fault.duration_ticks", 0), ("wander.speed_cm_s", True),
-                                        ("noise.distance_sd", 0.1)])
+                                        ("noise.distance_sd", 0.1), ("fault.envs", []), ("fault.envs", "ENV2"),
+                                        ("fault.envs", ["ENV3"])])
 def test_bad_option_values_are_refused_in_one_line(key, value):
     with pytest.raises(ConfigError) as err:
         scenario_with("a", **{key: value})
@@ -115,6 +117,52 @@ def test_a_fault_window_and_its_random_start_per_seed():
         assert 100 <= w["fault_from_tick"] <= 1100 and w["fault_until_tick"] == w["fault_from_tick"] + 50
         starts.append(int(w["fault_from_tick"]))
     assert len(set(starts)) > 10
+
+
+FIRST_ENVS = {"a": ("ENV1", "ENV2"), "b": ("TYPE1", "TYPE2")}
+
+
+def three_phases(kind, **options):
+    """A lifetime of three 600-tick phases: first env, second env, first env again."""
+    first, second = FIRST_ENVS[kind]
+    return scenario_with(kind, **{"time.lifetime_ticks": 1800, "time.phase_ticks": 600,
+                                  "time.phases": [first, second, first]}, **options)
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_a_fault_of_zero_in_named_phases_changes_nothing(kind):
+    envs = [FIRST_ENVS[kind][1]]
+    plain = outcome(three_phases(kind))
+    assert same(outcome(three_phases(kind, **{"fault.speed_loss_fraction": 0.0, "fault.envs": envs})), plain)
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_a_fault_in_a_phase_is_the_tick_window_of_that_phase(kind):
+    """Faulty in the second environment's phase (ticks 600-1199) is, bit for bit, the fault of the
+    tick window [600, 1200); and not the plain world."""
+    by_phase = outcome(three_phases(kind, **{"fault.speed_loss_fraction": 0.6, "fault.envs": [FIRST_ENVS[kind][1]]}))
+    by_ticks = outcome(three_phases(kind, **{"fault.speed_loss_fraction": 0.6, "fault.start_tick": 600,
+                                             "fault.duration_ticks": 600}))
+    assert same(by_phase, by_ticks)
+    assert not same(by_phase, outcome(three_phases(kind)))
+
+
+def test_the_wheel_is_faulty_only_in_the_named_phases():
+    """SEARCH with the left wheel stopped in ENV2 only: the body spins on the spot in the ENV1
+    phases and pivots about the wheel in the ENV2 phase (and in the ENV1 tick right after it, whose
+    first physics substep still carries the last ENV2 velocity, as in ARGoS)."""
+    from baldwin.reference.scenario_a import SEARCH, World
+
+    cfg = three_phases("a", **{"fault.speed_loss_fraction": 1.0, "fault.envs": ["ENV2"],
+                               "battery.initial_fraction": 1.0})
+    world = World(cfg, 2)
+    world.recorder = track = Track()
+    while not world.over:
+        world.run_action(SEARCH)
+    poses = track.poses  # poses[t]: after tick t
+    moved = [t for t in range(1, len(poses)) if poses[t] != poses[t - 1]]  # tick t moved the body
+    assert moved and min(moved) == 600 and max(moved) == 1200
+    assert len(moved) > 500
 
 
 def test_full_dropout_blinds_the_robot():

@@ -155,7 +155,11 @@ class ScenarioBase(OptionalFeatures):
                 raise ValueError(f"time.phases[{i}]: unknown environment {name!r} (known: {', '.join(envs)})")
 
     def _check_options(self, envs: dict) -> None:
-        """A maze's passages are wide enough for the body."""
+        """A faulty phase names a known environment; a maze's passages are wide enough for the body."""
+        if self.fault is not None and self.fault.envs is not None:
+            for i, name in enumerate(self.fault.envs):
+                if name not in envs:
+                    raise ValueError(f"fault.envs[{i}]: unknown environment {name!r} (known: {', '.join(envs)})")
         maze = self.obstacles.maze if self.obstacles is not None else None
         if maze is not None:
             cell_w, cell_l = maze.cell_size_m(self.arena.width_m, self.arena.length_m)

@@ -204,10 +204,19 @@ class FaultConfig(Section):
     """The first tick is uniform in [start_tick, start_tick + start_spread_ticks], per simulation seed."""
     duration_ticks: number(1, MAX_LIFETIME_TICKS, integer=True) | None = None
     """Ticks until the wheel recovers; absent: it never does."""
+    envs: Annotated[list[Name], Field(min_length=1, max_length=MAX_ENVS)] | None = None
+    """The environments during whose phases the wheel is faulty (inside the tick window above, which
+    by default is the whole lifetime); absent: every phase."""
 
     @property
     def on(self) -> bool:
         return self.speed_loss_fraction > 0
+
+    @model_serializer(mode="wrap")
+    def _without_unset_envs(self, handler) -> dict:
+        # unset, it serialises as before it existed: a stored config (and its hash) is unchanged
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "envs" and v is None)}
 
 
 class WanderConfig(Section):

@@ -78,6 +78,9 @@ class WorldOptions:
         """The wheel speeds the body gets this tick from the commanded ones."""
         if self.fault is None or not self.fault_ticks[0] <= tick < self.fault_ticks[1]:
             return v_left, v_right
+        time = self.cfg.time
+        if self.fault.envs is not None and time.phases[time.phase_at(tick)] not in self.fault.envs:
+            return v_left, v_right  # a phase of a healthy environment
         keep = 1.0 - self.fault.speed_loss_fraction
         return (v_left, v_right * keep) if self.fault.wheel == "right" else (v_left * keep, v_right)
 

@@ -1,5 +1,6 @@
 """The optional world features of the thesis's future work (Chapter 5), shared by both worlds:
-sensor noise, an actuator fault and wandering targets (docs/scenarios.md).
+sensor noise, an actuator fault (in a tick window, optionally only in some environments' phases) and
+wandering targets (docs/scenarios.md).
 
 Each is off unless its scenario section is present and non-zero; off, the worlds take none of the
 branches below and run bit for bit as without them. Their random numbers come from the world's own
@@ -16,6 +17,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
+from baldwin.sections import MAX_ENVS
 from baldwin.sim.sensing import wrap_angle
 
 MAX_TARGETS = 32  # config MAX_PACKS == MAX_BOTS
@@ -33,6 +35,7 @@ OPTION_PARAM_FIELDS = [
     ("fault_start_tick", np.int64),
     ("fault_start_spread_ticks", np.int64),
     ("fault_duration_ticks", np.int64),  # NO_TICK: permanent
+    ("fault_in_env", np.uint8, (MAX_ENVS,)),  # 1: faulty in this env's phases (fault.envs; absent: all)
     ("wander_on", np.bool_),
     ("wander_step_m", np.float64),  # metres per tick
     ("wander_turn_rad", np.float64),  # largest heading change per tick
@@ -69,6 +72,8 @@ def fill_option_params(p, cfg) -> None:
         p["fault_start_tick"] = f.start_tick
         p["fault_start_spread_ticks"] = f.start_spread_ticks
         p["fault_duration_ticks"] = NO_TICK if f.duration_ticks is None else f.duration_ticks
+        for e, name in enumerate(cfg.env_names):
+            p["fault_in_env"][e] = f.envs is None or name in f.envs
     if wd is not None and wd.on:
         p["wander_on"] = True
         p["wander_step_m"] = wd.speed_cm_s / 100.0 * cfg.time.tick_s
@@ -151,8 +156,9 @@ def perceived_bearing(w, reading, b):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def faulty_wheels(w, p, v_left, v_right):
-    """The wheel speeds the body gets from the commanded ones this tick."""
-    if w.tick >= w.fault_from_tick and w.tick < w.fault_until_tick:
+    """The wheel speeds the body gets from the commanded ones this tick: faulty inside the fault's
+    tick window in a phase of one of its environments."""
+    if w.tick >= w.fault_from_tick and w.tick < w.fault_until_tick and p.fault_in_env[w.env] == 1:
         if p.fault_right_wheel:
             return v_left, v_right * p.fault_keep_fraction
         return v_left * p.fault_keep_fraction, v_right
