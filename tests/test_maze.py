@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from baldwin import rng
+from baldwin.config import load_scenario
 from baldwin.errors import ConfigError
 from baldwin.evolve.genome import LAYOUT_A, LAYOUT_B
 from baldwin.reference import scenario_a as ref_a
@@ -249,3 +250,13 @@ def test_a_maze_hides_packs_behind_its_walls():
                 total += world.sighting is not None
         seen[occlude] = total
     assert seen[True] < seen[False]
+
+
+def test_the_shipped_maze_task_runs_alike_in_kernel_and_reference():
+    from test_equivalence_a import MANY, assert_same_lifetime
+
+    cfg = load_scenario("a_maze")
+    assert len(walls_of(kernel_world(cfg, 1000)[0])) == 4 * 6 - 5  # a fifth of the 24 walls opened again
+    short = scenario_with("a_maze", **{"time.lifetime_ticks": 3000, "time.phase_ticks": 750})
+    for i, genome in enumerate(MANY[:3]):
+        assert_same_lifetime(short, genome, seed=1000 + i)

@@ -165,6 +165,15 @@ def test_the_wheel_is_faulty_only_in_the_named_phases():
     assert len(moved) > 500
 
 
+def test_the_shipped_fault_phase_task_is_faulty_in_its_third_phase_only():
+    cfg = load_scenario("a_fault_phase")
+    assert cfg.time.phases == ["ENV1", "ENV2", "ENV1_FAULTY", "ENV2"] and cfg.fault.envs == ["ENV1_FAULTY"]
+    assert cfg.envs["ENV1_FAULTY"] == cfg.envs["ENV1"]  # ENV1 in all but the fault
+    assert scenario_a.params_a(cfg)[0]["fault_in_env"][:3].tolist() == [0, 0, 1]
+    packs = cfg.packs.layout
+    assert [p.envs for p in packs[:8]] == [("ENV1", "ENV1_FAULTY")] * 8 and packs[8].envs == ("ENV2",)
+
+
 def test_full_dropout_blinds_the_robot():
     """Every detection lost: WAIT always runs its 20 ticks, every CAPTURE is a penalty, no capture."""
     r = run_population(scenario_with("a", **SHORT, **{"noise.dropout_probability": 1.0}), GENOMES["a"], np.arange(24))
