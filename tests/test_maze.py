@@ -260,3 +260,19 @@ def test_the_shipped_maze_task_runs_alike_in_kernel_and_reference():
     short = scenario_with("a_maze", **{"time.lifetime_ticks": 3000, "time.phase_ticks": 750})
     for i, genome in enumerate(MANY[:3]):
         assert_same_lifetime(short, genome, seed=1000 + i)
+
+
+@pytest.mark.parametrize("kind", ["a", "b"])
+def test_every_learner_of_an_arena_starts_clear_of_the_maze_walls(kind):
+    """[robots]: each companion's start pose is settled in its cell too (the kernel's arena equals the
+    reference's with a maze: tests/test_robots.py)."""
+    cfg = maze_cfg(kind, (5, 7) if kind == "a" else (7, 7), **{"robots.count": 6})
+    reference = ref_a.World if kind == "a" else ref_b.World
+    for seed in range(5):
+        worlds = [reference(cfg, seed)]
+        for _ in range(5):
+            worlds.append(reference(cfg, seed, worlds))
+        walls = worlds[0].options.obstacles.walls
+        for w in worlds:
+            assert w.options.obstacles.walls == walls  # one maze per arena
+            assert distance_to_walls(walls, w.robot.x, w.robot.y) >= cfg.physics.body_radius_m - SLACK_M

@@ -80,7 +80,8 @@ def test_one_learner_in_an_arena_is_the_lone_lifetime_bit_for_bit(kind):
 
 
 @pytest.mark.parametrize("kind", ["a", "b"])
-@pytest.mark.parametrize("options", [{}, OPTIONS], ids=["plain", "every-option"])
+@pytest.mark.parametrize("options", [{}, OPTIONS, {"obstacles.maze": {"cells_x": 4, "cells_y": 5}}],
+                         ids=["plain", "every-option", "maze"])
 def test_the_arena_kernel_equals_the_reference(kind, options):
     cfg = short(kind, **{"robots.count": 3}, **options)
     for seed in range(3):

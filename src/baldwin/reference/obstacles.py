@@ -73,6 +73,21 @@ def maze_walls(cfg, key: int) -> list[Wall]:
     return walls
 
 
+def settle_in_cell(cfg, thing) -> None:
+    """With a maze: move `thing` (with x, y) at least a body radius inside its cell."""
+    o = cfg.obstacles
+    maze = o.maze if o is not None else None
+    if maze is None:
+        return
+    r = cfg.physics.body_radius_m
+    cell_w, cell_l = maze.cell_size_m(cfg.arena.width_m, cfg.arena.length_m)
+    left, bottom = -cfg.arena.width_m / 2, -cfg.arena.length_m / 2
+    i = min(max(int(math.floor((thing.x - left) / cell_w)), 0), maze.cells_x - 1)
+    j = min(max(int(math.floor((thing.y - bottom) / cell_l)), 0), maze.cells_y - 1)
+    thing.x = min(max(thing.x, left + i * cell_w + r), left + (i + 1) * cell_w - r)
+    thing.y = min(max(thing.y, bottom + j * cell_l + r), bottom + (j + 1) * cell_l - r)
+
+
 def closest_point(wall, x: float, y: float) -> tuple[float, float]:
     """The point of a wall segment nearest to (x, y)."""
     ex, ey = wall.x1_m - wall.x0_m, wall.y1_m - wall.y0_m
@@ -99,15 +114,8 @@ class Obstacles:
 
     def settle(self, things: list) -> None:
         """With a maze: move each thing (with x, y) at least a body radius inside its cell."""
-        if self.maze is None:
-            return
-        cell_w, cell_l = self.maze.cell_size_m(self.cfg.arena.width_m, self.cfg.arena.length_m)
-        left, bottom = -self.cfg.arena.width_m / 2, -self.cfg.arena.length_m / 2
         for thing in things:
-            i = min(max(int(math.floor((thing.x - left) / cell_w)), 0), self.maze.cells_x - 1)
-            j = min(max(int(math.floor((thing.y - bottom) / cell_l)), 0), self.maze.cells_y - 1)
-            thing.x = min(max(thing.x, left + i * cell_w + self.r), left + (i + 1) * cell_w - self.r)
-            thing.y = min(max(thing.y, bottom + j * cell_l + self.r), bottom + (j + 1) * cell_l - self.r)
+            settle_in_cell(self.cfg, thing)
 
     def overlapped(self, x: float, y: float) -> bool:
         for d in self.discs:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from baldwin import rng
 from baldwin.reference.common import Robot, SplitMix64, start_pose
+from baldwin.reference.obstacles import settle_in_cell
 
 MAX_START_DRAWS = 1000
 
@@ -25,9 +26,11 @@ def bumps(cfg, robot: Robot, others: list[Robot]) -> bool:
 
 
 def companion_pose(cfg, stream: SplitMix64, earlier: list[Robot], half_width: float, half_length: float) -> Robot:
-    """A start pose from `stream`, drawn again (up to MAX_START_DRAWS times) while it overlaps `earlier`."""
+    """A start pose from `stream`, drawn again (up to MAX_START_DRAWS times) while it overlaps `earlier`;
+    in a maze each pose drawn is first settled in its cell."""
     for _ in range(MAX_START_DRAWS):
         robot = start_pose(stream, half_width, half_length)
+        settle_in_cell(cfg, robot)
         if not overlapping(cfg, robot.x, robot.y, earlier):
             break
     return robot

@@ -16,6 +16,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.sim.common import place_robot
+from baldwin.sim.obstacles import settle_in_cell
 
 NO_ROBOTS = np.empty((0, 2))
 """The `robots` argument of a lone learner's tick: no other body to keep clear of."""
@@ -56,11 +57,14 @@ def stay_clear_of_robots(w, robots, me, contact_m, x0, y0):
 @nb.njit(cache=True, error_model="numpy")
 def place_companion(w, p, key, robots, j):
     """Companion j's start pose and battery (common.place_robot on `key`'s stream), drawn again while
-    its body would overlap one of robots[:j]."""
+    its body would overlap one of robots[:j]. In a maze each pose drawn is first settled in its cell,
+    as learner 0's is."""
     state = np.empty(1, dtype=np.uint64)
     state[0] = key
     for _ in range(MAX_START_DRAWS):
         place_robot(w, p, state)
+        if p.maze_on:
+            w.x, w.y = settle_in_cell(p, w.x, w.y)
         if not overlaps_robot(robots[:j], j, w.x, w.y, p.robot_contact_m):
             break
     w.trig_stale = False
