@@ -156,6 +156,8 @@ def run_option_bench(plain: ScenarioConfig, options: dict[str, ScenarioConfig], 
                 ticks = int(run_population(c, genomes, seeds).ticks.sum())
                 best[key] = min(best[key], (time.perf_counter() - start, ticks))
         rate = {key: ticks / t for key, (t, ticks) in best.items()}
+        if cfg.robots is not None and cfg.robots.on:  # the kernels report the evaluated learner's ticks only
+            name = f"{name} (ticks of 1 learner in {cfg.robots.count})"
         costs.append(OptionCost(name, rate["option"], rate["plain"], rate["option"] / rate["plain"]))
     return costs
 

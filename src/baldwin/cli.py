@@ -146,7 +146,7 @@ def bench(
     population: Optional[int] = typer.Option(None, "--population", min=2, help="Random genomes, one full lifetime each (default: 200 in A, 2,000 in B)."),
     reference_ticks: int = typer.Option(3000, "--reference-ticks", min=100, help="Length of each reference lifetime."),
     vector: bool = typer.Option(False, "--vector", help="Instead: decisions/s of the vector env (gym.make_vec) for 1, 64 and 1,024 worlds."),
-    option: Optional[list[str]] = typer.Option(None, "--option", help="A task with an optional world feature (noise, fault, wander; e.g. a_noise): its throughput beside --scenario's, timed in turn. Repeatable."),
+    option: Optional[list[str]] = typer.Option(None, "--option", help="A task with an optional world feature (noise, fault, wander, obstacles, maze, robots; e.g. a_noise): its throughput beside --scenario's, timed in turn. Repeatable."),
     as_json: JsonOpt = False,
 ):
     """Kernel throughput (robot-ticks/s) on all cores and one thread, and the reference, in one run."""
