@@ -19,8 +19,7 @@ from baldwin.learn.learner import init_learner
 from baldwin.learn.model_a import LEARNER_A
 from baldwin.sim.common import close_tick
 from baldwin.sim.lifetime_a import decide_a, learn_after_a
-from baldwin.sim.options import start_robot_options
-from baldwin.sim.robots import companion_key_nb, companion_policy_keys, place_companion
+from baldwin.sim.robots import companion_policy_keys, join_arena
 from baldwin.sim.scenario_a import (CAPTURE, COUNT_TICKS, WORLD_A, act_tick, init_world_a, next_tick, observe_a,
                                     pack_taken, sense)
 
@@ -46,13 +45,8 @@ def arena_lifetime_a(p, genomes, arena_key, policy_keys, counts, ticks, died, no
     for j in range(n):
         w = worlds[j]
         init_world_a(w, p, arena_key)  # every copy of the packs is drawn from the same arena key
-        if j > 0:
-            key = companion_key_nb(arena_key, j)
-            place_companion(w, p, key, robots, j)
-            start_robot_options(w, p, key)
+        if join_arena(w, p, arena_key, robots, j):
             sense(w, p)
-        robots[j, 0] = w.x
-        robots[j, 1] = w.y
         m = learners[j]
         init_learner(m, genomes[j], p.max_action_ticks, p.ticks_per_second, policy_keys[j])
         observe_a(w, p, m.s)

@@ -11,8 +11,7 @@ from baldwin.learn.learner import init_learner
 from baldwin.learn.model_b import LEARNER_B
 from baldwin.sim.common import close_tick
 from baldwin.sim.lifetime_b import decide_b, learn_after_b
-from baldwin.sim.options import start_robot_options
-from baldwin.sim.robots import companion_key_nb, companion_policy_keys, place_companion
+from baldwin.sim.robots import companion_policy_keys, join_arena
 from baldwin.sim.scenario_b import (CAPTURE, COUNT_TICKS, WORLD_B, act_tick_b, begin_action_b, bot_taken,
                                     capture_target, init_world_b, next_tick_b, observe_b, sense)
 
@@ -36,13 +35,8 @@ def arena_lifetime_b(p, genomes, arena_key, policy_keys, counts, phase_battery, 
     for j in range(n):
         w = worlds[j]
         init_world_b(w, p, arena_key)
-        if j > 0:
-            key = companion_key_nb(arena_key, j)
-            place_companion(w, p, key, robots, j)
-            start_robot_options(w, p, key)
+        if join_arena(w, p, arena_key, robots, j):
             sense(w, p)
-        robots[j, 0] = w.x
-        robots[j, 1] = w.y
         m = learners[j]
         init_learner(m, genomes[j], p.max_action_ticks, p.ticks_per_second, policy_keys[j])
         observe_b(w, p, m.average_reward, m.s)

@@ -16,6 +16,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.sim.common import place_robot
+from baldwin.sim.options import start_robot_options
 from baldwin.sim.obstacles import settle_in_cell
 
 NO_ROBOTS = np.empty((0, 2))
@@ -68,6 +69,20 @@ def place_companion(w, p, key, robots, j):
         if not overlaps_robot(robots[:j], j, w.x, w.y, p.robot_contact_m):
             break
     w.trig_stale = False
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def join_arena(w, p, arena_key, robots, j):
+    """Learner j's world, built like a lone learner's, joins the arena: a companion (j >= 1) takes
+    its own start pose, noise and fault; every body's centre enters robots[j]. True when the world
+    must sense again (its pose changed)."""
+    if j > 0:
+        key = companion_key_nb(arena_key, j)
+        place_companion(w, p, key, robots, j)
+        start_robot_options(w, p, key)
+    robots[j, 0] = w.x
+    robots[j, 1] = w.y
+    return j > 0
 
 
 @nb.njit(cache=True, error_model="numpy")
