@@ -177,3 +177,17 @@ def test_one_learner_tools_refuse_an_arena_of_several_in_one_line():
                     lambda: ForagingAEnv(cfg)):
         with pytest.raises(BaldwinError, match=r"runs one lone learner.*\[robots\] count = 2"):
             attempt()
+
+
+def test_a_blocked_body_stays_put_and_its_wheels_slip():
+    from baldwin.sim.robots import stay_clear_of_robots
+    from baldwin.sim.scenario_a import WORLD_A
+
+    worlds = np.zeros(1, dtype=WORLD_A)
+    robots = np.array([[0.05, 0.0], [0.2, 0.0]])  # learner 0 moved from (-0.2, 0) to (0.05, 0)
+    worlds[0]["x"], worlds[0]["y"] = 0.05, 0.0
+    assert stay_clear_of_robots(worlds[0], robots, 0, 0.17, -0.2, 0.0) == pytest.approx(0.25)
+    assert (worlds[0]["x"], worlds[0]["y"]) == (-0.2, 0.0)  # back where the tick began
+    worlds[0]["x"] = -0.1
+    assert stay_clear_of_robots(worlds[0], np.array([[-0.1, 0.0], [0.2, 0.0]]), 0, 0.17, -0.2, 0.0) == -1.0
+    assert worlds[0]["x"] == -0.1

@@ -215,8 +215,9 @@ class World(LifetimeClock):
             dx, dy = self.robot.x - x0, self.robot.y - y0
             moved = math.sqrt(dx * dx + dy * dy)
         if self.others and (self.robot.x, self.robot.y) != (x0, y0) and bumps(cfg, self.robot, self.others):
-            self.robot.x, self.robot.y = x0, y0  # [robots]: it would overlap another learner
-            moved = 0.0
+            dx, dy = self.robot.x - x0, self.robot.y - y0
+            moved = math.sqrt(dx * dx + dy * dy)  # [robots]: blocked by another learner, the wheels slip
+            self.robot.x, self.robot.y = x0, y0
         if action == CAPTURE:
             self.battery -= env.movement_cost_per_m * moved
         return ended

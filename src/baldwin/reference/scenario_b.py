@@ -234,10 +234,10 @@ class World(LifetimeClock):
             self.collide(x0, y0)
         if self.options.obstacles.on and (self.robot.x, self.robot.y) != (x0, y0):
             self.options.obstacles.collide(self.robot, x0, y0)
-        if self.others and (self.robot.x, self.robot.y) != (x0, y0) and bumps(cfg, self.robot, self.others):
+        dx, dy = self.robot.x - x0, self.robot.y - y0  # metres driven (blocked, the wheels slip them)
+        if self.others and (dx, dy) != (0.0, 0.0) and bumps(cfg, self.robot, self.others):
             self.robot.x, self.robot.y = x0, y0  # [robots]: it would overlap another learner
         if action == CAPTURE:
-            dx, dy = self.robot.x - x0, self.robot.y - y0
             cost = a.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
             self.battery -= cost
             self.outcome -= cost

@@ -27,6 +27,12 @@ def _b64(array: np.ndarray) -> str:
     return base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
 
 
+def _f4(values: np.ndarray) -> str:
+    """Learner signals as float32: a critic that diverged beyond float32's range shows as +-inf."""
+    with np.errstate(over="ignore"):
+        return _b64(values.astype("<f4"))
+
+
 def page_data(trace: Trace) -> dict:
     cfg = trace.scenario
     kind = world(cfg)
@@ -56,9 +62,9 @@ def page_data(trace: Trace) -> dict:
         "target": _b64(trace.ticks["target"].astype("i1")),
         "active": _b64(trace.ticks["active"].astype("<u4")),
         "decisionTick": _b64(trace.decisions["tick"].astype("<i4")),
-        "beta": _b64(trace.decisions["beta"].astype("<f4")),
-        "delta": _b64(trace.decisions["delta"].astype("<f4")),
-        "value": _b64(trace.decisions["value"].astype("<f4")),
+        "beta": _f4(trace.decisions["beta"]),
+        "delta": _f4(trace.decisions["delta"]),
+        "value": _f4(trace.decisions["value"]),
         "summary": {k: v for k, v in trace.summary.items() if k != "target_kinds"},
     }
 

@@ -11,6 +11,8 @@ actions from `companion_key(policy key, j)`.
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
@@ -49,10 +51,16 @@ def overlaps_robot(robots, me, x, y, contact_m):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def stay_clear_of_robots(w, robots, me, contact_m, x0, y0):
-    """After the tick's motion: a body that would overlap another learner's stays at (x0, y0)."""
+    """After the tick's motion: a body that would overlap another learner's stays at (x0, y0).
+    Returns the metres its wheels drove against it (they slip, and a CAPTURE pays for them), or -1
+    when it was not blocked."""
     if overlaps_robot(robots, me, w.x, w.y, contact_m):
+        dx = w.x - x0
+        dy = w.y - y0
         w.x = x0
         w.y = y0
+        return math.sqrt(dx * dx + dy * dy)
+    return -1.0
 
 
 @nb.njit(cache=True, error_model="numpy")

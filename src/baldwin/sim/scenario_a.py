@@ -314,12 +314,13 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
     footbot_step(w, v_left, v_right, p)
     if p.obstacles_on and (w.x != x0 or w.y != y0):
         push_out_of_obstacles(w, p, x0, y0)
+    slipped = -1.0
     if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
-        stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
+        slipped = stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
     if action == CAPTURE:  # movement cost per metre actually driven in this tick
         dx = w.x - x0
         dy = w.y - y0
-        w.battery -= p.movement_cost_per_m[env] * math.sqrt(dx * dx + dy * dy)
+        w.battery -= p.movement_cost_per_m[env] * (math.sqrt(dx * dx + dy * dy) if slipped < 0.0 else slipped)
         if not ended:  # the next tick most likely steers to the same pack: start its atan2 now,
             ahead_pack = w.nearest  # where it overlaps the sensing instead of waiting for it
             ahead_angle = math.atan2(w.pack_y[ahead_pack] - w.y, w.pack_x[ahead_pack] - w.x)

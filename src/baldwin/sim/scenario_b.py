@@ -386,12 +386,13 @@ def act_tick_b(w, p, action, target, ticks_done, robots, me):
         push_out_of_bots(w, p, x0, y0)
     if p.obstacles_on and (w.x != x0 or w.y != y0):
         push_out_of_obstacles(w, p, x0, y0)
+    slipped = -1.0
     if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
-        stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
+        slipped = stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
     if action == CAPTURE:  # movement cost per metre actually driven in this tick
         dx = w.x - x0
         dy = w.y - y0
-        moved_cost = p.movement_cost_per_m * math.sqrt(dx * dx + dy * dy)
+        moved_cost = p.movement_cost_per_m * (math.sqrt(dx * dx + dy * dy) if slipped < 0.0 else slipped)
         w.battery -= moved_cost
         w.energy_flow -= moved_cost
     if w.battery > 0.0:
