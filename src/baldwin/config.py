@@ -30,7 +30,7 @@ from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is wh
     Metres, Coordinate, Speed, Name, Section,
     TimeConfig, PhysicsConfig, ArenaConfig, SensorConfig, SensorAConfig,
     BatteryConfig, MotionConfig, ActionTicks, NoiseConfig, FaultConfig, WanderConfig, RobotsConfig, OptionalFeatures,
-    RandomPositions, Targets, MazeConfig, MAZE_PASSAGE_BODY_RADII,
+    RandomPositions, Targets, MazeConfig, MAZE_PASSAGE_BODY_RADII, MOVING_DISC_CLEARANCE_BODY_RADII,
 )
 
 if sys.version_info >= (3, 11):
@@ -168,6 +168,26 @@ class ScenarioBase(OptionalFeatures):
                 raise ValueError(f"obstacles.maze: cells of {cell_w:g} x {cell_l:g} m are too narrow for the robot: "
                                  f"each side must be at least {MAZE_PASSAGE_BODY_RADII:g} body radii ({least:g} m); "
                                  f"use fewer cells")
+        if self.obstacles is not None:
+            self._check_moving_discs(self.obstacles.discs)
+
+    def _check_moving_discs(self, discs: list) -> None:
+        """A moving disc starts clear of the arena walls by its radius and a body's diameter, and steps
+        less than its radius a tick (so that it cannot jump across a wall or past a body)."""
+        clearance = MOVING_DISC_CLEARANCE_BODY_RADII * self.physics.body_radius_m
+        for i, d in enumerate(discs):
+            if not d.moving:
+                continue
+            x_max = self.arena.width_m / 2 - d.radius_m - clearance
+            y_max = self.arena.length_m / 2 - d.radius_m - clearance
+            if x_max < 0 or y_max < 0 or abs(d.x_m) > x_max or abs(d.y_m) > y_max:
+                raise ValueError(f"obstacles.discs[{i}]: a moving disc must start at least its radius plus "
+                                 f"{MOVING_DISC_CLEARANCE_BODY_RADII:g} body radii ({d.radius_m + clearance:g} m) "
+                                 f"inside every wall of the {self.arena.width_m:g} x {self.arena.length_m:g} m arena")
+            step_m = d.speed_cm_s / 100.0 / self.time.ticks_per_second
+            if step_m >= d.radius_m:
+                raise ValueError(f"obstacles.discs[{i}].speed_cm_s = {d.speed_cm_s:g}: a step of {step_m:g} m a tick "
+                                 f"is not shorter than the disc's radius ({d.radius_m:g} m)")
 
     def _check_inside_arena(self, placements: list, what: str) -> None:
         half_w, half_l = self.arena.width_m / 2, self.arena.length_m / 2

@@ -24,13 +24,14 @@ UNIT_53 = 2.0**-53
 # in how many layout numbers are drawn never shifts the action-sampling sequence.
 STREAM_ARENA = 1
 STREAM_POLICY = 2
-# Streams of the optional world features (docs/scenarios.md: noise, fault, wander, maze), each keyed
+# Streams of the optional world features (docs/scenarios.md: noise, fault, wander, maze, moving discs), each keyed
 # from the arena stream's key by `sub_key`, so the arena and policy streams above never change.
 STREAM_NOISE = 3
 STREAM_FAULT = 4
 STREAM_WANDER = 5
 STREAM_MAZE = 6
 STREAM_COMPANIONS = 7  # the other learners of an arena (docs/scenarios.md [robots]), from either key
+STREAM_OBSTACLES = 8  # the moving discs' headings and turns (docs/scenarios.md [obstacles])
 
 
 def mix64(z: int) -> int:

@@ -240,10 +240,28 @@ MAX_WALLS = 32
 
 
 class DiscObstacle(Section):
+    """A solid disc; with a speed, a moving one that walks as a wandering target does (docs/scenarios.md)."""
+
     x_m: Coordinate
     y_m: Coordinate
+    """Centre of the disc (a moving disc's at the world's creation), metres."""
     radius_m: Metres
     """Radius of the disc, metres."""
+    speed_cm_s: number(0, 1000) = 0.0
+    """Walking speed of the disc, cm/s; 0: static. Its step per tick must be shorter than its radius."""
+    turn_deg_s: number(0, 3600) = 0.0
+    """Largest turn rate of a moving disc: each tick its heading changes by a uniform amount in
+    +-turn_deg_s / ticks_per_second, degrees per second."""
+
+    @property
+    def moving(self) -> bool:
+        return self.speed_cm_s > 0
+
+    @model_serializer(mode="wrap")
+    def _without_unset_motion(self, handler) -> dict:
+        # a static disc serialises as before discs could move: a stored config (and its hash) is unchanged
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k in ("speed_cm_s", "turn_deg_s") and v == 0)}
 
 
 class WallObstacle(Section):
@@ -262,6 +280,9 @@ MAX_MAZE_WALLS = (MAX_MAZE_CELLS - 1) ** 2
 MAZE_PASSAGE_BODY_RADII = 3.0
 """A maze cell's sides must be at least this many body radii: the body's diameter plus one radius of
 play, so that a robot can turn a corner (docs/assumptions.md [maze-passage])."""
+MOVING_DISC_CLEARANCE_BODY_RADII = 2.0
+"""A moving disc's edge keeps this many body radii (the body's diameter) from every arena wall, so that
+it never pins the robot against one (docs/assumptions.md [moving-disc-clearance])."""
 
 
 class MazeConfig(Section):
@@ -283,7 +304,8 @@ class MazeConfig(Section):
 
 
 class ObstaclesConfig(Section):
-    """Static obstacles and a procedural maze (docs/scenarios.md): they stop the learner and may hide targets."""
+    """Obstacles, static or moving discs, walls, and a procedural maze (docs/scenarios.md): they stop
+    the learner and may hide targets."""
 
     discs: list[DiscObstacle] = Field(default=[], max_length=MAX_DISCS)
     walls: list[WallObstacle] = Field(default=[], max_length=MAX_WALLS)
@@ -295,6 +317,11 @@ class ObstaclesConfig(Section):
     @property
     def on(self) -> bool:
         return bool(self.discs or self.walls) or self.maze is not None
+
+    @property
+    def moving(self) -> bool:
+        """Whether a disc moves."""
+        return any(d.moving for d in self.discs)
 
     @model_serializer(mode="wrap")
     def _without_unset_maze(self, handler) -> dict:

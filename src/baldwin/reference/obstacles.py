@@ -1,6 +1,6 @@
-"""Reference of the static obstacles and the procedural maze (sim/obstacles.py), in plain Python: discs
-and wall segments that stop the robot's body and may hide targets, and the walls of a maze carved
-per simulation seed."""
+"""Reference of the obstacles and the procedural maze (sim/obstacles.py), in plain Python: discs, static
+or moving, and wall segments that stop the robot's body and may hide targets, and the walls of a
+maze carved per simulation seed."""
 
 from __future__ import annotations
 
@@ -9,8 +9,29 @@ import math
 from dataclasses import dataclass
 
 from baldwin import rng
+from baldwin.reference.common import wrap_angle
+from baldwin.sections import MOVING_DISC_CLEARANCE_BODY_RADII
 
 SLACK_M = 1e-9  # a body pushed to contact may lie this far inside by rounding, m
+
+
+@dataclass
+class Disc:
+    """A disc obstacle as it stands this tick: centre and radius, m; a moving one's step (m a tick),
+    largest turn (rad a tick), heading (rad) and bounds of its centre (m)."""
+
+    x: float
+    y: float
+    radius: float
+    step: float = 0.0
+    turn: float = 0.0
+    heading: float = 0.0
+    x_max: float = 0.0
+    y_max: float = 0.0
+
+    @property
+    def moving(self) -> bool:
+        return self.step > 0.0
 
 
 @dataclass(frozen=True)
@@ -73,13 +94,13 @@ def maze_walls(cfg, key: int) -> list[Wall]:
     return walls
 
 
-def settle_in_cell(cfg, thing) -> None:
-    """With a maze: move `thing` (with x, y) at least a body radius inside its cell."""
+def settle_in_cell(cfg, thing, r: float | None = None) -> None:
+    """With a maze: move `thing` (with x, y) at least r (default: a body radius) inside its cell."""
     o = cfg.obstacles
     maze = o.maze if o is not None else None
     if maze is None:
         return
-    r = cfg.physics.body_radius_m
+    r = cfg.physics.body_radius_m if r is None else r
     cell_w, cell_l = maze.cell_size_m(cfg.arena.width_m, cfg.arena.length_m)
     left, bottom = -cfg.arena.width_m / 2, -cfg.arena.length_m / 2
     i = min(max(int(math.floor((thing.x - left) / cell_w)), 0), maze.cells_x - 1)
@@ -102,7 +123,6 @@ class Obstacles:
         o = cfg.obstacles
         self.cfg = cfg
         self.on = o is not None and o.on
-        self.discs = list(o.discs) if self.on else []
         self.walls = list(o.walls) if self.on else []
         self.maze = o.maze if self.on else None
         if self.maze is not None:  # this seed's maze, after the config's walls
@@ -111,6 +131,25 @@ class Obstacles:
         self.r = cfg.physics.body_radius_m
         self.half_w = cfg.arena.width_m / 2 - self.r
         self.half_l = cfg.arena.length_m / 2 - self.r
+        self.discs = [self._disc(d) for d in o.discs] if self.on else []
+        self.key = rng.sub_key(arena_key, rng.STREAM_OBSTACLES)
+        for i, d in enumerate(self.discs):
+            if d.moving:  # its heading is draw i; in a maze it starts its radius inside its cell, in its bounds
+                d.heading = (2.0 * rng.uniform_at(self.key, i) - 1.0) * math.pi
+                settle_in_cell(cfg, d, d.radius)
+                d.x, d.y = min(max(d.x, -d.x_max), d.x_max), min(max(d.y, -d.y_max), d.y_max)
+
+    def _disc(self, d) -> Disc:
+        if not d.moving:
+            return Disc(d.x_m, d.y_m, d.radius_m)
+        tick_s, clearance = self.cfg.time.tick_s, MOVING_DISC_CLEARANCE_BODY_RADII * self.r
+        return Disc(d.x_m, d.y_m, d.radius_m, d.speed_cm_s / 100.0 * tick_s, math.radians(d.turn_deg_s) * tick_s,
+                    x_max=max(0.0, self.cfg.arena.width_m / 2 - d.radius_m - clearance),
+                    y_max=max(0.0, self.cfg.arena.length_m / 2 - d.radius_m - clearance))
+
+    @property
+    def moving(self) -> bool:
+        return any(d.moving for d in self.discs)
 
     def settle(self, things: list) -> None:
         """With a maze: move each thing (with x, y) at least a body radius inside its cell."""
@@ -119,8 +158,8 @@ class Obstacles:
 
     def overlapped(self, x: float, y: float) -> bool:
         for d in self.discs:
-            c = d.radius_m + self.r - SLACK_M
-            if (x - d.x_m) * (x - d.x_m) + (y - d.y_m) * (y - d.y_m) < c * c:
+            c = d.radius + self.r - SLACK_M
+            if (x - d.x) * (x - d.x) + (y - d.y) * (y - d.y) < c * c:
                 return True
         c = self.r - SLACK_M
         for wall in self.walls:
@@ -134,12 +173,12 @@ class Obstacles:
         the arena); wedged, it goes back to (x0, y0)."""
         x, y = robot.x, robot.y
         for d in self.discs:
-            dx, dy = x - d.x_m, y - d.y_m
+            dx, dy = x - d.x, y - d.y
             d2 = dx * dx + dy * dy
-            contact = d.radius_m + self.r
+            contact = d.radius + self.r
             if 0.0 < d2 < contact * contact:
                 dist = math.sqrt(d2)
-                x, y = d.x_m + dx / dist * contact, d.y_m + dy / dist * contact
+                x, y = d.x + dx / dist * contact, d.y + dy / dist * contact
         for wall in self.walls:
             qx, qy = closest_point(wall, x, y)
             dx, dy = x - qx, y - qy
@@ -157,10 +196,10 @@ class Obstacles:
         sx, sy = tx - x, ty - y
         length2 = sx * sx + sy * sy
         for d in self.discs:
-            t = 0.0 if length2 == 0.0 else ((d.x_m - x) * sx + (d.y_m - y) * sy) / length2
+            t = 0.0 if length2 == 0.0 else ((d.x - x) * sx + (d.y - y) * sy) / length2
             t = min(max(t, 0.0), 1.0)
-            dx, dy = d.x_m - (x + t * sx), d.y_m - (y + t * sy)
-            if dx * dx + dy * dy < d.radius_m * d.radius_m:
+            dx, dy = d.x - (x + t * sx), d.y - (y + t * sy)
+            if dx * dx + dy * dy < d.radius * d.radius:
                 return True
         for wall in self.walls:
             ex, ey = wall.x1_m - wall.x0_m, wall.y1_m - wall.y0_m
@@ -169,5 +208,68 @@ class Obstacles:
             side_0 = sx * (wall.y0_m - y) - sy * (wall.x0_m - x)
             side_1 = sx * (wall.y1_m - y) - sy * (wall.x1_m - x)
             if side_a * side_b < 0.0 and side_0 * side_1 < 0.0:
+                return True
+        return False
+
+    # --- moving discs ---
+
+    def move(self, tick: int) -> None:
+        """At the start of tick `tick` (> 0): each moving disc, in order, turns by a uniform amount,
+        steps, bounces off the arena walls, and does not take a step that brings it nearer than its
+        radius to a wall, or into another disc, and nearer than it was (it turns away instead)."""
+        if tick == 0:
+            return
+        n = len(self.discs)
+        for i, d in enumerate(self.discs):
+            if not d.moving:
+                continue
+            u = rng.uniform_at(self.key, n * tick + i)
+            h = wrap_angle(d.heading + (2.0 * u - 1.0) * d.turn)
+            x, y = d.x + d.step * math.cos(h), d.y + d.step * math.sin(h)
+            if abs(x) > d.x_max:  # mirrored at the arena wall it crossed, as a wandering target
+                x = math.copysign(2.0 * d.x_max, x) - x
+                h = wrap_angle(math.pi - h)
+            if abs(y) > d.y_max:
+                y = math.copysign(2.0 * d.y_max, y) - y
+                h = wrap_angle(-h)
+            x, y = min(max(x, -d.x_max), d.x_max), min(max(y, -d.y_max), d.y_max)
+            blocker = self._blocker(d, x, y)
+            if blocker is None:
+                d.x, d.y = x, y
+            else:  # it stays; pointing into the obstacle, it turns off the normal at its nearest point
+                nx, ny = x - blocker[0], y - blocker[1]
+                c, s = math.cos(h), math.sin(h)
+                dot = c * nx + s * ny
+                n2 = nx * nx + ny * ny
+                if n2 > 0.0 and dot < 0.0:
+                    k = 2.0 * dot / n2
+                    h = math.atan2(s - k * ny, c - k * nx)
+            d.heading = h
+
+    def _blocker(self, disc: Disc, x: float, y: float) -> tuple[float, float] | None:
+        """The nearest point of the first obstacle (another disc, then a wall) that a step of `disc` to
+        (x, y) would come too near and nearer than before, or None."""
+        for other in self.discs:
+            if other is disc:
+                continue
+            contact = disc.radius + other.radius
+            d2 = (x - other.x) * (x - other.x) + (y - other.y) * (y - other.y)
+            before = (disc.x - other.x) * (disc.x - other.x) + (disc.y - other.y) * (disc.y - other.y)
+            if d2 < contact * contact and d2 < before:
+                return other.x, other.y
+        for wall in self.walls:
+            qx, qy = closest_point(wall, x, y)
+            d2 = (x - qx) * (x - qx) + (y - qy) * (y - qy)
+            if d2 < disc.radius * disc.radius:
+                ox, oy = closest_point(wall, disc.x, disc.y)
+                if d2 < (disc.x - ox) * (disc.x - ox) + (disc.y - oy) * (disc.y - oy):
+                    return qx, qy
+        return None
+
+    def shoved(self, robot) -> bool:
+        """Whether the robot's body overlaps a moving disc (one has stepped into it)."""
+        for d in self.discs:
+            c = d.radius + self.r - SLACK_M
+            if d.moving and (robot.x - d.x) * (robot.x - d.x) + (robot.y - d.y) * (robot.y - d.y) < c * c:
                 return True
         return False

@@ -1,6 +1,6 @@
 """Reference of the optional world features (sim/options.py): sensor noise, an actuator fault and
-wandering targets, in plain Python, and the obstacles (reference/obstacles.py). Off (section absent
-or zero), every method is the identity.
+wandering targets, in plain Python, and the obstacles (reference/obstacles.py), whose moving discs
+shove the body. Off (section absent or zero), every method is the identity.
 
 Draws are counter-based, as in the kernels: draw i of a stream is `rng.uniform_at(key, i)`; noise
 slot j of tick t uses draws 2 (8 t + j) and 2 (8 t + j) + 1.
@@ -14,6 +14,7 @@ import math
 from baldwin import rng
 from baldwin.reference.common import wrap_angle
 from baldwin.reference.obstacles import Obstacles
+from baldwin.reference.robots import bumps
 
 NOISE_SLOTS = 8
 
@@ -83,6 +84,19 @@ class WorldOptions:
             return v_left, v_right  # a phase of a healthy environment
         keep = 1.0 - self.fault.speed_loss_fraction
         return (v_left, v_right * keep) if self.fault.wheel == "right" else (v_left * keep, v_right)
+
+    # --- moving discs ---
+
+    def shove(self, tick: int, robot, others: list) -> None:
+        """After the discs' step of tick `tick` (> 0): a body a moving disc has stepped into is pushed out
+        as after its own move; it stays where it is if that would wedge it or overlap another learner."""
+        obstacles = self.obstacles
+        if tick == 0 or not obstacles.moving or not obstacles.shoved(robot):
+            return
+        x0, y0 = robot.x, robot.y
+        obstacles.collide(robot, x0, y0)
+        if others and (robot.x, robot.y) != (x0, y0) and bumps(self.cfg, robot, others):
+            robot.x, robot.y = x0, y0
 
     # --- wandering targets ---
 

@@ -38,8 +38,8 @@ def companion_pose(cfg, stream: SplitMix64, earlier: list[Robot], half_width: fl
 
 def run_arena(world_type, learner_type, cfg, genomes, seed: int, recorder=None) -> list:
     """The lifetimes of len(genomes) learners sharing one arena (sim/arena_a.py, arena_b.py), tick by
-    tick: every living learner acts and closes its tick, then the targets and the robots start the
-    next tick, then the learners whose action ended learn and choose again. `world_type` and
+    tick: every living learner acts and closes its tick, then the targets and the discs step, the
+    moving discs shove the bodies and the robots start the next tick, then the learners whose action ended learn and choose again. `world_type` and
     `learner_type` are a scenario's World and Learner; a `recorder` is told every learner's ticks."""
     worlds: list = []
     for _ in genomes:
@@ -62,6 +62,8 @@ def run_arena(world_type, learner_type, cfg, genomes, seed: int, recorder=None) 
         living = [j for j in range(len(worlds)) if alive[j]]
         if living:
             worlds[0].advance_targets(worlds[living[0]].tick)
+        for j in living:  # in row order: a shoved body keeps clear of the bodies as they stand
+            worlds[j].options.shove(worlds[j].tick, worlds[j].robot, worlds[j].others)
         for j in living:
             worlds[j].sense()
         for j in living:

@@ -78,6 +78,8 @@ class World(LifetimeClock):
                  "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"]
         self.counts = {name: [0] * n_phases for name in names}
         self.options = WorldOptions(cfg, seed, self.packs, self.robot, None if not arena else key)
+        if arena:  # the arena's discs, moved once a tick for every learner, as its packs
+            self.options.obstacles = arena[0].options.obstacles
         self.others: list = []  # the other learners' bodies, in an arena of several
         if arena:
             self.sense()
@@ -109,14 +111,16 @@ class World(LifetimeClock):
         return best
 
     def start_tick(self) -> None:
-        """Wandering, phase switch, reactivation and sensing at the start of self.tick."""
+        """Wandering, moving discs, phase switch, reactivation and sensing at the start of self.tick."""
         self.advance_targets(self.tick)
+        self.options.shove(self.tick, self.robot, self.others)
         self.sense()
 
     def advance_targets(self, tick: int) -> None:
-        """The packs' part of the start of `tick`: wandering, the phase switch, reactivation (once per
-        tick in an arena of several learners, by learner 0's world)."""
+        """The packs' and discs' part of the start of `tick`: wandering, the discs' step, the phase
+        switch, reactivation (once per tick in an arena of several learners, by learner 0's world)."""
         self.options.wander(tick, self.packs)
+        self.options.obstacles.move(tick)
         phase = self.cfg.time.phase_at(tick)
         env = self.cfg.time.phases[phase]
         if phase != self.packs_phase:

@@ -68,6 +68,8 @@ class World(LifetimeClock):
                  + ["PENALTY", "TICKS_SEARCH", "TICKS_CAPTURE", "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"])
         self.counts = {name: [0] * n for name in names}
         self.options = WorldOptions(cfg, seed, self.bots, self.robot, key if arena else None)
+        if arena:  # the arena's discs, moved once a tick for every learner, as its ColorBots
+            self.options.obstacles = arena[0].options.obstacles
         self.others: list = []  # the other learners' bodies, in an arena of several
         if arena:
             self.sense()
@@ -92,14 +94,16 @@ class World(LifetimeClock):
         return self.cfg.capture_units(self.cfg.time.phases[self.phase])
 
     def start_tick(self) -> None:
-        """Wandering, reactivation and sensing at the start of self.tick."""
+        """Wandering, moving discs, reactivation and sensing at the start of self.tick."""
         self.advance_targets(self.tick)
+        self.options.shove(self.tick, self.robot, self.others)
         self.sense()
 
     def advance_targets(self, tick: int) -> None:
-        """The ColorBots' part of the start of `tick`: wandering and reactivation (once per tick in an
-        arena of several learners, by learner 0's world)."""
+        """The ColorBots' and discs' part of the start of `tick`: wandering, the discs' step and
+        reactivation (once per tick in an arena of several learners, by learner 0's world)."""
         self.options.wander(tick, self.bots)
+        self.options.obstacles.move(tick)
         for bot in self.bots:
             if not bot.active and bot.ready_tick <= tick:
                 bot.active = True

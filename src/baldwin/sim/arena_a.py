@@ -78,7 +78,9 @@ def arena_lifetime_a(p, genomes, arena_key, policy_keys, counts, ticks, died, no
                 continue
             w = worlds[j]
             m = learners[j]
-            next_tick(w, p, action[j], ended[j])
+            next_tick(w, p, action[j], ended[j], robots, j)
+            robots[j, 0] = w.x  # a moving disc may have shoved it
+            robots[j, 1] = w.y
             if ended[j]:
                 w.counts[start_phase[j], COUNT_TICKS + action[j]] += ticks_done[j]
                 if not learn_after_a(w, p, m, action[j], battery_before[j], ticks_done[j]):  # Alg. 1 l.20-24

@@ -67,7 +67,10 @@ def arena_lifetime_b(p, genomes, arena_key, policy_keys, counts, phase_battery, 
                 continue
             w = worlds[j]
             m = learners[j]
-            if next_tick_b(w, p, action[j], target[j], ended[j]):
+            ended_now = next_tick_b(w, p, action[j], target[j], ended[j], robots, j)
+            robots[j, 0] = w.x  # a moving disc may have shoved it
+            robots[j, 1] = w.y
+            if ended_now:
                 w.counts[start_phase[j], COUNT_TICKS + action[j]] += ticks_done[j]
                 if not learn_after_b(w, p, m, action[j], target[j], battery_before[j], ticks_done[j]):
                     non_finite[j] = True

@@ -1,10 +1,10 @@
-"""Static obstacles and the procedural maze (docs/scenarios.md [obstacles]): discs and wall segments
-that stop the learner's body and, with `occlude_sensor`, hide the targets behind them. Off (no
-obstacle) the worlds take none of these branches.
+"""Obstacles and the procedural maze (docs/scenarios.md [obstacles]): discs, static or moving, and wall
+segments that stop the learner's body and, with `occlude_sensor`, hide the targets behind them. Off
+(no obstacle) the worlds take none of these branches; with no moving disc, none of the motion's.
 
-The discs are constants (PARAMS). The walls the kernels read live in the world record
-(OBSTACLE_WORLD_FIELDS), because a maze differs from seed to seed: at the world's creation
-`start_obstacles` copies the config's walls in, then appends the seed's maze walls.
+The discs and walls the kernels read live in the world record (OBSTACLE_WORLD_FIELDS), because a
+maze differs from seed to seed and moving discs from tick to tick: at the world's creation
+`start_obstacles` copies the config's discs and walls in, then appends the seed's maze walls.
 
 A body that ends a tick overlapping an obstacle is moved back to contact: out of each disc along the
 centre line, then off each wall along the line from its closest point, then inside the arena; if it
@@ -23,6 +23,21 @@ swap entry t with entry t + min(floor(u (k - t)), k - t - 1), open entry t). The
 become walls, in number order, after the config's walls. Finally the start position and every
 target are moved (each coordinate clamped) at least a body radius inside their cell, so that no
 target lies behind or on a wall out of reach and the body starts clear of every maze wall.
+
+A moving disc (speed > 0) walks as a wandering target does, on its own stream (`rng.STREAM_OBSTACLES`
+keyed from the arena key): its initial heading is draw i (disc i, of all n discs, static ones
+drawing nothing); with a maze it is first settled its radius inside its cell, then clamped into its
+bounds (its radius and a body diameter inside the arena walls). At the start of each tick t > 0
+(`move_discs`), disc by disc in index order: its heading turns by (2u - 1) turn, u = draw n t + i;
+it steps; past its bound along x or y it is mirrored back and its heading mirrored, as a wandering
+target is; then, if the step leaves it nearer than its radius to a wall of the world (and nearer
+than before) or overlapping another disc at that disc's current place (and nearer it than before),
+the disc does not take the step: it stays, and its heading is mirrored off the normal from the
+first such obstacle's nearest point (other discs in index order, then the walls), when it pointed
+into it. So a disc never crosses a wall or enters another disc, and depends on the arena key and
+the tick alone: every learner's copy in an arena moves the same. Then a body a moving disc has
+stepped into is pushed out as if it had moved there itself (`push_out_of_obstacles` from where it
+stands: wedged, it stays, inside the disc, until the disc moves off).
 """
 
 from __future__ import annotations
@@ -33,7 +48,8 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS
+from baldwin.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS, MOVING_DISC_CLEARANCE_BODY_RADII
+from baldwin.sim.sensing import wrap_angle
 
 SLACK_M = 1e-9
 """A body pushed to contact may lie this much inside by rounding without counting as overlapping, m."""
@@ -46,10 +62,15 @@ OBSTACLE_PARAM_FIELDS = [
     ("occlude", np.bool_),
     ("body_radius_m", np.float64),
     ("n_discs", np.int64),
-    ("disc_x", np.float64, (MAX_DISCS,)),
-    ("disc_y", np.float64, (MAX_DISCS,)),
+    ("disc_x0", np.float64, (MAX_DISCS,)),  # centres at the world's creation (moving discs: config's)
+    ("disc_y0", np.float64, (MAX_DISCS,)),
     ("disc_r", np.float64, (MAX_DISCS,)),
     ("disc_contact_m", np.float64, (MAX_DISCS,)),  # radius + body radius
+    ("discs_move", np.bool_),  # some disc moves
+    ("disc_step_m", np.float64, (MAX_DISCS,)),  # metres per tick; 0: static
+    ("disc_turn_rad", np.float64, (MAX_DISCS,)),  # largest heading change per tick
+    ("disc_x_max_m", np.float64, (MAX_DISCS,)),  # a moving disc's centre stays in [-max, max]
+    ("disc_y_max_m", np.float64, (MAX_DISCS,)),
     ("n_static_walls", np.int64),  # the config's walls, copied into every world
     ("static_wall_x0", np.float64, (MAX_WALLS,)),
     ("static_wall_y0", np.float64, (MAX_WALLS,)),
@@ -66,6 +87,10 @@ OBSTACLE_PARAM_FIELDS = [
 ]
 
 OBSTACLE_WORLD_FIELDS = [
+    ("disc_key", np.uint64),  # the moving discs' stream
+    ("disc_x", np.float64, (MAX_DISCS,)),
+    ("disc_y", np.float64, (MAX_DISCS,)),
+    ("disc_heading", np.float64, (MAX_DISCS,)),
     ("n_walls", np.int64),
     ("wall_x0", np.float64, (MAX_WORLD_WALLS,)),
     ("wall_y0", np.float64, (MAX_WORLD_WALLS,)),
@@ -83,8 +108,15 @@ def fill_obstacle_params(p, cfg) -> None:
     p["occlude"] = o.occlude_sensor
     p["body_radius_m"] = r
     p["n_discs"] = len(o.discs)
+    clearance = MOVING_DISC_CLEARANCE_BODY_RADII * r
     for i, d in enumerate(o.discs):
-        p["disc_x"][i], p["disc_y"][i], p["disc_r"][i], p["disc_contact_m"][i] = d.x_m, d.y_m, d.radius_m, d.radius_m + r
+        p["disc_x0"][i], p["disc_y0"][i], p["disc_r"][i], p["disc_contact_m"][i] = d.x_m, d.y_m, d.radius_m, d.radius_m + r
+        if d.moving:
+            p["discs_move"] = True
+            p["disc_step_m"][i] = d.speed_cm_s / 100.0 * cfg.time.tick_s
+            p["disc_turn_rad"][i] = math.radians(d.turn_deg_s) * cfg.time.tick_s
+            p["disc_x_max_m"][i] = max(0.0, cfg.arena.width_m / 2 - d.radius_m - clearance)
+            p["disc_y_max_m"][i] = max(0.0, cfg.arena.length_m / 2 - d.radius_m - clearance)
     p["n_static_walls"] = len(o.walls)
     for j, s in enumerate(o.walls):
         p["static_wall_x0"][j], p["static_wall_y0"][j] = s.x0_m, s.y0_m
@@ -99,10 +131,14 @@ def fill_obstacle_params(p, cfg) -> None:
 
 @nb.njit(cache=True, error_model="numpy")
 def start_obstacles(w, p, arena_key, xs, ys, n_targets):
-    """At the world's creation, after the start pose and the targets: the config's walls, then the
-    seed's maze walls; with a maze, the start position and targets 0..n-1 settled in their cells."""
+    """At the world's creation, after the start pose and the targets: the config's discs and walls,
+    then the seed's maze walls; with a maze, the start position and targets 0..n-1 settled in their
+    cells; the moving discs' headings and start (module docstring)."""
     if not p.obstacles_on:
         return
+    for i in range(p.n_discs):
+        w.disc_x[i] = p.disc_x0[i]
+        w.disc_y[i] = p.disc_y0[i]
     for j in range(p.n_static_walls):
         w.wall_x0[j] = p.static_wall_x0[j]
         w.wall_y0[j] = p.static_wall_y0[j]
@@ -111,9 +147,21 @@ def start_obstacles(w, p, arena_key, xs, ys, n_targets):
     w.n_walls = p.n_static_walls
     if p.maze_on:
         carve_maze(w, p, rng.sub_key_nb(arena_key, rng.STREAM_MAZE))
-        w.x, w.y = settle_in_cell(p, w.x, w.y)
+        w.x, w.y = settle_in_cell(p, w.x, w.y, p.body_radius_m)
         for k in range(n_targets):
-            xs[k], ys[k] = settle_in_cell(p, xs[k], ys[k])
+            xs[k], ys[k] = settle_in_cell(p, xs[k], ys[k], p.body_radius_m)
+    if p.discs_move:
+        w.disc_key = rng.sub_key_nb(arena_key, rng.STREAM_OBSTACLES)
+        for i in range(p.n_discs):
+            if p.disc_step_m[i] == 0.0:
+                continue
+            w.disc_heading[i] = (2.0 * rng.uniform_at_nb(w.disc_key, i) - 1.0) * math.pi
+            x = w.disc_x[i]
+            y = w.disc_y[i]
+            if p.maze_on:
+                x, y = settle_in_cell(p, x, y, p.disc_r[i])
+            w.disc_x[i] = min(max(x, -p.disc_x_max_m[i]), p.disc_x_max_m[i])
+            w.disc_y[i] = min(max(y, -p.disc_y_max_m[i]), p.disc_y_max_m[i])
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -203,11 +251,10 @@ def carve_maze(w, p, key):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def settle_in_cell(p, x, y):
-    """(x, y) clamped to at least a body radius inside its maze cell."""
+def settle_in_cell(p, x, y, r):
+    """(x, y) clamped to at least r (a body radius, a disc's radius) inside its maze cell."""
     i = min(max(np.int64(math.floor((x + p.maze_half_w_m) / p.maze_cell_w_m)), 0), p.maze_cells_x - 1)
     j = min(max(np.int64(math.floor((y + p.maze_half_l_m) / p.maze_cell_l_m)), 0), p.maze_cells_y - 1)
-    r = p.body_radius_m
     x_lo = -p.maze_half_w_m + i * p.maze_cell_w_m
     x_hi = -p.maze_half_w_m + (i + 1) * p.maze_cell_w_m
     y_lo = -p.maze_half_l_m + j * p.maze_cell_l_m
@@ -228,8 +275,8 @@ def closest_on_wall(w, j, x, y):
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def overlaps_obstacle(w, p, x, y):
     for i in range(p.n_discs):
-        dx = x - p.disc_x[i]
-        dy = y - p.disc_y[i]
+        dx = x - w.disc_x[i]
+        dy = y - w.disc_y[i]
         c = p.disc_contact_m[i] - SLACK_M
         if dx * dx + dy * dy < c * c:
             return True
@@ -249,14 +296,14 @@ def push_out_of_obstacles(w, p, x0, y0):
     x = w.x
     y = w.y
     for i in range(p.n_discs):
-        dx = x - p.disc_x[i]
-        dy = y - p.disc_y[i]
+        dx = x - w.disc_x[i]
+        dy = y - w.disc_y[i]
         d2 = dx * dx + dy * dy
         c = p.disc_contact_m[i]
         if d2 < c * c and d2 > 0.0:
             d = math.sqrt(d2)
-            x = p.disc_x[i] + dx / d * c
-            y = p.disc_y[i] + dy / d * c
+            x = w.disc_x[i] + dx / d * c
+            y = w.disc_y[i] + dy / d * c
     r = p.body_radius_m
     for j in range(w.n_walls):
         qx, qy = closest_on_wall(w, j, x, y)
@@ -284,10 +331,10 @@ def sight_blocked(w, p, x, y, tx, ty):
     sy = ty - y
     length2 = sx * sx + sy * sy
     for i in range(p.n_discs):
-        t = 0.0 if length2 == 0.0 else ((p.disc_x[i] - x) * sx + (p.disc_y[i] - y) * sy) / length2
+        t = 0.0 if length2 == 0.0 else ((w.disc_x[i] - x) * sx + (w.disc_y[i] - y) * sy) / length2
         t = min(max(t, 0.0), 1.0)
-        dx = p.disc_x[i] - (x + t * sx)
-        dy = p.disc_y[i] - (y + t * sy)
+        dx = w.disc_x[i] - (x + t * sx)
+        dy = w.disc_y[i] - (y + t * sy)
         if dx * dx + dy * dy < p.disc_r[i] * p.disc_r[i]:
             return True
     for j in range(w.n_walls):
@@ -299,4 +346,98 @@ def sight_blocked(w, p, x, y, tx, ty):
         side_1 = sx * (w.wall_y1[j] - y) - sy * (w.wall_x1[j] - x)
         if side_a * side_b < 0.0 and side_0 * side_1 < 0.0:
             return True
+    return False
+
+
+# --- moving discs --------------------------------------------------------------------------------
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def move_discs(w, p):
+    """At the start of tick w.tick (> 0): every moving disc turns, steps and bounces (module docstring)."""
+    n = p.n_discs
+    for i in range(n):
+        step = p.disc_step_m[i]
+        if step == 0.0:
+            continue
+        u = rng.uniform_at_nb(w.disc_key, n * w.tick + i)
+        h = wrap_angle(w.disc_heading[i] + (2.0 * u - 1.0) * p.disc_turn_rad[i])
+        x0 = w.disc_x[i]
+        y0 = w.disc_y[i]
+        x = x0 + step * math.cos(h)
+        y = y0 + step * math.sin(h)
+        x_max = p.disc_x_max_m[i]
+        y_max = p.disc_y_max_m[i]
+        if x > x_max:  # the arena walls: mirrored, as a wandering target (options.wander)
+            x = 2.0 * x_max - x
+            h = wrap_angle(math.pi - h)
+        elif x < -x_max:
+            x = -2.0 * x_max - x
+            h = wrap_angle(math.pi - h)
+        if y > y_max:
+            y = 2.0 * y_max - y
+            h = wrap_angle(-h)
+        elif y < -y_max:
+            y = -2.0 * y_max - y
+            h = wrap_angle(-h)
+        x = min(max(x, -x_max), x_max)
+        y = min(max(y, -y_max), y_max)
+        blocked, qx, qy = disc_blocker(w, p, i, x0, y0, x, y)
+        if blocked:  # it stays, its heading mirrored off the obstacle when it pointed into it
+            nx = x - qx
+            ny = y - qy
+            n2 = nx * nx + ny * ny
+            c = math.cos(h)
+            s = math.sin(h)
+            dot = c * nx + s * ny
+            if n2 > 0.0 and dot < 0.0:
+                k = 2.0 * dot / n2
+                h = math.atan2(s - k * ny, c - k * nx)
+            x = x0
+            y = y0
+        w.disc_x[i] = x
+        w.disc_y[i] = y
+        w.disc_heading[i] = h
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def disc_blocker(w, p, i, x0, y0, x, y):
+    """(blocked, qx, qy): whether disc i's step from (x0, y0) to (x, y) comes nearer than its radius to
+    a wall, or into another disc, and nearer than before; (qx, qy) the first such obstacle's nearest
+    point (another disc's centre, in index order, then a wall's closest point)."""
+    r = p.disc_r[i]
+    for j in range(p.n_discs):
+        if j == i:
+            continue
+        c = r + p.disc_r[j]
+        dx = x - w.disc_x[j]
+        dy = y - w.disc_y[j]
+        d2 = dx * dx + dy * dy
+        if d2 < c * c:
+            ox = x0 - w.disc_x[j]
+            oy = y0 - w.disc_y[j]
+            if d2 < ox * ox + oy * oy:
+                return True, w.disc_x[j], w.disc_y[j]
+    for j in range(w.n_walls):
+        qx, qy = closest_on_wall(w, j, x, y)
+        dx = x - qx
+        dy = y - qy
+        d2 = dx * dx + dy * dy
+        if d2 < r * r:
+            ox, oy = closest_on_wall(w, j, x0, y0)
+            if d2 < (x0 - ox) * (x0 - ox) + (y0 - oy) * (y0 - oy):
+                return True, qx, qy
+    return False, 0.0, 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def in_a_moving_disc(w, p):
+    """Whether the body overlaps a moving disc (by more than the rounding of a push to contact)."""
+    for i in range(p.n_discs):
+        if p.disc_step_m[i] > 0.0:
+            dx = w.x - w.disc_x[i]
+            dy = w.y - w.disc_y[i]
+            c = p.disc_contact_m[i] - SLACK_M
+            if dx * dx + dy * dy < c * c:
+                return True
     return False

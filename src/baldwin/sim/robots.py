@@ -19,7 +19,7 @@ import numpy as np
 from baldwin import rng
 from baldwin.sim.common import place_robot
 from baldwin.sim.options import start_robot_options
-from baldwin.sim.obstacles import settle_in_cell
+from baldwin.sim.obstacles import in_a_moving_disc, move_discs, push_out_of_obstacles, settle_in_cell
 
 NO_ROBOTS = np.empty((0, 2))
 """The `robots` argument of a lone learner's tick: no other body to keep clear of."""
@@ -63,6 +63,20 @@ def stay_clear_of_robots(w, robots, me, contact_m, x0, y0):
     return -1.0
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def move_discs_and_shove(w, p, robots, me):
+    """[obstacles] moving discs, at the start of tick w.tick (> 0): the discs step (obstacles.move_discs);
+    a body one has stepped into is pushed out as after its own move, from where it stands, and stays
+    there when that would wedge it or overlap another learner's body (so learners never overlap)."""
+    move_discs(w, p)
+    if in_a_moving_disc(w, p):
+        x0 = w.x
+        y0 = w.y
+        push_out_of_obstacles(w, p, x0, y0)
+        if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
+            stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
+
+
 @nb.njit(cache=True, error_model="numpy")
 def place_companion(w, p, key, robots, j):
     """Companion j's start pose and battery (common.place_robot on `key`'s stream), drawn again while
@@ -73,7 +87,7 @@ def place_companion(w, p, key, robots, j):
     for _ in range(MAX_START_DRAWS):
         place_robot(w, p, state)
         if p.maze_on:
-            w.x, w.y = settle_in_cell(p, w.x, w.y)
+            w.x, w.y = settle_in_cell(p, w.x, w.y, p.body_radius_m)
         if not overlaps_robot(robots[:j], j, w.x, w.y, p.robot_contact_m):
             break
     w.trig_stale = False

@@ -32,7 +32,7 @@ from baldwin.sim.common import (
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked, start_obstacles
-from baldwin.sim.robots import NO_ROBOTS, stay_clear_of_robots
+from baldwin.sim.robots import NO_ROBOTS, move_discs_and_shove, stay_clear_of_robots
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
 from baldwin.sim.layout import LAYOUT_PARAM_FIELDS, fill_layout_params, place_targets
@@ -73,6 +73,7 @@ PARAMS_A = np.dtype(
         ("pack_half_width_m", np.float64),
         ("pack_half_length_m", np.float64),
         ("recharging_in_distance", np.bool_),
+        ("ahead_holds", np.bool_),  # a pack's direction taken after a tick's motion holds at the next tick
     ]
     + LAYOUT_PARAM_FIELDS,
     align=True,
@@ -123,6 +124,7 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     p["pack_jitter_m"] = cfg.packs.position_jitter_m
     p["pack_half_width_m"], p["pack_half_length_m"] = half_w, half_l
     p["recharging_in_distance"] = cfg.sensor.recharging_packs_in_distance
+    p["ahead_holds"] = not (p["wander_on"] or p["discs_move"])  # no pack walks, no disc shoves the body
     fill_layout_params(p, cfg, cfg.packs)
     return params
 
@@ -156,16 +158,19 @@ def init_world_a(w, p, arena_key):
         place_robot(w, p, state)
     start_options(w, p, arena_key, p.n_packs)
     start_obstacles(w, p, arena_key, w.pack_x, w.pack_y, p.n_packs)
-    enter_tick(w, p)
+    enter_tick(w, p, NO_ROBOTS, 0)
     sense(w, p)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def enter_tick(w, p):
+def enter_tick(w, p, robots, me):
     """Phase switch at the start of tick w.tick: the new environment's packs all start active.
-    With [wander], every pack first takes its step of the tick."""
+    With [wander], every pack first takes its step of the tick; with moving discs, the discs theirs,
+    and one stepped into the body shoves it (`robots`, `me`: as act_tick)."""
     if p.wander_on and w.tick > 0:
         wander(w, p, w.pack_x, w.pack_y, p.n_packs)
+    if p.discs_move and w.tick > 0:
+        move_discs_and_shove(w, p, robots, me)
     if w.tick >= w.next_phase_tick:  # compare, not divide: an integer division costs ~10 ns a tick
         switch_phase(w, p)
         for k in range(p.n_packs):
@@ -255,7 +260,7 @@ def run_action(w, p, action):
         ended, ahead_pack, ahead_angle = act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, NO_ROBOTS, 0)
         if close_tick(w, p):  # Alg. 1 l.27
             break
-        next_tick(w, p, action, ended)
+        next_tick(w, p, action, ended, NO_ROBOTS, 0)
         if ended:
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
@@ -297,7 +302,7 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
             w.counts[w.phase, COUNT_CAPTURED] += 1
             ended = True
         else:  # differential steering towards the nearest visible pack
-            if k == ahead_pack and not p.wander_on:  # a wandering pack has moved since
+            if k == ahead_pack and p.ahead_holds:  # else a wandering pack or a shoved body has moved since
                 b = wrap_angle(ahead_angle - w.heading)
             else:
                 b = bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
@@ -328,9 +333,9 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def next_tick(w, p, action, ended):
+def next_tick(w, p, action, ended, robots, me):
     """The start of the next tick: phase switch, and the sensing the action or the next decision reads."""
-    enter_tick(w, p)
+    enter_tick(w, p, robots, me)
     if ended or action != SEARCH:  # a SEARCH under way reads no sensor
         sense(w, p)
 

@@ -33,7 +33,7 @@ from baldwin.sim.common import (
 )
 from baldwin.sim.kinematics import ensure_trig, footbot_step
 from baldwin.sim.obstacles import push_out_of_obstacles, sight_blocked, start_obstacles
-from baldwin.sim.robots import NO_ROBOTS, stay_clear_of_robots
+from baldwin.sim.robots import NO_ROBOTS, move_discs_and_shove, stay_clear_of_robots
 from baldwin.sim.options import (detection_dropped, draw_bearing_noise, faulty_wheels, noisy_d2, perceived_bearing,
                                  start_options, wander)
 from baldwin.sim.layout import LAYOUT_PARAM_FIELDS, fill_layout_params, place_targets
@@ -178,17 +178,21 @@ def init_world_b(w, p, arena_key):
     start_options(w, p, arena_key, p.n_bots)
     start_obstacles(w, p, arena_key, w.bot_x, w.bot_y, p.n_bots)
     w.bots_changed = True  # nothing sensed yet
-    enter_tick(w, p)
+    enter_tick(w, p, NO_ROBOTS, 0)
     sense(w, p)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def enter_tick(w, p):
+def enter_tick(w, p, robots, me):
     """Phase switch at the start of tick w.tick: only the rewarded colour changes. With [wander],
-    every ColorBot first takes its step of the tick."""
+    every ColorBot first takes its step of the tick; with moving discs, the discs theirs, and one
+    stepped into the body shoves it (`robots`, `me`: as act_tick_b)."""
     if p.wander_on and w.tick > 0:
         wander(w, p, w.bot_x, w.bot_y, p.n_bots)
         w.bots_changed = True
+    if p.discs_move and w.tick > 0:
+        move_discs_and_shove(w, p, robots, me)
+        w.bots_changed = w.bots_changed or p.occlude  # what they hide has changed
     if w.tick >= w.next_phase_tick:
         switch_phase(w, p)
 
@@ -322,7 +326,7 @@ def run_action_b(w, p, action, target):
         ended = act_tick_b(w, p, action, target, ticks_done, NO_ROBOTS, 0)
         if close_tick(w, p):  # Alg. 2 l.32
             break
-        if next_tick_b(w, p, action, target, ended):
+        if next_tick_b(w, p, action, target, ended, NO_ROBOTS, 0):
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
     return ticks_done
@@ -401,9 +405,9 @@ def act_tick_b(w, p, action, target, ticks_done, robots, me):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def next_tick_b(w, p, action, target, ended):
+def next_tick_b(w, p, action, target, ended, robots, me):
     """The start of the next tick (phase switch, sensing); True when the action has ended."""
-    enter_tick(w, p)
+    enter_tick(w, p, robots, me)
     sense(w, p)
     if action == SEARCH and p.search_turns_first and w.colour_d2[target] < math.inf:
         ended = True  # the turn brought (or kept) the prioritised colour in the cone
