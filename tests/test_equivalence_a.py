@@ -77,6 +77,9 @@ def test_non_finite_learning_is_flagged_alike():
     assert kernel["non_finite"] and not kernel["died"]
 
 
+MOVING_DISCS = [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.15, "speed_cm_s": 4.0, "turn_deg_s": 30.0},
+                {"x_m": 0.5, "y_m": 1.0, "radius_m": 0.2, "speed_cm_s": 3.0, "turn_deg_s": 90.0},
+                {"x_m": -0.6, "y_m": -0.9, "radius_m": 0.12}]
 OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own and all together
     {"noise.distance_sd_m": 0.05, "noise.bearing_sd_deg": 5.0, "noise.dropout_probability": 0.1},
     {"fault.speed_loss_fraction": 0.7, "fault.start_tick": 300, "fault.start_spread_ticks": 500,
@@ -100,6 +103,12 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
      "sensor.recharging_packs_in_distance": True},
     {"obstacles.maze": {"cells_x": 3, "cells_y": 5}, "obstacles.occlude_sensor": False, "wander.speed_cm_s": 3.0,
      "packs.random_positions": {"min_spacing_m": 0.4, "wall_clearance_m": 0.2, "max_attempts": 1000}},
+    {"obstacles.discs": MOVING_DISCS},  # moving discs (a static one among them), occluding
+    {"obstacles.discs": MOVING_DISCS, "obstacles.maze": {"cells_x": 3, "cells_y": 4, "extra_openings_fraction": 0.3},
+     "obstacles.walls": [{"x0_m": -0.9, "y0_m": 0.45, "x1_m": 0.9, "y1_m": 0.45}], "noise.distance_sd_m": 0.05,
+     "sensor.recharging_packs_in_distance": True},
+    {"obstacles.discs": [{**d, "speed_cm_s": 8.0, "turn_deg_s": 180.0} for d in MOVING_DISCS[:2]],
+     "obstacles.occlude_sensor": False, "wander.speed_cm_s": 3.0, "fault.speed_loss_fraction": 0.5},
 ]
 
 

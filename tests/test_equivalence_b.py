@@ -68,6 +68,9 @@ READINGS = [  # every alternative reading of docs/assumptions.md, one at a time
     {"bots.random_positions": {"min_spacing_m": 0.5, "wall_clearance_m": 0.25, "max_attempts": 1000}},
     {"bots.random_positions": {"min_spacing_m": 1.2, "wall_clearance_m": 0.25, "max_attempts": 2}},  # fallback
 ]
+MOVING_DISCS = [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.2, "speed_cm_s": 4.0, "turn_deg_s": 30.0},
+                {"x_m": 1.0, "y_m": -1.0, "radius_m": 0.15, "speed_cm_s": 2.0, "turn_deg_s": 60.0},
+                {"x_m": -1.0, "y_m": 1.0, "radius_m": 0.2}]
 OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own and all together
     {"noise.distance_sd_m": 0.05, "noise.bearing_sd_deg": 5.0, "noise.dropout_probability": 0.1},
     {"fault.speed_loss_fraction": 0.7, "fault.start_tick": 300, "fault.start_spread_ticks": 500,
@@ -86,6 +89,10 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
     {"obstacles.maze": {"cells_x": 6, "cells_y": 6}},  # a perfect maze of 0.67 m cells
     {"obstacles.maze": {"cells_x": 8, "cells_y": 5, "extra_openings_fraction": 0.5}, "noise.bearing_sd_deg": 5.0,
      "bots.random_positions": {"min_spacing_m": 0.5, "wall_clearance_m": 0.25, "max_attempts": 1000}},
+    {"obstacles.discs": MOVING_DISCS},  # moving discs (a static one among them), occluding
+    {"obstacles.discs": MOVING_DISCS, "obstacles.maze": {"cells_x": 4, "cells_y": 4, "extra_openings_fraction": 0.3},
+     "noise.bearing_sd_deg": 5.0, "wander.speed_cm_s": 2.0},
+    {"obstacles.discs": MOVING_DISCS[:2], "obstacles.occlude_sensor": False, "actions.capture_rule": "nearest"},
 ]
 READINGS += OPTIONS
 

@@ -50,8 +50,9 @@ def test_zero_strength_is_the_plain_world_bit_for_bit(kind, zero):
 @pytest.mark.parametrize("on", [{"noise.distance_sd_m": 0.05}, {"noise.dropout_probability": 0.2},
                                 {"fault.speed_loss_fraction": 0.5}, {"wander.speed_cm_s": 2.0},
                                 {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.4}]},
-                                {"obstacles.maze": {"cells_x": 4, "cells_y": 5}}],
-                         ids=["distance", "dropout", "fault", "wander", "obstacles", "maze"])
+                                {"obstacles.maze": {"cells_x": 4, "cells_y": 5}},
+                                {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.4, "speed_cm_s": 3.0}]}],
+                         ids=["distance", "dropout", "fault", "wander", "obstacles", "maze", "moving-discs"])
 def test_an_option_on_changes_the_lives_and_repeats_per_seed(kind, on):
     cfg = short(kind, **on)
     first = outcome(cfg)

@@ -25,6 +25,9 @@ SHORT_B = {"time.lifetime_ticks": 3000, "time.phase_ticks": 1000}
 OPTIONS = {"noise.distance_sd_m": 0.05, "noise.dropout_probability": 0.05, "fault.speed_loss_fraction": 0.4,
            "fault.start_spread_ticks": 1200, "wander.speed_cm_s": 2.0,
            "obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.2}]}
+MOVING = {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.2, "speed_cm_s": 5.0, "turn_deg_s": 40.0},
+                              {"x_m": 0.5, "y_m": 1.0, "radius_m": 0.15, "speed_cm_s": 3.0, "turn_deg_s": 90.0},
+                              {"x_m": -0.6, "y_m": -0.9, "radius_m": 0.12}], "noise.distance_sd_m": 0.05}
 
 
 REFERENCE = {"a": ref_a, "b": ref_b}
@@ -80,8 +83,9 @@ def test_one_learner_in_an_arena_is_the_lone_lifetime_bit_for_bit(kind):
 
 
 @pytest.mark.parametrize("kind", ["a", "b"])
-@pytest.mark.parametrize("options", [{}, OPTIONS, {"obstacles.maze": {"cells_x": 4, "cells_y": 5}}],
-                         ids=["plain", "every-option", "maze"])
+@pytest.mark.parametrize("options", [{}, OPTIONS, {"obstacles.maze": {"cells_x": 4, "cells_y": 5}}, MOVING,
+                                     {**MOVING, "obstacles.maze": {"cells_x": 3, "cells_y": 4}}],
+                         ids=["plain", "every-option", "maze", "moving-discs", "moving-discs-maze"])
 def test_the_arena_kernel_equals_the_reference(kind, options):
     cfg = short(kind, **{"robots.count": 3}, **options)
     for seed in range(3):
@@ -100,8 +104,10 @@ class Bodies:
 
 
 @pytest.mark.parametrize("kind", ["a", "b"])
-def test_learners_never_overlap_and_do_meet(kind):
-    cfg = short(kind, **{"robots.count": 8})
+@pytest.mark.parametrize("options", [{}, MOVING], ids=["plain", "moving-discs"])
+def test_learners_never_overlap_and_do_meet(kind, options):
+    """Also when moving discs shove the bodies (a shove that would overlap another body is not made)."""
+    cfg = short(kind, **{"robots.count": 8}, **options)
     contact = 2 * cfg.physics.body_radius_m
     nearest = np.inf
     for seed in range(2):

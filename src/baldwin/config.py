@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import math
 import sys
 from importlib import resources
 from pathlib import Path
@@ -110,6 +111,14 @@ class RewardConfig(Section):
         return {k: v for k, v in data.items() if not (k == "action_duration" and v == "ticks_run")}
 
 
+
+def _distance_to_segment(x: float, y: float, wall) -> float:
+    """Distance from (x, y) to a wall segment of the config, m."""
+    ex, ey = wall.x1_m - wall.x0_m, wall.y1_m - wall.y0_m
+    length2 = ex * ex + ey * ey
+    t = 0.0 if length2 == 0.0 else min(max(((x - wall.x0_m) * ex + (y - wall.y0_m) * ey) / length2, 0.0), 1.0)
+    return math.hypot(x - wall.x0_m - t * ex, y - wall.y0_m - t * ey)
+
 class ScenarioBase(OptionalFeatures):
     """The sections both scenarios have; each adds its actions, environments and targets."""
 
@@ -172,18 +181,29 @@ class ScenarioBase(OptionalFeatures):
             self._check_moving_discs(self.obstacles.discs)
 
     def _check_moving_discs(self, discs: list) -> None:
-        """A moving disc starts clear of the arena walls by its radius and a body's diameter, and steps
-        less than its radius a tick (so that it cannot jump across a wall or past a body)."""
+        """A moving disc starts its reach (its radius and a body diameter) clear of the arena walls, the
+        config's walls and every other disc, fits with that reach in a maze cell, and steps less than
+        its radius a tick (so that it cannot jump across a wall or past a body)."""
         clearance = MOVING_DISC_CLEARANCE_BODY_RADII * self.physics.body_radius_m
+        o = self.obstacles
         for i, d in enumerate(discs):
             if not d.moving:
                 continue
-            x_max = self.arena.width_m / 2 - d.radius_m - clearance
-            y_max = self.arena.length_m / 2 - d.radius_m - clearance
+            what = (f"obstacles.discs[{i}]: a moving disc keeps its radius plus "
+                    f"{MOVING_DISC_CLEARANCE_BODY_RADII:g} body radii")
+            reach = d.radius_m + clearance
+            x_max, y_max = self.arena.width_m / 2 - reach, self.arena.length_m / 2 - reach
             if x_max < 0 or y_max < 0 or abs(d.x_m) > x_max or abs(d.y_m) > y_max:
-                raise ValueError(f"obstacles.discs[{i}]: a moving disc must start at least its radius plus "
-                                 f"{MOVING_DISC_CLEARANCE_BODY_RADII:g} body radii ({d.radius_m + clearance:g} m) "
-                                 f"inside every wall of the {self.arena.width_m:g} x {self.arena.length_m:g} m arena")
+                raise ValueError(f"{what} ({reach:g} m) inside every wall of the {self.arena.width_m:g} x "
+                                 f"{self.arena.length_m:g} m arena: it must start there")
+            for j, wall in enumerate(o.walls):
+                if _distance_to_segment(d.x_m, d.y_m, wall) < reach:
+                    raise ValueError(f"{what} ({reach:g} m) from every wall: it starts nearer obstacles.walls[{j}]")
+            for j, other in enumerate(discs):
+                if j != i and math.hypot(d.x_m - other.x_m, d.y_m - other.y_m) < reach + other.radius_m:
+                    raise ValueError(f"{what} from every other disc's edge: it starts nearer obstacles.discs[{j}]")
+            if o.maze is not None and min(o.maze.cell_size_m(self.arena.width_m, self.arena.length_m)) < 2 * reach:
+                raise ValueError(f"{what} from every maze wall: maze cells must be at least {2 * reach:g} m a side")
             step_m = d.speed_cm_s / 100.0 / self.time.ticks_per_second
             if step_m >= d.radius_m:
                 raise ValueError(f"obstacles.discs[{i}].speed_cm_s = {d.speed_cm_s:g}: a step of {step_m:g} m a tick "

@@ -18,7 +18,8 @@ SLACK_M = 1e-9  # a body pushed to contact may lie this far inside by rounding, 
 @dataclass
 class Disc:
     """A disc obstacle as it stands this tick: centre and radius, m; a moving one's step (m a tick),
-    largest turn (rad a tick), heading (rad) and bounds of its centre (m)."""
+    largest turn (rad a tick), heading (rad), reach (its radius and the clearance it keeps from every
+    other obstacle, m) and bounds of its centre (m)."""
 
     x: float
     y: float
@@ -26,6 +27,7 @@ class Disc:
     step: float = 0.0
     turn: float = 0.0
     heading: float = 0.0
+    reach: float = 0.0
     x_max: float = 0.0
     y_max: float = 0.0
 
@@ -134,18 +136,19 @@ class Obstacles:
         self.discs = [self._disc(d) for d in o.discs] if self.on else []
         self.key = rng.sub_key(arena_key, rng.STREAM_OBSTACLES)
         for i, d in enumerate(self.discs):
-            if d.moving:  # its heading is draw i; in a maze it starts its radius inside its cell, in its bounds
+            if d.moving:  # its heading is draw i; in a maze it starts its reach inside its cell, in its bounds
                 d.heading = (2.0 * rng.uniform_at(self.key, i) - 1.0) * math.pi
-                settle_in_cell(cfg, d, d.radius)
+                settle_in_cell(cfg, d, d.reach)
                 d.x, d.y = min(max(d.x, -d.x_max), d.x_max), min(max(d.y, -d.y_max), d.y_max)
 
     def _disc(self, d) -> Disc:
         if not d.moving:
             return Disc(d.x_m, d.y_m, d.radius_m)
-        tick_s, clearance = self.cfg.time.tick_s, MOVING_DISC_CLEARANCE_BODY_RADII * self.r
+        tick_s = self.cfg.time.tick_s
+        reach = d.radius_m + MOVING_DISC_CLEARANCE_BODY_RADII * self.r  # a body diameter of room to every obstacle
         return Disc(d.x_m, d.y_m, d.radius_m, d.speed_cm_s / 100.0 * tick_s, math.radians(d.turn_deg_s) * tick_s,
-                    x_max=max(0.0, self.cfg.arena.width_m / 2 - d.radius_m - clearance),
-                    y_max=max(0.0, self.cfg.arena.length_m / 2 - d.radius_m - clearance))
+                    reach=reach, x_max=max(0.0, self.cfg.arena.width_m / 2 - reach),
+                    y_max=max(0.0, self.cfg.arena.length_m / 2 - reach))
 
     @property
     def moving(self) -> bool:
@@ -216,7 +219,7 @@ class Obstacles:
     def move(self, tick: int) -> None:
         """At the start of tick `tick` (> 0): each moving disc, in order, turns by a uniform amount,
         steps, bounces off the arena walls, and does not take a step that brings it nearer than its
-        radius to a wall, or into another disc, and nearer than it was (it turns away instead)."""
+        reach to a wall or another disc (plus its radius), and nearer than it was (it turns away instead)."""
         if tick == 0:
             return
         n = len(self.discs)
@@ -252,7 +255,7 @@ class Obstacles:
         for other in self.discs:
             if other is disc:
                 continue
-            contact = disc.radius + other.radius
+            contact = disc.reach + other.radius
             d2 = (x - other.x) * (x - other.x) + (y - other.y) * (y - other.y)
             before = (disc.x - other.x) * (disc.x - other.x) + (disc.y - other.y) * (disc.y - other.y)
             if d2 < contact * contact and d2 < before:
@@ -260,7 +263,7 @@ class Obstacles:
         for wall in self.walls:
             qx, qy = closest_point(wall, x, y)
             d2 = (x - qx) * (x - qx) + (y - qy) * (y - qy)
-            if d2 < disc.radius * disc.radius:
+            if d2 < disc.reach * disc.reach:
                 ox, oy = closest_point(wall, disc.x, disc.y)
                 if d2 < (disc.x - ox) * (disc.x - ox) + (disc.y - oy) * (disc.y - oy):
                     return qx, qy

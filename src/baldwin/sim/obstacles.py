@@ -25,19 +25,23 @@ target are moved (each coordinate clamped) at least a body radius inside their c
 target lies behind or on a wall out of reach and the body starts clear of every maze wall.
 
 A moving disc (speed > 0) walks as a wandering target does, on its own stream (`rng.STREAM_OBSTACLES`
-keyed from the arena key): its initial heading is draw i (disc i, of all n discs, static ones
-drawing nothing); with a maze it is first settled its radius inside its cell, then clamped into its
-bounds (its radius and a body diameter inside the arena walls). At the start of each tick t > 0
-(`move_discs`), disc by disc in index order: its heading turns by (2u - 1) turn, u = draw n t + i;
-it steps; past its bound along x or y it is mirrored back and its heading mirrored, as a wandering
-target is; then, if the step leaves it nearer than its radius to a wall of the world (and nearer
-than before) or overlapping another disc at that disc's current place (and nearer it than before),
-the disc does not take the step: it stays, and its heading is mirrored off the normal from the
-first such obstacle's nearest point (other discs in index order, then the walls), when it pointed
-into it. So a disc never crosses a wall or enters another disc, and depends on the arena key and
-the tick alone: every learner's copy in an arena moves the same. Then a body a moving disc has
-stepped into is pushed out as if it had moved there itself (`push_out_of_obstacles` from where it
-stands: wedged, it stays, inside the disc, until the disc moves off).
+keyed from the arena key), and keeps its reach (its radius plus a body diameter,
+MOVING_DISC_CLEARANCE_BODY_RADII) from every other obstacle, so that the robot always fits between.
+Its initial heading is draw i (disc i, of all n discs, static ones drawing nothing); with a maze it
+is first settled its reach inside its cell, then clamped into its bounds (its reach inside the arena
+walls). At the start of each tick t > 0 (`move_discs`), disc by disc in index order: its heading
+turns by (2u - 1) turn, u = draw n t + i; it steps; past its bound along x or y it is mirrored back
+and its heading mirrored, as a wandering target is; then, if the step leaves it nearer than its
+reach to a wall of the world or than its reach plus the other's radius to another disc at that
+disc's current place, and nearer than before, the disc does not take the step: it stays, and its
+heading is mirrored off the normal from the first such obstacle's nearest point (other discs in
+index order, then the walls), when it pointed into it. So a disc never crosses a wall or enters
+another disc, and depends on the arena key and the tick alone: every learner's copy in an arena
+moves the same. Then a body a moving disc has stepped into is pushed out as if it had moved there
+itself (`push_out_of_obstacles` from where it stands): out along the centre line, which the
+clearance keeps clear of every other obstacle; only another learner's body (or a disc that started
+too close to something, see config) can block it, and then it stays, inside the disc, until the
+disc moves off.
 """
 
 from __future__ import annotations
@@ -69,6 +73,7 @@ OBSTACLE_PARAM_FIELDS = [
     ("discs_move", np.bool_),  # some disc moves
     ("disc_step_m", np.float64, (MAX_DISCS,)),  # metres per tick; 0: static
     ("disc_turn_rad", np.float64, (MAX_DISCS,)),  # largest heading change per tick
+    ("disc_reach_m", np.float64, (MAX_DISCS,)),  # radius + the clearance a moving disc keeps
     ("disc_x_max_m", np.float64, (MAX_DISCS,)),  # a moving disc's centre stays in [-max, max]
     ("disc_y_max_m", np.float64, (MAX_DISCS,)),
     ("n_static_walls", np.int64),  # the config's walls, copied into every world
@@ -110,13 +115,15 @@ def fill_obstacle_params(p, cfg) -> None:
     p["n_discs"] = len(o.discs)
     clearance = MOVING_DISC_CLEARANCE_BODY_RADII * r
     for i, d in enumerate(o.discs):
-        p["disc_x0"][i], p["disc_y0"][i], p["disc_r"][i], p["disc_contact_m"][i] = d.x_m, d.y_m, d.radius_m, d.radius_m + r
+        p["disc_x0"][i], p["disc_y0"][i] = d.x_m, d.y_m
+        p["disc_r"][i], p["disc_contact_m"][i] = d.radius_m, d.radius_m + r
         if d.moving:
             p["discs_move"] = True
             p["disc_step_m"][i] = d.speed_cm_s / 100.0 * cfg.time.tick_s
             p["disc_turn_rad"][i] = math.radians(d.turn_deg_s) * cfg.time.tick_s
-            p["disc_x_max_m"][i] = max(0.0, cfg.arena.width_m / 2 - d.radius_m - clearance)
-            p["disc_y_max_m"][i] = max(0.0, cfg.arena.length_m / 2 - d.radius_m - clearance)
+            p["disc_reach_m"][i] = reach = d.radius_m + clearance
+            p["disc_x_max_m"][i] = max(0.0, cfg.arena.width_m / 2 - reach)
+            p["disc_y_max_m"][i] = max(0.0, cfg.arena.length_m / 2 - reach)
     p["n_static_walls"] = len(o.walls)
     for j, s in enumerate(o.walls):
         p["static_wall_x0"][j], p["static_wall_y0"][j] = s.x0_m, s.y0_m
@@ -159,7 +166,7 @@ def start_obstacles(w, p, arena_key, xs, ys, n_targets):
             x = w.disc_x[i]
             y = w.disc_y[i]
             if p.maze_on:
-                x, y = settle_in_cell(p, x, y, p.disc_r[i])
+                x, y = settle_in_cell(p, x, y, p.disc_reach_m[i])
             w.disc_x[i] = min(max(x, -p.disc_x_max_m[i]), p.disc_x_max_m[i])
             w.disc_y[i] = min(max(y, -p.disc_y_max_m[i]), p.disc_y_max_m[i])
 
@@ -402,10 +409,11 @@ def move_discs(w, p):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def disc_blocker(w, p, i, x0, y0, x, y):
-    """(blocked, qx, qy): whether disc i's step from (x0, y0) to (x, y) comes nearer than its radius to
-    a wall, or into another disc, and nearer than before; (qx, qy) the first such obstacle's nearest
-    point (another disc's centre, in index order, then a wall's closest point)."""
-    r = p.disc_r[i]
+    """(blocked, qx, qy): whether disc i's step from (x0, y0) to (x, y) comes nearer than its reach to a
+    wall, or than its reach plus the other's radius to another disc, and nearer than before; (qx, qy)
+    the first such obstacle's nearest point (another disc's centre, in index order, then a wall's
+    closest point)."""
+    r = p.disc_reach_m[i]
     for j in range(p.n_discs):
         if j == i:
             continue
