@@ -32,6 +32,18 @@ def wrap_angle(a: float) -> float:
     return a
 
 
+def bounce_inside(x: float, y: float, h: float, x_max: float, y_max: float) -> tuple[float, float, float]:
+    """A walker that stepped to (x, y) with heading h: mirrored back inside [-x_max, x_max] x
+    [-y_max, y_max] at the wall it crossed (position and heading), then clamped."""
+    if abs(x) > x_max:
+        x = math.copysign(2.0 * x_max, x) - x
+        h = wrap_angle(math.pi - h)
+    if abs(y) > y_max:
+        y = math.copysign(2.0 * y_max, y) - y
+        h = wrap_angle(-h)
+    return min(max(x, -x_max), x_max), min(max(y, -y_max), y_max), h
+
+
 @dataclass
 class Robot:
     """A foot-bot: pose, and the body velocity of its previous tick (the ARGoS one-substep lag)."""

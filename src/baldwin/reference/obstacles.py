@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass
 
 from baldwin import rng
-from baldwin.reference.common import wrap_angle
+from baldwin.reference.common import bounce_inside, wrap_angle
 from baldwin.sections import MOVING_DISC_CLEARANCE_BODY_RADII
 
 SLACK_M = 1e-9  # a body pushed to contact may lie this far inside by rounding, m
@@ -228,14 +228,8 @@ class Obstacles:
                 continue
             u = rng.uniform_at(self.key, n * tick + i)
             h = wrap_angle(d.heading + (2.0 * u - 1.0) * d.turn)
-            x, y = d.x + d.step * math.cos(h), d.y + d.step * math.sin(h)
-            if abs(x) > d.x_max:  # mirrored at the arena wall it crossed, as a wandering target
-                x = math.copysign(2.0 * d.x_max, x) - x
-                h = wrap_angle(math.pi - h)
-            if abs(y) > d.y_max:
-                y = math.copysign(2.0 * d.y_max, y) - y
-                h = wrap_angle(-h)
-            x, y = min(max(x, -d.x_max), d.x_max), min(max(y, -d.y_max), d.y_max)
+            # mirrored at the arena wall it crossed, as a wandering target
+            x, y, h = bounce_inside(d.x + d.step * math.cos(h), d.y + d.step * math.sin(h), h, d.x_max, d.y_max)
             blocker = self._blocker(d, x, y)
             if blocker is None:
                 d.x, d.y = x, y

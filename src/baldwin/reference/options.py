@@ -12,7 +12,7 @@ import dataclasses
 import math
 
 from baldwin import rng
-from baldwin.reference.common import wrap_angle
+from baldwin.reference.common import bounce_inside, wrap_angle
 from baldwin.reference.obstacles import Obstacles
 from baldwin.reference.robots import bumps
 
@@ -112,12 +112,5 @@ class WorldOptions:
         for k, target in enumerate(targets):
             u = rng.uniform_at(self.wander_key, n * tick + k)
             h = wrap_angle(self.headings[k] + (2.0 * u - 1.0) * turn)
-            x, y = target.x + step * math.cos(h), target.y + step * math.sin(h)
-            if abs(x) > x_max:  # mirrored at the wall it crossed
-                x = math.copysign(2.0 * x_max, x) - x
-                h = wrap_angle(math.pi - h)
-            if abs(y) > y_max:
-                y = math.copysign(2.0 * y_max, y) - y
-                h = wrap_angle(-h)
-            target.x, target.y = min(max(x, -x_max), x_max), min(max(y, -y_max), y_max)
-            self.headings[k] = h
+            target.x, target.y, self.headings[k] = bounce_inside(target.x + step * math.cos(h),
+                                                                 target.y + step * math.sin(h), h, x_max, y_max)

@@ -53,6 +53,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS, MOVING_DISC_CLEARANCE_BODY_RADII
+from baldwin.sim.options import bounce_inside
 from baldwin.sim.sensing import wrap_angle
 
 SLACK_M = 1e-9
@@ -371,24 +372,9 @@ def move_discs(w, p):
         h = wrap_angle(w.disc_heading[i] + (2.0 * u - 1.0) * p.disc_turn_rad[i])
         x0 = w.disc_x[i]
         y0 = w.disc_y[i]
-        x = x0 + step * math.cos(h)
-        y = y0 + step * math.sin(h)
-        x_max = p.disc_x_max_m[i]
-        y_max = p.disc_y_max_m[i]
-        if x > x_max:  # the arena walls: mirrored, as a wandering target (options.wander)
-            x = 2.0 * x_max - x
-            h = wrap_angle(math.pi - h)
-        elif x < -x_max:
-            x = -2.0 * x_max - x
-            h = wrap_angle(math.pi - h)
-        if y > y_max:
-            y = 2.0 * y_max - y
-            h = wrap_angle(-h)
-        elif y < -y_max:
-            y = -2.0 * y_max - y
-            h = wrap_angle(-h)
-        x = min(max(x, -x_max), x_max)
-        y = min(max(y, -y_max), y_max)
+        # the arena walls: mirrored, as a wandering target
+        x, y, h = bounce_inside(x0 + step * math.cos(h), y0 + step * math.sin(h), h, p.disc_x_max_m[i],
+                                p.disc_y_max_m[i])
         blocked, qx, qy = disc_blocker(w, p, i, x0, y0, x, y)
         if blocked:  # it stays, its heading mirrored off the obstacle when it pointed into it
             nx = x - qx

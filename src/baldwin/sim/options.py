@@ -175,20 +175,25 @@ def wander(w, p, xs, ys, n_targets):
     for k in range(n_targets):
         u = rng.uniform_at_nb(w.wander_key, n_targets * w.tick + k)
         h = wrap_angle(w.target_heading[k] + (2.0 * u - 1.0) * p.wander_turn_rad)
-        x = xs[k] + p.wander_step_m * math.cos(h)
-        y = ys[k] + p.wander_step_m * math.sin(h)
-        if x > p.wander_x_max_m:
-            x = 2.0 * p.wander_x_max_m - x
-            h = wrap_angle(math.pi - h)
-        elif x < -p.wander_x_max_m:
-            x = -2.0 * p.wander_x_max_m - x
-            h = wrap_angle(math.pi - h)
-        if y > p.wander_y_max_m:
-            y = 2.0 * p.wander_y_max_m - y
-            h = wrap_angle(-h)
-        elif y < -p.wander_y_max_m:
-            y = -2.0 * p.wander_y_max_m - y
-            h = wrap_angle(-h)
-        xs[k] = min(max(x, -p.wander_x_max_m), p.wander_x_max_m)
-        ys[k] = min(max(y, -p.wander_y_max_m), p.wander_y_max_m)
-        w.target_heading[k] = h
+        xs[k], ys[k], w.target_heading[k] = bounce_inside(xs[k] + p.wander_step_m * math.cos(h),
+                                                          ys[k] + p.wander_step_m * math.sin(h), h,
+                                                          p.wander_x_max_m, p.wander_y_max_m)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def bounce_inside(x, y, h, x_max, y_max):
+    """(x, y, heading) of a walker that stepped to (x, y) with heading h, mirrored back inside
+    [-x_max, x_max] x [-y_max, y_max] at the side it crossed (position and heading), then clamped."""
+    if x > x_max:
+        x = 2.0 * x_max - x
+        h = wrap_angle(math.pi - h)
+    elif x < -x_max:
+        x = -2.0 * x_max - x
+        h = wrap_angle(math.pi - h)
+    if y > y_max:
+        y = 2.0 * y_max - y
+        h = wrap_angle(-h)
+    elif y < -y_max:
+        y = -2.0 * y_max - y
+        h = wrap_angle(-h)
+    return min(max(x, -x_max), x_max), min(max(y, -y_max), y_max), h
