@@ -15,6 +15,7 @@ import pytest
 from baldwin.config import load_scenario, scenario_from_dict
 from baldwin.errors import ConfigError
 from baldwin.sim.common import lifetime_over
+from baldwin.sim.robots import NO_ROBOTS
 from baldwin.sim.scenario_a import (
     CAPTURE,
     COUNT_CAPTURE,
@@ -51,7 +52,7 @@ def _resense(worlds, params):
 
 @numba.njit
 def _begin_tick(worlds, params):
-    enter_tick(worlds[0], params[0])
+    enter_tick(worlds[0], params[0], NO_ROBOTS, 0)
     sense(worlds[0], params[0])
 
 

@@ -18,6 +18,7 @@ from baldwin.config import COLOURS, load_scenario, scenario_from_dict
 from baldwin.evolve import genome as g
 from baldwin.evolve.genome import LAYOUT_B
 from baldwin.learn.model_b import learn_b, new_learner_b, performance_metric, select_b
+from baldwin.sim.robots import NO_ROBOTS
 from baldwin.sim.scenario_b import (
     CAPTURE,
     COUNT_CAPTURE,
@@ -71,7 +72,7 @@ def _force_resense(worlds, params):
 
 @numba.njit
 def _begin_tick(worlds, params):
-    enter_tick(worlds[0], params[0])
+    enter_tick(worlds[0], params[0], NO_ROBOTS, 0)
     sense(worlds[0], params[0])
 
 
