@@ -175,6 +175,25 @@ def test_capture_score_range():
     assert np.all(s >= -1.0) and np.all(s <= 1.0)
 
 
+@pytest.mark.parametrize("correct, wrong, expected", [(30, 10, 0.2), (10, 30, -0.2), (0, 5, -0.05), (150, 0, 1.0)])
+def test_capture_score_over_the_most_correct_captures(correct, wrong, expected):
+    s = capture_score(np.array([correct, 0]), np.array([wrong, 0]), -1.0, 100.0)
+    assert s[0] == pytest.approx(expected, abs=1e-15) and s[1] == -1.0  # clipped to [-1, 1]; no capture: -1
+
+
+def test_the_bound_follows_the_schedule_and_the_layout():
+    from baldwin.sim.registry import _max_captures_b
+
+    assert _max_captures_b(scenario_from_dict({"extends": "b"})) == 4 * 144 * 3  # [B-score]: 1,728
+    two_phases = scenario_from_dict({"extends": "b", "time": {"lifetime_ticks": 1000, "phase_ticks": 500,
+                                                               "phases": ["TYPE1", "TYPE2"]}})
+    assert _max_captures_b(two_phases) == 4 * 5 * 2
+    no_yellow = scenario_from_dict({"extends": "b", "bots": {"layout": [{"colour": "RED", "x_m": 1.0, "y_m": 0.0}]}})
+    assert _max_captures_b(no_yellow) == 144  # only TYPE2 rewards a colour present
+    ratio = scenario_from_dict({"extends": "b", "fitness": {"score_over": "captures"}})
+    assert "score_over" not in ratio.model_dump()["fitness"]  # the old default is not serialised
+
+
 # --- through run_population ---------------------------------------------------------------------
 
 
@@ -199,7 +218,9 @@ def test_population_fitness_is_eq_2_3_2_4_of_its_own_statistics():
         np.testing.assert_array_equal(res.extra["wrong_per_phase"][:, phase],
                                       captured[:, phase].sum(axis=1) - captured[:, phase, colour])
     c, w = res.extra["correct_per_phase"].sum(axis=1), res.extra["wrong_per_phase"].sum(axis=1)
-    np.testing.assert_array_equal(score, capture_score(c, w, -1.0))
+    # S_total_norm over the bound of [B-score]: 4 rewarded ColorBots x 300 // 100 ticks x 3 phases
+    assert SHORT.fitness.score_over == "max_captures"
+    np.testing.assert_array_equal(score, capture_score(c, w, -1.0, 36.0))
     # the whole-life mean energy and the per-phase ones come from the same battery readings
     # (phase_energy_over = "phase_ticks": each phase's battery sum over all its 300 ticks)
     assert SHORT.fitness.phase_energy_over == "phase_ticks"

@@ -361,6 +361,16 @@ class FitnessBConfig(Section):
     ('phase_ticks'). Both give 0 for a phase never reached."""
     no_capture_score: number(-1, 1)
     """S_total_norm of a lifetime without any capture."""
+    score_over: Literal["captures", "max_captures"] = "captures"
+    """What S_total_norm divides the score (correct - wrong captures) by: the lifetime's captures
+    ('captures', a ratio in [-1, 1]) or the most correct captures the schedule allows
+    ('max_captures': per phase, the rewarded ColorBots x the phase's ticks / reactivation_ticks)."""
+
+    @model_serializer(mode="wrap")
+    def _without_default_score(self, handler) -> dict:
+        # the default is not serialised, so the stored config (and its hash) of existing runs holds
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "score_over" and v == "captures")}
 
 
 class ScenarioBConfig(ScenarioBase):

@@ -51,6 +51,7 @@ SPACES: dict[str, dict[str, dict[str, Any]]] = {
         "reward.mode": {"choices": ["outcome", "battery"]},
         "actions.search_cost_per": {"choices": ["selection", "tick"]},
         "fitness.phase_energy_over": {"choices": ["lived_ticks", "phase_ticks"]},
+        "fitness.score_over": {"choices": ["captures", "max_captures"]},
     },
 }
 

@@ -146,7 +146,8 @@ def _finish_b(cfg: ScenarioConfig, result: PopulationResult, phase_battery: np.n
     wrong = captured.sum(axis=2) - correct
     energy = phase_energy(phase_battery, result.ticks, cfg.time.phase_lengths, cfg.battery.capacity_units,
                           cfg.fitness.phase_energy_over)
-    score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score)
+    score = capture_score(correct.sum(axis=1), wrong.sum(axis=1), cfg.fitness.no_capture_score,
+                          _max_captures_b(cfg) if cfg.fitness.score_over == "max_captures" else None)
     result.fitness = fitness_b(result.survived, result.ticks, cfg.time.lifetime_ticks, energy.mean(axis=1), score)  # eqs. 2.3-2.4
     result.extra = {"score": score, "phase_energy": energy, "correct_per_phase": correct, "wrong_per_phase": wrong}
 
@@ -164,6 +165,14 @@ def _describe_b(result: PopulationResult, i: int) -> dict:
 
 def _play_b(cfg, strategy, _env_strategy, arena_keys, policy_keys, outputs) -> None:
     scripted.scripted_population_b(scenario_b.params_b(cfg), strategy, arena_keys, policy_keys, *outputs)
+
+
+def _max_captures_b(cfg: ScenarioConfig) -> float:
+    """The most correct captures the schedule allows: per phase, each ColorBot of the rewarded colour
+    once every reactivation_ticks."""
+    colours = [b.colour for b in cfg.bots.layout]
+    most = sum(colours.count(c) * (n // cfg.bots.reactivation_ticks) for c, n in zip(_rewarded_b(cfg), cfg.time.phase_lengths))
+    return float(max(most, 1))  # a schedule whose rewarded colours are absent allows none
 
 
 def _rewarded_b(cfg: ScenarioConfig) -> list[str]:
