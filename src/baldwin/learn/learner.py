@@ -52,7 +52,7 @@ def learner_fields(n_state: int, n_actor_out: int) -> list:
     ]
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def _copy_block(block, genome, offset):
     for i in range(block.shape[0]):
         for j in range(block.shape[1]):

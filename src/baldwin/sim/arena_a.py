@@ -120,7 +120,7 @@ def begin_decision(w, m, j, action, start_phase, ticks_done, ahead_pack, battery
     return True
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def focal_lifetime_a(p, genome, companions, arena_key, policy_key, counts):
     """Learner 0's lifetime in an arena with `companions` (rows of genomes): (ticks, died, non_finite,
     battery_sum); its per-phase counts go to `counts`."""

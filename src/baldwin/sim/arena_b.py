@@ -111,7 +111,7 @@ def choose_b(w, p, m, j, action, target, start_phase, ticks_done, battery_before
     return True
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def focal_lifetime_b(p, genome, companions, arena_key, policy_key, counts, phase_battery):
     """Learner 0's lifetime in an arena with `companions`: (ticks, died, non_finite, battery_sum)."""
     n = companions.shape[0] + 1

@@ -109,7 +109,7 @@ def fill_common_params(p, cfg, start_half_width_m: float, start_half_length_m: f
     fill_obstacle_params(p, cfg)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def place_robot(w, p, state):
     """Start pose from the arena stream `state` (x, y, heading, in that order) and a birth battery."""
     w.x = p.start_x_min_m + rng.next_uniform(state) * (p.start_x_max_m - p.start_x_min_m)
@@ -120,7 +120,7 @@ def place_robot(w, p, state):
     w.battery = p.initial_battery
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def switch_phase(w, p):
     """At a phase's first tick (w.tick >= w.next_phase_tick): the phase that w.tick lies in, its
     environment and the next switch. Runs once per phase; the tick loops only compare."""

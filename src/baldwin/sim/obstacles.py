@@ -258,7 +258,7 @@ def carve_maze(w, p, key):
     w.n_walls = n
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def settle_in_cell(p, x, y, r):
     """(x, y) clamped to at least r (a body radius, a disc's radius) inside its maze cell."""
     i = min(max(np.int64(math.floor((x + p.maze_half_w_m) / p.maze_cell_w_m)), 0), p.maze_cells_x - 1)
@@ -270,7 +270,7 @@ def settle_in_cell(p, x, y, r):
     return min(max(x, x_lo + r), x_hi - r), min(max(y, y_lo + r), y_hi - r)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def closest_on_wall(w, j, x, y):
     ex = w.wall_x1[j] - w.wall_x0[j]
     ey = w.wall_y1[j] - w.wall_y0[j]
@@ -280,7 +280,7 @@ def closest_on_wall(w, j, x, y):
     return w.wall_x0[j] + t * ex, w.wall_y0[j] + t * ey
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def overlaps_obstacle(w, p, x, y):
     for i in range(p.n_discs):
         dx = x - w.disc_x[i]
@@ -298,7 +298,7 @@ def overlaps_obstacle(w, p, x, y):
     return False
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def push_out_of_obstacles(w, p, x0, y0):
     """After the tick's motion: the body moved back to contact, or to (x0, y0) when wedged."""
     x = w.x
@@ -331,7 +331,7 @@ def push_out_of_obstacles(w, p, x0, y0):
     w.y = y
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def sight_blocked(w, p, x, y, tx, ty):
     """Whether an obstacle lies on the line of sight from (x, y) to a target at (tx, ty): a disc
     closer to the segment than its radius, or a wall crossing it."""
@@ -360,7 +360,7 @@ def sight_blocked(w, p, x, y, tx, ty):
 # --- moving discs --------------------------------------------------------------------------------
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def move_discs(w, p):
     """At the start of tick w.tick (> 0): every moving disc turns, steps and bounces (module docstring)."""
     n = p.n_discs
@@ -393,7 +393,7 @@ def move_discs(w, p):
         w.disc_heading[i] = h
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def disc_blocker(w, p, i, x0, y0, x, y):
     """(blocked, qx, qy): whether disc i's step from (x0, y0) to (x, y) comes nearer than its reach to a
     wall, or than its reach plus the other's radius to another disc, and nearer than before; (qx, qy)
@@ -424,7 +424,7 @@ def disc_blocker(w, p, i, x0, y0, x, y):
     return False, 0.0, 0.0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def in_a_moving_disc(w, p):
     """Whether the body overlaps a moving disc (by more than the rounding of a push to contact)."""
     for i in range(p.n_discs):

@@ -82,7 +82,7 @@ def fill_option_params(p, cfg) -> None:
         p["wander_y_max_m"] = max(0.0, cfg.arena.length_m / 2 - wd.wall_margin_m)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def start_options(w, p, arena_key, n_targets):
     """At the world's creation: the option streams' keys, the fault's window, the targets' headings."""
     start_robot_options(w, p, arena_key)
@@ -92,7 +92,7 @@ def start_options(w, p, arena_key, n_targets):
             w.target_heading[k] = (2.0 * rng.uniform_at_nb(w.wander_key, k) - 1.0) * math.pi
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def start_robot_options(w, p, key):
     """The options that belong to the robot, not to the arena: its noise stream and fault window,
     from `key` (the arena key, or a companion's key in an arena of several learners)."""
@@ -112,7 +112,7 @@ def start_robot_options(w, p, key):
 # --- sensor noise ------------------------------------------------------------------------------
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def noise_normal(w, slot):
     """A standard normal of this tick's noise slot (Box-Muller on draws 2i, 2i + 1)."""
     i = 2 * (w.tick * NOISE_SLOTS + slot)
@@ -121,7 +121,7 @@ def noise_normal(w, slot):
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def detection_dropped(w, p):
     """Whether this tick's detection is lost (slot 0)."""
     if p.dropout_probability <= 0.0:
@@ -129,7 +129,7 @@ def detection_dropped(w, p):
     return rng.uniform_at_nb(w.noise_key, 2 * w.tick * NOISE_SLOTS) < p.dropout_probability
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def noisy_d2(w, p, d2, slot):
     """A squared distance as perceived (inf stays inf): the distance plus sd N(0, 1), in [0, range]."""
     if d2 == math.inf or p.distance_sd_m <= 0.0:
@@ -138,12 +138,12 @@ def noisy_d2(w, p, d2, slot):
     return d * d
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def draw_bearing_noise(w, p, reading, slot):
     w.bearing_noise[reading] = p.bearing_sd_rad * noise_normal(w, slot) if p.bearing_sd_rad > 0.0 else 0.0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def perceived_bearing(w, reading, b):
     """A bearing (in (-pi, pi]) with this tick's error of that reading."""
     if w.bearing_noise[reading] != 0.0:
@@ -154,7 +154,7 @@ def perceived_bearing(w, reading, b):
 # --- actuator fault ----------------------------------------------------------------------------
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def faulty_wheels(w, p, v_left, v_right):
     """The wheel speeds the body gets from the commanded ones this tick: faulty inside the fault's
     tick window in a phase of one of its environments."""
@@ -168,7 +168,7 @@ def faulty_wheels(w, p, v_left, v_right):
 # --- wandering targets -------------------------------------------------------------------------
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def wander(w, p, xs, ys, n_targets):
     """At the start of tick w.tick (> 0): every target turns by a uniform amount, steps forward and
     bounces off the walls (mirrored position and heading). Draw n_targets * tick + k turns target k."""
@@ -180,7 +180,7 @@ def wander(w, p, xs, ys, n_targets):
                                                           p.wander_x_max_m, p.wander_y_max_m)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def bounce_inside(x, y, h, x_max, y_max):
     """(x, y, heading) of a walker that stepped to (x, y) with heading h, mirrored back inside
     [-x_max, x_max] x [-y_max, y_max] at the side it crossed (position and heading), then clamped."""

@@ -32,12 +32,12 @@ def companion_key(key: int, j: int) -> int:
     return rng.sub_key(rng.sub_key(key, rng.STREAM_COMPANIONS), j)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def companion_key_nb(key, j):
     return rng.sub_key_nb(rng.sub_key_nb(key, rng.STREAM_COMPANIONS), j)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def overlaps_robot(robots, me, x, y, contact_m):
     """Whether a body centred at (x, y) overlaps the body of another learner (rows other than `me`)."""
     for j in range(robots.shape[0]):
@@ -49,7 +49,7 @@ def overlaps_robot(robots, me, x, y, contact_m):
     return False
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def stay_clear_of_robots(w, robots, me, contact_m, x0, y0):
     """After the tick's motion: a body that would overlap another learner's stays at (x0, y0).
     Returns the metres its wheels drove against it (they slip, and a CAPTURE pays for them), or -1
@@ -63,7 +63,7 @@ def stay_clear_of_robots(w, robots, me, contact_m, x0, y0):
     return -1.0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def move_discs_and_shove(w, p, robots, me):
     """[obstacles] moving discs, at the start of tick w.tick (> 0): the discs step (obstacles.move_discs);
     a body one has stepped into is pushed out as after its own move, from where it stands, and stays
@@ -93,7 +93,7 @@ def place_companion(w, p, key, robots, j):
     w.trig_stale = False
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def join_arena(w, p, arena_key, robots, j):
     """Learner j's world, built like a lone learner's, joins the arena: a companion (j >= 1) takes
     its own start pose, noise and fault; every body's centre enters robots[j]. True when the world
