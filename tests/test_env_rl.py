@@ -54,6 +54,21 @@ def test_rgb_array_frames(kind):
         type(env.unwrapped)(render_mode="ansi")
 
 
+def test_frames_draw_the_worlds_walls_and_discs():
+    from baldwin.envs.render import WALL
+
+    def wall_pixels(scenario):
+        env = gym.make(IDS["a"], scenario=scenario, render_mode="rgb_array")
+        env.reset(seed=5)
+        frame = env.render()
+        return int(np.all(frame[8:-8, 8:-8] == WALL, axis=2).sum()), int(np.all(frame == (150, 150, 150), axis=2).sum())
+
+    plain = wall_pixels(scenario_from_dict({"extends": "a"}))
+    maze = wall_pixels(scenario_from_dict({"extends": "a", "obstacles": {"maze": {"cells_x": 4, "cells_y": 5}}}))
+    disc = wall_pixels(scenario_from_dict({"extends": "a", "obstacles": {"discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.3}]}}))
+    assert plain == (0, 0) and maze[0] > 300 and disc[0] == 0 and disc[1] > 500
+
+
 @pytest.mark.parametrize("kind", ["a", "b"])
 def test_scenario_kwarg_config_or_toml_validated(kind, tmp_path):
     cfg = scenario_from_dict(SHORT[kind])

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from baldwin.config import load_scenario
+from baldwin.errors import BaldwinError
 from baldwin.evolve.genome import LAYOUTS
 from baldwin.replay.page import write_page
 from baldwin.replay.trace import Trace, record
@@ -44,6 +45,36 @@ def test_trace_is_the_kernels_lifetime(scenario, tmp_path):
     loaded = Trace.load(trace.save(tmp_path / "t.npz"))
     assert loaded.n_ticks == trace.n_ticks and np.array_equal(loaded.ticks["active"], trace.ticks["active"])
     assert np.array_equal(np.load(tmp_path / "t.npz")["tick_x"], trace.ticks["x"])  # plain numpy can read it
+
+
+SHORT_A = {"time.lifetime_ticks": 400, "time.phase_ticks": 100}
+MAZE = {"obstacles.maze": {"cells_x": 4, "cells_y": 5, "extra_openings_fraction": 0.2}}
+DISCS = {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.5, "radius_m": 0.15, "speed_cm_s": 4.0, "turn_deg_s": 30.0},
+                             {"x_m": 0.6, "y_m": -1.0, "radius_m": 0.2}]}
+
+
+def test_a_trace_holds_the_worlds_geometry(tmp_path):
+    genome = LAYOUTS["a"].random(21, 1)[0]
+    assert record(scenario_with(**SHORT_A), genome, 7).scene == {}  # the plain world has none
+    maze = record(scenario_with(**SHORT_A, **MAZE), genome, 7)
+    walls = maze.scene["scene_walls"]
+    assert walls.ndim == 2 and walls.shape[1] == 4 and 0 < len(walls) <= 31 - 19  # of 31 sides, a perfect maze opens 19
+    discs = record(scenario_with(**SHORT_A, **DISCS), genome, 7).scene["scene_discs"]
+    assert discs.shape == (401, 2, 3) and np.all(discs[:, :, 2] == np.float32([0.15, 0.2]))
+    assert np.any(discs[-1, 0, :2] != discs[0, 0, :2]) and np.all(discs[:, 1] == discs[0, 1])  # only the moving one moves
+    wander = record(scenario_with("b", **{"time.lifetime_ticks": 300, "time.phase_ticks": 100, "wander.speed_cm_s": 3.0}),
+                    LAYOUTS["b"].random(21, 1)[0], 7)
+    track = wander.scene["scene_targets"]
+    assert track.shape == (301, 12, 2) and np.array_equal(track[0, :, 0], wander.targets["x"].astype(np.float32))
+    assert np.any(track[-1] != track[0])
+    loaded = Trace.load(wander.save(tmp_path / "w.npz"))
+    assert np.array_equal(loaded.scene["scene_targets"], track)
+    page = write_page(loaded, tmp_path / "w.html").read_text()
+    assert '"targetTrack": "' in page and '"walls": []' in page
+    arrays = dict(np.load(tmp_path / "w.npz"))
+    np.savez(tmp_path / "bad.npz", **{**arrays, "scene_targets": track[:5]})
+    with pytest.raises(BaldwinError, match="scene_targets must hold"):
+        Trace.load(tmp_path / "bad.npz")
 
 
 def test_cli_trace_replay_and_plot(tmp_path):
@@ -88,8 +119,9 @@ def page_status(run: subprocess.CompletedProcess) -> dict:
 
 @pytest.fixture(scope="module")
 def replay_page(tmp_path_factory):
-    out = tmp_path_factory.mktemp("replay")
-    cfg = scenario_with(**{"time.lifetime_ticks": 6000, "time.phase_ticks": 1500})
+    out = tmp_path_factory.mktemp("replay")  # a maze and a moving disc, so that the page draws them too
+    cfg = scenario_with(**{"time.lifetime_ticks": 6000, "time.phase_ticks": 1500,
+                           "obstacles.maze": {"cells_x": 2, "cells_y": 3}}, **DISCS)
     trace = record(cfg, LAYOUTS["a"].random(8, 1)[0], 1000)
     return write_page(trace, out / "replay.html"), out
 

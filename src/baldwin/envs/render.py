@@ -1,8 +1,10 @@
 """`render_mode="rgb_array"`: one uint8 (H, W, 3) frame of the arena, drawn with numpy alone.
 
 Walls, targets (A: the current environment's battery packs, green when active and pale while they
-recharge; B: the ColorBots in their colours, pale while their LEDs are off), the sensor cone of the
-range-and-bearing sensor (±cone half-angle, range) and the robot with a heading mark. About a
+recharge; B: the ColorBots in their colours, pale while their LEDs are off), the obstacles of
+[obstacles] (the world's walls, the config's and its maze's, and the discs where they stand), the
+sensor cone of the range-and-bearing sensor (±cone half-angle, range) and the robot with a heading
+mark. About a
 millisecond a frame at the default 240 pixels on the arena's longer side.
 """
 
@@ -19,6 +21,8 @@ MARGIN_PX = 6
 BACKGROUND, WALL, CONE, ROBOT, HEADING = (250, 250, 245), (60, 60, 60), (120, 170, 230), (30, 80, 200), (255, 255, 255)
 TARGET_RGB = {"pack": (40, 160, 60), "YELLOW": (230, 184, 0), "RED": (214, 39, 40), "GREEN": (44, 160, 44)}
 PALE = 0.25  # an inactive target: this share of its colour over the background
+OBSTACLE = (150, 150, 150)
+WALL_HALF_WIDTH_PX = 1.5
 
 
 class ArenaPainter:
@@ -52,9 +56,22 @@ class ArenaPainter:
         patch = frame[rows, cols]
         patch[inside] = (share * np.asarray(rgb) + (1 - share) * patch[inside]).astype(np.uint8)
 
-    def frame(self, x: float, y: float, heading: float, targets) -> np.ndarray:
-        """`targets`: (x, y, kind, active) with kind "pack" or a colour name."""
+    def _segment(self, frame, x0, y0, x1, y1):
+        half = WALL_HALF_WIDTH_PX / self.px_per_m
+        rows, cols = self._box((x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2 + half)
+        px, py = self.x[rows, cols] - x0, self.y[rows, cols] - y0
+        ex, ey = x1 - x0, y1 - y0
+        t = np.clip((px * ex + py * ey) / max(ex * ex + ey * ey, 1e-12), 0.0, 1.0)
+        frame[rows, cols][(px - t * ex) ** 2 + (py - t * ey) ** 2 <= half * half] = WALL
+
+    def frame(self, x: float, y: float, heading: float, targets, walls=(), discs=()) -> np.ndarray:
+        """`targets`: (x, y, kind, active) with kind "pack" or a colour name; `walls`: (x0, y0, x1, y1)
+        segments; `discs`: (x, y, radius) obstacles, metres."""
         frame = self.base.copy()
+        for cx, cy, radius in discs:
+            self._disc(frame, cx, cy, radius, OBSTACLE)
+        for wall in walls:
+            self._segment(frame, *wall)
         reach = self.cfg.sensor.range_m
         rows, cols = self._box(x, y, reach)
         dx, dy = self.x[rows, cols] - x, self.y[rows, cols] - y
@@ -103,6 +120,16 @@ class ArenaRendering:
             raise RuntimeError("call reset() before render()")
         self._painter = self._painter or ArenaPainter(self.cfg)
         w = self._worlds[0]
-        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), self.frame_targets(self.cfg, w))
+        return self._painter.frame(float(w["x"]), float(w["y"]), float(w["heading"]), self.frame_targets(self.cfg, w),
+                                   *obstacles(self.cfg, w))
+
+
+def obstacles(cfg, w) -> tuple[list[tuple], list[tuple]]:
+    """The walls (x0, y0, x1, y1) and discs (x, y, radius) of a world record, metres."""
+    o = cfg.obstacles
+    if o is None or not o.on:
+        return [], []
+    walls = [tuple(float(w[f"wall_{c}"][k]) for c in ("x0", "y0", "x1", "y1")) for k in range(int(w["n_walls"]))]
+    return walls, [(float(w["disc_x"][i]), float(w["disc_y"][i]), d.radius_m) for i, d in enumerate(o.discs)]
 
 

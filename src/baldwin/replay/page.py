@@ -66,7 +66,18 @@ def page_data(trace: Trace) -> dict:
         "delta": _f4(trace.decisions["delta"]),
         "value": _f4(trace.decisions["value"]),
         "summary": {k: v for k, v in trace.summary.items() if k != "target_kinds"},
+        **_scene_data(trace.scene),
     }
+
+
+def _scene_data(scene: dict[str, np.ndarray]) -> dict:
+    """Walls as [x0, y0, x1, y1] lists; discs (x, y, radius per disc, one frame or one per tick) and
+    wandering targets' positions (x, y per target, per tick) as base64 float32."""
+    discs = scene.get("scene_discs", np.zeros((1, 0, 3), dtype=np.float32))
+    tracked = scene.get("scene_targets")
+    return {"walls": scene.get("scene_walls", np.zeros((0, 4))).round(4).tolist(),
+            "nDiscs": int(discs.shape[1]), "discFrames": int(discs.shape[0]), "discs": _b64(discs.astype("<f4")),
+            "targetTrack": None if tracked is None else _b64(tracked.astype("<f4"))}
 
 
 def write_page(trace: Trace, path: Path, title: str | None = None) -> Path:
@@ -130,6 +141,7 @@ const pose = decode(D.pose, Float32Array), phase = decode(D.phase, Int8Array);
 const action = decode(D.action, Int8Array), target = decode(D.target, Int8Array);
 const active = decode(D.active, Uint32Array), dTick = decode(D.decisionTick, Int32Array);
 const beta = decode(D.beta, Float32Array), delta = decode(D.delta, Float32Array), value = decode(D.value, Float32Array);
+const discs = decode(D.discs, Float32Array), track = D.targetTrack === null ? null : decode(D.targetTrack, Float32Array);
 const N = phase.length - 1;  // ticks lived; frame t is the state after tick t (frame 0: the start)
 
 const arena = document.getElementById("arena"), ax = arena.getContext("2d");
@@ -157,10 +169,20 @@ function drawArena() {
   ax.beginPath(); ax.moveTo(toX(x), toY(y));
   ax.arc(toX(x), toY(y), D.range * scale, -(h + c), -(h - c), false); ax.closePath();
   ax.fillStyle = "rgba(31,119,180,0.10)"; ax.fill(); ax.restore();
-  // targets: filled when active, outlined while waiting to reactivate
+  // obstacles: the walls, and the discs where they stand this tick
+  ax.lineWidth = 4; ax.strokeStyle = "#555"; ax.lineCap = "round";
+  D.walls.forEach(([x0, y0, x1, y1]) => { ax.beginPath(); ax.moveTo(toX(x0), toY(y0)); ax.lineTo(toX(x1), toY(y1)); ax.stroke(); });
+  const df = D.discFrames > 1 ? Math.min(f, D.discFrames - 1) : 0;
+  for (let i = 0; i < D.nDiscs; i++) {
+    const o = 3 * (df * D.nDiscs + i);
+    ax.beginPath(); ax.arc(toX(discs[o]), toY(discs[o + 1]), discs[o + 2] * scale, 0, 2 * Math.PI);
+    ax.fillStyle = "#999"; ax.fill();
+  }
+  // targets: filled when active, outlined while waiting to reactivate; wandering ones where they are
   D.targets.forEach((t, k) => {
     const on = (active[f] >>> k) & 1;
-    ax.beginPath(); ax.arc(toX(t.x), toY(t.y), Math.max(3, D.targetRadius * scale), 0, 2 * Math.PI);
+    const tx = track ? track[2 * (f * D.targets.length + k)] : t.x, ty = track ? track[2 * (f * D.targets.length + k) + 1] : t.y;
+    ax.beginPath(); ax.arc(toX(tx), toY(ty), Math.max(3, D.targetRadius * scale), 0, 2 * Math.PI);
     ax.lineWidth = 2; ax.strokeStyle = t.colour;
     ax.fillStyle = on ? t.colour : "rgba(255,255,255,0.9)";
     ax.globalAlpha = on ? 0.9 : 0.5; ax.fill(); ax.stroke(); ax.globalAlpha = 1;

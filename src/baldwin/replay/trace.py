@@ -29,9 +29,15 @@ from baldwin.simulate import check_seed, decision_log, layout_for
 TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
 DECISION_FIELDS = ("tick", "action", "target", "beta", "value", "delta", "reward")
 TARGET_FIELDS = ("x", "y", "kind")
+SCENE_ARRAYS = {"scene_walls": 2, "scene_discs": 3, "scene_targets": 3}
+"""Optional arrays of the arena's geometry, by their dimensions: the walls (n, 4: x0, y0, x1, y1),
+the disc obstacles (frames, n, 3: x, y, radius; one frame when none moves) and, when the targets
+wander, their positions (ticks + 1, n, 2). A trace without them has none of that geometry."""
 FORMAT = "baldwin-trace-1"
 RECORD_BYTES_PER_TICK = 600
 """Memory of recording one tick in the reference (Python lists of tick and decision fields)."""
+RECORD_BYTES_PER_POSITION = 100
+"""... and of each moving target's or disc's position in it (a tuple in a Python list)."""
 
 
 class Recorder:
@@ -42,6 +48,8 @@ class Recorder:
         self.decisions = {name: [] for name in DECISION_FIELDS}
         self.probs: list[list[float]] = []
         self.n_probs = n_probs
+        self.discs: list[list[tuple]] = []  # per tick while some disc moves
+        self.target_xy: list[list[tuple]] = []  # per tick while the targets wander
 
     def _targets(self, world) -> list:
         return getattr(world, "packs", None) or world.bots
@@ -53,6 +61,11 @@ class Recorder:
                                              world.cfg.time.phase_at(min(world.tick, world.cfg.time.lifetime_ticks - 1)),
                                              action, target, mask)):
             self.ticks[name].append(value)
+        obstacles = world.options.obstacles
+        if obstacles.moving or not self.discs:
+            self.discs.append([(d.x, d.y, d.radius) for d in obstacles.discs])
+        if world.options.walk is not None:
+            self.target_xy.append([(t.x, t.y) for t in self._targets(world)])
 
     def tick(self, world) -> None:
         self.snapshot(world, *world.current)
@@ -77,6 +90,7 @@ class Trace:
     probs: np.ndarray  # (decisions, 3 in A / 5 in B: action head then target head)
     targets: dict[str, np.ndarray] = field(default_factory=dict)  # x, y, kind (env in A, colour in B)
     summary: dict = field(default_factory=dict)
+    scene: dict[str, np.ndarray] = field(default_factory=dict)  # SCENE_ARRAYS, where the world has them
 
     @property
     def n_ticks(self) -> int:
@@ -89,6 +103,7 @@ class Trace:
         arrays = {f"tick_{k}": v for k, v in self.ticks.items()}
         arrays.update({f"decision_{k}": v for k, v in self.decisions.items()})
         arrays.update({f"target_{k}": v for k, v in self.targets.items()})
+        arrays.update(self.scene)
         meta = {"format": FORMAT, "scenario": self.scenario.model_dump(mode="json"), "seed": self.seed,
                 "summary": self.summary}
         return write_atomically(target, lambda stream: np.savez_compressed(
@@ -106,7 +121,7 @@ class Trace:
                 missing = sorted(set(_ARRAYS) - set(data.files))
                 if missing:
                     raise ValueError(f"it lacks the arrays {', '.join(missing[:4])}")
-                arrays = {name: data[name] for name in _ARRAYS}
+                arrays = {name: data[name] for name in (*_ARRAYS, *SCENE_ARRAYS) if name in data.files}
         except BaldwinError:
             raise
         except FileNotFoundError:
@@ -140,6 +155,7 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
     summary, seed = meta.get("summary"), meta.get("seed")
     scenario = scenario_from_dict(meta.get("scenario"), f"{path} (meta.scenario)")
     check_seed(seed, f"{path}: meta.seed")
+    scene = {name: arrays.pop(name) for name in SCENE_ARRAYS if name in arrays}
     for name, array in arrays.items():
         if name != "meta" and (array.ndim != (2 if name == "probs" else 1) or array.dtype.kind not in "iuf"):
             raise bad(f"array {name} must be {'2-D' if name == 'probs' else '1-D'} numbers, got {array.dtype} {array.shape}")
@@ -164,8 +180,18 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
     if not (isinstance(summary, dict) and summary.get("target_kinds") == kinds and isinstance(summary.get("ticks"), int)
             and isinstance(summary.get("died"), bool) and isinstance(summary.get("non_finite"), bool)):
         raise bad("its meta.summary is malformed")
+    frames, n_targets = len(ticks["x"]), len(targets["x"])
+    for name, array in scene.items():
+        last = {"scene_walls": 4, "scene_discs": 3, "scene_targets": 2}[name]
+        if (array.ndim != SCENE_ARRAYS[name] or array.shape[-1] != last or array.dtype.kind != "f"
+                or not np.isfinite(array).all()):
+            raise bad(f"array {name} must be finite floats of {SCENE_ARRAYS[name]} dimensions, the last of {last}")
+    if "scene_discs" in scene and len(scene["scene_discs"]) not in (1, frames):
+        raise bad("scene_discs holds neither one frame nor one per tick")
+    if "scene_targets" in scene and scene["scene_targets"].shape[:2] != (frames, n_targets):
+        raise bad(f"scene_targets must hold ({frames}, {n_targets}) positions")
     genome = layout_for(scenario).check(arrays["genome"], f"{path}: genome")
-    return Trace(scenario, seed, genome, ticks, decisions, arrays["probs"], targets, summary)
+    return Trace(scenario, seed, genome, ticks, decisions, arrays["probs"], targets, summary, scene)
 
 
 def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
@@ -173,12 +199,15 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
     check_seed(seed)
     scenario.require_lone_learner("a replay")
     genome = layout_for(scenario).check(genome)
-    require_memory(f"recording a lifetime of {scenario.time.lifetime_ticks:,} ticks",
-                   scenario.time.lifetime_ticks * RECORD_BYTES_PER_TICK, "record a shorter lifetime")
     kind = world(scenario)
     reference = kind.reference_module()
     recorder = Recorder(kind.n_probabilities)
     start = reference.World(scenario, seed)
+    obstacles = start.options.obstacles
+    moving = (len(recorder._targets(start)) if start.options.walk else 0) + (len(obstacles.discs) if obstacles.moving else 0)
+    require_memory(f"recording a lifetime of {scenario.time.lifetime_ticks:,} ticks",
+                   scenario.time.lifetime_ticks * (RECORD_BYTES_PER_TICK + RECORD_BYTES_PER_POSITION * moving),
+                   "record a shorter lifetime")
     recorder.snapshot(start)
     result = reference.run_lifetime(scenario, genome, seed, recorder=recorder)
     kernel = decision_log(scenario, genome, seed)
@@ -198,4 +227,17 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
     return Trace(scenario, seed, genome, ticks, decisions, np.array(recorder.probs, dtype=np.float64).reshape(-1, recorder.n_probs),
                  {name: np.array(values) for name, values in zip(("x", "y", "kind"), zip(*targets))},
                  {"ticks": result.ticks, "died": result.died, "non_finite": result.non_finite,
-                  "target_kinds": kind.target_kinds(scenario)})
+                  "target_kinds": kind.target_kinds(scenario)}, _scene(start, recorder))
+
+
+def _scene(start, recorder: Recorder) -> dict[str, np.ndarray]:
+    """The geometry of the recorded lifetime (SCENE_ARRAYS): what of it the world has."""
+    scene = {}
+    walls = start.options.obstacles.walls
+    if walls:
+        scene["scene_walls"] = np.array([(w.x0_m, w.y0_m, w.x1_m, w.y1_m) for w in walls], dtype=np.float32)
+    if recorder.discs[0]:
+        scene["scene_discs"] = np.array(recorder.discs, dtype=np.float32)
+    if recorder.target_xy:
+        scene["scene_targets"] = np.array(recorder.target_xy, dtype=np.float32)
+    return scene
