@@ -31,6 +31,17 @@ def test_a_fresh_interpreter_makes_the_envs_without_importing_baldwin():
     assert out == ["True", "baldwin.envs.vector:ForagingAVectorEnv"]  # baldwin loads at the first make
 
 
+def test_importing_baldwin_leaves_gymnasium_unloaded_and_registers_once_it_loads():
+    code = ("import sys, importlib.util as u\n"
+            "sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != '_AfterImport']  # as without the .pth\n"
+            "import baldwin\n"
+            "loaded = 'gymnasium' in sys.modules\n"
+            "import gymnasium as gym\n"
+            "print(loaded, 'baldwin/ColorsB-v0' in gym.registry)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "True"]
+
+
 def test_importing_baldwin_twice_registers_once():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
