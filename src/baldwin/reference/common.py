@@ -102,6 +102,18 @@ class LifetimeClock:
         self.recorder = None
         """Anything with `tick(world)`: told after every tick (replay/trace.py records lifetimes)."""
 
+    def open_world(self, options, arena: list | None) -> None:
+        """Take this seed's options and sense the first tick. In an arena of several learners, the
+        arena's discs are shared (moved once a tick for every learner, as its targets are)."""
+        self.options = options
+        if arena:
+            self.options.obstacles = arena[0].options.obstacles
+        self.others: list = []  # the other learners' bodies, in an arena of several
+        if arena:
+            self.sense()
+        else:
+            self.start_tick()
+
     def end_tick(self) -> bool:
         """Close the tick; True when the life is over (battery empty, or the last tick)."""
         self.tick += 1
@@ -255,3 +267,21 @@ def sample(probs: list[float], u: float) -> int:
         if u < cumulative:
             return a
     return len(probs) - 1
+
+
+def run_lone(world_type, learner_type, cfg, genome, seed: int, max_ticks: int | None = None, recorder=None):
+    """One lifetime of a lone learner in either world (Alg. 1 / Alg. 2). `max_ticks` shortens the life
+    (for benchmarks); a `recorder` (replay/trace.py) is told every tick and every decision."""
+    if max_ticks is not None:
+        cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
+    world = world_type(cfg, seed)
+    world.recorder = recorder
+    learner = learner_type(genome, rng.stream_key(seed, rng.STREAM_POLICY), world, recorder)
+    while True:
+        chosen = learner.decide(world)
+        if chosen is None:
+            break
+        ticks = world.run_action(*chosen)
+        if world.over or not learner.learn(world, ticks):
+            break
+    return learner.result(world)

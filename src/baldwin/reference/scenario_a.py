@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.genome import LAYOUT_A
-from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, sample, softmax,
+from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, run_lone, sample, softmax,
                                      start_pose)
 from baldwin.reference.options import WorldOptions
 from baldwin.reference import robots
@@ -77,14 +77,7 @@ class World(LifetimeClock):
         names = ["SEARCH", "WAIT", "CAPTURE", "CAPTURED", "PENALTY", "TICKS_SEARCH", "TICKS_WAIT", "TICKS_CAPTURE",
                  "BETA_BELOW_EN1", "BETA_EN1_EN2", "BETA_ABOVE_EN2"]
         self.counts = {name: [0] * n_phases for name in names}
-        self.options = WorldOptions(cfg, seed, self.packs, self.robot, None if not arena else key)
-        if arena:  # the arena's discs, moved once a tick for every learner, as its packs
-            self.options.obstacles = arena[0].options.obstacles
-        self.others: list = []  # the other learners' bodies, in an arena of several
-        if arena:
-            self.sense()
-        else:
-            self.start_tick()
+        self.open_world(WorldOptions(cfg, seed, self.packs, self.robot, key if arena else None), arena)
 
     def target_marks(self) -> list[tuple[float, float, int]]:
         """(x, y, kind) of every pack for a replay: kind is the index of its environment (-1: none)."""
@@ -308,21 +301,8 @@ class LearnerA:
 
 
 def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
-    """One Scenario A lifetime (Alg. 1). `max_ticks` shortens the life (for benchmarks); a
-    `recorder` (replay/trace.py) is told every tick and every decision."""
-    if max_ticks is not None:
-        cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
-    world = World(cfg, seed)
-    world.recorder = recorder
-    learner = LearnerA(genome, rng.stream_key(seed, rng.STREAM_POLICY), world, recorder)
-    while True:
-        chosen = learner.decide(world)
-        if chosen is None:
-            break
-        ticks = world.run_action(*chosen)
-        if world.over or not learner.learn(world, ticks):
-            break
-    return learner.result(world)
+    """One Scenario A lifetime (Alg. 1): reference/common.run_lone."""
+    return run_lone(World, LearnerA, cfg, genome, seed, max_ticks, recorder)
 
 
 def run_arena(cfg: ScenarioAConfig, genomes, seed: int, recorder=None) -> list[ReferenceResult]:
