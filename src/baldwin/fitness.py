@@ -30,8 +30,8 @@ def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_lengths, ca
 
 def capture_score(correct: np.ndarray, wrong: np.ndarray, no_capture_score: float,
                   max_captures: float | None = None) -> np.ndarray:
-    """S_total_norm: (correct - wrong) / (correct + wrong) in [-1, 1], or / max_captures clipped to
-    [-1, 1] when that is given; `no_capture_score` without captures."""
+    """S_total_norm of eqs. 2.3 / 2.4: (correct - wrong) / (correct + wrong) in [-1, 1], or
+    / max_captures clipped to [-1, 1] when that is given ([B-score]); `no_capture_score` without captures."""
     total = correct + wrong
     with np.errstate(invalid="ignore", divide="ignore"):
         score = (correct - wrong) / total if max_captures is None else np.clip((correct - wrong) / max_captures, -1, 1)
