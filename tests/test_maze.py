@@ -276,3 +276,26 @@ def test_every_learner_of_an_arena_starts_clear_of_the_maze_walls(kind):
         for w in worlds:
             assert w.options.obstacles.walls == walls  # one maze per arena
             assert distance_to_walls(walls, w.robot.x, w.robot.y) >= cfg.physics.body_radius_m - SLACK_M
+
+
+def test_wandering_colorbots_do_not_pass_through_walls():
+    """[wander-walls]: a wall across the whole arena keeps every wanderer on its side, in the kernel
+    (through the env's world record) as in the reference."""
+    import gymnasium as gym
+
+    cfg = scenario_with("b", **{"wander.speed_cm_s": 6.0, "wander.turn_deg_s": 40.0,
+                               "obstacles.walls": [{"x0_m": -2.0, "y0_m": 0.05, "x1_m": 2.0, "y1_m": 0.05}]})
+    world = ref_b.World(cfg, 5)
+    sides = [b.y > 0.05 for b in world.bots]
+    for tick in range(1, 4001):
+        world.options.wander(tick, world.bots)
+        assert [b.y > 0.05 for b in world.bots] == sides, f"a ColorBot crossed the wall at tick {tick}"
+    env = gym.make("baldwin/ColorsB-v0", scenario=cfg)
+    env.reset(seed=5)
+    w = env.unwrapped._worlds[0]
+    kernel_sides = [bool(y > 0.05) for y in w["bot_y"][: len(cfg.bots.layout)]]
+    for _ in range(200):
+        *_, done, truncated, _ = env.step(env.action_space.sample())
+        assert [bool(y > 0.05) for y in w["bot_y"][: len(cfg.bots.layout)]] == kernel_sides
+        if done or truncated:
+            break

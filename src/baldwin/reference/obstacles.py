@@ -204,6 +204,11 @@ class Obstacles:
             dx, dy = d.x - (x + t * sx), d.y - (y + t * sy)
             if dx * dx + dy * dy < d.radius * d.radius:
                 return True
+        return self.crosses(x, y, tx, ty)
+
+    def crosses(self, x: float, y: float, tx: float, ty: float) -> bool:
+        """Whether the segment from (x, y) to (tx, ty) crosses a wall, strictly between its ends."""
+        sx, sy = tx - x, ty - y
         for wall in self.walls:
             ex, ey = wall.x1_m - wall.x0_m, wall.y1_m - wall.y0_m
             side_a = ex * (y - wall.y0_m) - ey * (x - wall.x0_m)

@@ -101,7 +101,8 @@ class WorldOptions:
     # --- wandering targets ---
 
     def wander(self, tick: int, targets: list) -> None:
-        """At the start of tick `tick` (> 0): each target turns, steps and bounces off the walls."""
+        """At the start of tick `tick` (> 0): each target turns, steps and bounces off the arena's walls;
+        a step across an obstacle wall is not taken and the target turns back ([wander-walls])."""
         if self.walk is None or tick == 0:
             return
         cfg, n = self.cfg, len(targets)
@@ -112,5 +113,8 @@ class WorldOptions:
         for k, target in enumerate(targets):
             u = rng.uniform_at(self.wander_key, n * tick + k)
             h = wrap_angle(self.headings[k] + (2.0 * u - 1.0) * turn)
-            target.x, target.y, self.headings[k] = bounce_inside(target.x + step * math.cos(h),
-                                                                 target.y + step * math.sin(h), h, x_max, y_max)
+            x, y, h = bounce_inside(target.x + step * math.cos(h), target.y + step * math.sin(h), h, x_max, y_max)
+            if self.obstacles.crosses(target.x, target.y, x, y):  # [wander-walls]: it stays and turns back
+                self.headings[k] = wrap_angle(h + math.pi)
+            else:
+                target.x, target.y, self.headings[k] = x, y, h

@@ -53,7 +53,7 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS, MOVING_DISC_CLEARANCE_BODY_RADII
-from baldwin.sim.options import bounce_inside
+from baldwin.sim.options import bounce_inside, crosses_a_wall
 from baldwin.sim.sensing import wrap_angle
 
 SLACK_M = 1e-9
@@ -345,16 +345,7 @@ def sight_blocked(w, p, x, y, tx, ty):
         dy = w.disc_y[i] - (y + t * sy)
         if dx * dx + dy * dy < p.disc_r[i] * p.disc_r[i]:
             return True
-    for j in range(w.n_walls):
-        ex = w.wall_x1[j] - w.wall_x0[j]
-        ey = w.wall_y1[j] - w.wall_y0[j]
-        side_a = ex * (y - w.wall_y0[j]) - ey * (x - w.wall_x0[j])
-        side_b = ex * (ty - w.wall_y0[j]) - ey * (tx - w.wall_x0[j])
-        side_0 = sx * (w.wall_y0[j] - y) - sy * (w.wall_x0[j] - x)
-        side_1 = sx * (w.wall_y1[j] - y) - sy * (w.wall_x1[j] - x)
-        if side_a * side_b < 0.0 and side_0 * side_1 < 0.0:
-            return True
-    return False
+    return crosses_a_wall(w, x, y, tx, ty)
 
 
 # --- moving discs --------------------------------------------------------------------------------

@@ -171,13 +171,35 @@ def faulty_wheels(w, p, v_left, v_right):
 @nb.njit(cache=True, error_model="numpy")
 def wander(w, p, xs, ys, n_targets):
     """At the start of tick w.tick (> 0): every target turns by a uniform amount, steps forward and
-    bounces off the walls (mirrored position and heading). Draw n_targets * tick + k turns target k."""
+    bounces off the arena's walls (mirrored position and heading); a step that would cross an
+    obstacle wall is not taken and the target turns back. Draw n_targets * tick + k turns target k."""
     for k in range(n_targets):
         u = rng.uniform_at_nb(w.wander_key, n_targets * w.tick + k)
         h = wrap_angle(w.target_heading[k] + (2.0 * u - 1.0) * p.wander_turn_rad)
-        xs[k], ys[k], w.target_heading[k] = bounce_inside(xs[k] + p.wander_step_m * math.cos(h),
-                                                          ys[k] + p.wander_step_m * math.sin(h), h,
-                                                          p.wander_x_max_m, p.wander_y_max_m)
+        x, y, h = bounce_inside(xs[k] + p.wander_step_m * math.cos(h), ys[k] + p.wander_step_m * math.sin(h), h,
+                                p.wander_x_max_m, p.wander_y_max_m)
+        if crosses_a_wall(w, xs[k], ys[k], x, y):  # [wander-walls]: it stays and turns back
+            w.target_heading[k] = wrap_angle(h + math.pi)
+        else:
+            xs[k], ys[k], w.target_heading[k] = x, y, h
+
+
+@nb.njit(cache=True, error_model="numpy")
+def crosses_a_wall(w, x, y, tx, ty):
+    """Whether the segment from (x, y) to (tx, ty) crosses one of the world's walls (the config's
+    and its maze's; obstacles.py), each strictly between its ends."""
+    sx = tx - x
+    sy = ty - y
+    for j in range(w.n_walls):
+        ex = w.wall_x1[j] - w.wall_x0[j]
+        ey = w.wall_y1[j] - w.wall_y0[j]
+        side_a = ex * (y - w.wall_y0[j]) - ey * (x - w.wall_x0[j])
+        side_b = ex * (ty - w.wall_y0[j]) - ey * (tx - w.wall_x0[j])
+        side_0 = sx * (w.wall_y0[j] - y) - sy * (w.wall_x0[j] - x)
+        side_1 = sx * (w.wall_y1[j] - y) - sy * (w.wall_x1[j] - x)
+        if side_a * side_b < 0.0 and side_0 * side_1 < 0.0:
+            return True
+    return False
 
 
 @nb.njit(cache=True, error_model="numpy")
