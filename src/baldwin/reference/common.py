@@ -106,10 +106,9 @@ class LifetimeClock:
         """Take this seed's options and sense the first tick. In an arena of several learners, the
         arena's discs are shared (moved once a tick for every learner, as its targets are)."""
         self.options = options
-        if arena:
-            self.options.obstacles = arena[0].options.obstacles
         self.others: list = []  # the other learners' bodies, in an arena of several
         if arena:
+            self.options.obstacles = arena[0].options.obstacles
             self.sense()
         else:
             self.start_tick()

@@ -29,8 +29,8 @@ from baldwin.simulate import check_seed, decision_log, layout_for
 TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
 DECISION_FIELDS = ("tick", "action", "target", "beta", "value", "delta", "reward")
 TARGET_FIELDS = ("x", "y", "kind")
-SCENE_ARRAYS = {"scene_walls": 2, "scene_discs": 3, "scene_targets": 3}
-"""Optional arrays of the arena's geometry, by their dimensions: the walls (n, 4: x0, y0, x1, y1),
+SCENE_ARRAYS = {"scene_walls": (2, 4), "scene_discs": (3, 3), "scene_targets": (3, 2)}
+"""Optional arrays of the arena's geometry, with their dimensions and last axis: the walls (n, 4: x0, y0, x1, y1),
 the disc obstacles (frames, n, 3: x, y, radius; one frame when none moves) and, when the targets
 wander, their positions (ticks + 1, n, 2). A trace without them has none of that geometry."""
 FORMAT = "baldwin-trace-1"
@@ -182,10 +182,9 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
         raise bad("its meta.summary is malformed")
     frames, n_targets = len(ticks["x"]), len(targets["x"])
     for name, array in scene.items():
-        last = {"scene_walls": 4, "scene_discs": 3, "scene_targets": 2}[name]
-        if (array.ndim != SCENE_ARRAYS[name] or array.shape[-1] != last or array.dtype.kind != "f"
-                or not np.isfinite(array).all()):
-            raise bad(f"array {name} must be finite floats of {SCENE_ARRAYS[name]} dimensions, the last of {last}")
+        ndim, last = SCENE_ARRAYS[name]
+        if array.ndim != ndim or array.shape[-1] != last or array.dtype.kind != "f" or not np.isfinite(array).all():
+            raise bad(f"array {name} must be finite floats of {ndim} dimensions, the last of {last}")
     if "scene_discs" in scene and len(scene["scene_discs"]) not in (1, frames):
         raise bad("scene_discs holds neither one frame nor one per tick")
     if "scene_targets" in scene and scene["scene_targets"].shape[:2] != (frames, n_targets):

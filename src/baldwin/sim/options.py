@@ -178,7 +178,7 @@ def wander(w, p, xs, ys, n_targets):
         h = wrap_angle(w.target_heading[k] + (2.0 * u - 1.0) * p.wander_turn_rad)
         x, y, h = bounce_inside(xs[k] + p.wander_step_m * math.cos(h), ys[k] + p.wander_step_m * math.sin(h), h,
                                 p.wander_x_max_m, p.wander_y_max_m)
-        if crosses_a_wall(w, xs[k], ys[k], x, y):  # [wander-walls]: it stays and turns back
+        if w.n_walls > 0 and crosses_a_wall(w, xs[k], ys[k], x, y):  # [wander-walls]: it stays and turns back
             w.target_heading[k] = wrap_angle(h + math.pi)
         else:
             xs[k], ys[k], w.target_heading[k] = x, y, h
