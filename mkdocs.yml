@@ -53,6 +53,7 @@ nav:
       - Guarantees: guarantees.md
   - Explanation:
       - The thesis in two pages: explanation/thesis.md
+      - "The package's layout": explanation/architecture.md
       - What the project adds: explanation/beyond.md
       - Results of a full reproduction: explanation/results.md
       - "The future work, built and measured": future-work.md

@@ -17,7 +17,7 @@ from typer._click.core import Context  # typer 0.29 carries its own click
 from pydantic import BaseModel
 
 from baldwin import config
-from baldwin.ranges import NumberRange
+from baldwin.config.ranges import NumberRange
 
 MARKERS = {}
 
@@ -35,7 +35,7 @@ def _cell(text: str) -> str:
 
 @_marker("cli")
 def cli_reference() -> str:
-    from baldwin.cli import app
+    from baldwin.cli.app import app
 
     group = typer.main.get_command(app)
     parts = []

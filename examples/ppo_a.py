@@ -14,9 +14,9 @@ import gymnasium as gym  # no `import baldwin` needed for gym.make: the ids regi
 
 from baldwin.config import load_scenario
 from baldwin.envs.wrappers import DurationDiscount
-from baldwin.policies import evaluate_policy
-from baldwin.ppo import policy_of, train_ppo
-from baldwin.protocol import TEST_SEEDS, parse_seeds
+from baldwin.envs.policies import evaluate_policy
+from baldwin.envs.ppo import policy_of, train_ppo
+from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 
 
 def main() -> None:

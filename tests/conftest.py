@@ -8,8 +8,6 @@ from importlib import resources
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, settings
-from hypothesis.database import DirectoryBasedExampleDatabase
 
 from baldwin.config import load_scenario, scenario_from_dict
 
@@ -19,12 +17,19 @@ GOLDEN = Path(__file__).resolve().parent / "golden"
 # Fuzzing profiles (docs/guarantees.md): "ci", the default, keeps the whole fuzz suite to a couple of
 # minutes; HYPOTHESIS_PROFILE=long runs 20 times as many cases. Found cases are kept in
 # tests/.hypothesis (committed) and replayed first, and each one fixed is also an explicit example.
-_FUZZ = dict(deadline=None, database=DirectoryBasedExampleDatabase(str(Path(__file__).parent / ".hypothesis")),
-             suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
-                                    HealthCheck.data_too_large, HealthCheck.filter_too_much])
-settings.register_profile("ci", max_examples=100, **_FUZZ)
-settings.register_profile("long", max_examples=2000, **_FUZZ)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+# Without the [test] extra (a single test file run with bare pytest) the fuzz suites are absent anyway.
+try:
+    from hypothesis import HealthCheck, settings
+    from hypothesis.database import DirectoryBasedExampleDatabase
+except ImportError:
+    pass
+else:
+    _FUZZ = dict(deadline=None, database=DirectoryBasedExampleDatabase(str(Path(__file__).parent / ".hypothesis")),
+                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
+                                        HealthCheck.data_too_large, HealthCheck.filter_too_much])
+    settings.register_profile("ci", max_examples=100, **_FUZZ)
+    settings.register_profile("long", max_examples=2000, **_FUZZ)
+    settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def scenario_with(base: str = "a", **overrides) -> object:

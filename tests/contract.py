@@ -2,7 +2,7 @@
 
 A command either succeeds (exit 0, its JSON parses and holds no NaN) or is refused: exit 2, exactly
 one line on stderr ("error: ..."), nothing on stdout, no traceback, and no file in the sandbox
-created or changed. Commands run in-process (`baldwin.cli.main` with its arguments), inside the
+created or changed. Commands run in-process (`baldwin.cli.app.main` with its arguments), inside the
 sandbox directory, so a case costs milliseconds rather than an interpreter start.
 """
 
@@ -18,7 +18,7 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
-from baldwin.cli import main
+from baldwin.cli.app import main
 
 TINY_A = 'extends = "a"\n[time]\nlifetime_ticks = 400\nphase_ticks = 100\n'
 TINY_B = 'extends = "b"\n[time]\nlifetime_ticks = 300\nphase_ticks = 100\n'

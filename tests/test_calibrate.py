@@ -11,11 +11,11 @@ import numpy as np
 import optuna
 import pytest
 
-from baldwin.analysis.zones import beta_zone_shares
-from baldwin.calibration import TARGETS, Budget, calibrate, distances, generation_stats, parse_fixes, residuals, resolve_space
-from baldwin.calibration.space import SPACES, thesis_stated_keys
-from baldwin.calibration.study import STUDY_FILE, STUDY_NAME
-from baldwin.calibration.summary import non_dominated
+from baldwin.experiments.zones import beta_zone_shares
+from baldwin.experiments.calibration import TARGETS, Budget, calibrate, distances, generation_stats, parse_fixes, residuals, resolve_space
+from baldwin.experiments.calibration.space import SPACES, thesis_stated_keys
+from baldwin.experiments.calibration.study import STUDY_FILE, STUDY_NAME
+from baldwin.experiments.calibration.summary import non_dominated
 from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError, ConfigError
 

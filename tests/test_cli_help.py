@@ -10,13 +10,13 @@ import re
 
 import pytest
 
-from baldwin.cli import main
-from baldwin.cli_options import help_of
+from baldwin.cli.app import main
+from baldwin.cli.options import help_of
 from baldwin.evolve.campaign import CampaignConfig
 from baldwin.evolve.ga import GAConfig
-from baldwin.evolve.scales import SCALES, scale_of
+from baldwin.experiments.scales import SCALES, scale_of
 from baldwin.errors import BaldwinError
-from baldwin.protocol import TEST_SEEDS
+from baldwin.experiments.protocol import TEST_SEEDS
 
 
 def help_text(*command: str) -> str:

@@ -41,7 +41,7 @@ def test_page_runs_as_written(page, tmp_path):
 
 
 def test_generated_reference_names_every_command_and_key():
-    from baldwin.cli import app
+    from baldwin.cli.app import app
     from baldwin.config import load_scenario
 
     import typer

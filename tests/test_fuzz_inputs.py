@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from baldwin.errors import BaldwinError
 from baldwin.evolve.genome import LAYOUT_A
-from baldwin.protocol import parse_seeds
+from baldwin.experiments.protocol import parse_seeds
 from baldwin.replay.page import TEMPLATE
 from baldwin.simulate import MAX_SEED
 from contract import TINY_A, check_contract, no_nan, run_cli, save_arrays, snapshot, trace_arrays

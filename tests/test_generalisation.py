@@ -18,7 +18,7 @@ from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig, policy_seeds, training_seeds
 from baldwin.reference import scenario_a as ref_a, scenario_b as ref_b
 from baldwin.simulate import layout_for, run_population
-from baldwin.study import RANDOM_POSITIONS, STUDY_FILE, Study, cells, chosen_regimes, randomised
+from baldwin.experiments.study import RANDOM_POSITIONS, STUDY_FILE, Study, cells, chosen_regimes, randomised
 from conftest import scenario_with
 
 

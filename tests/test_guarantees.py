@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from baldwin.lock import OWNER_NAME
+from baldwin.store.lock import OWNER_NAME
 from baldwin.store import STORE_NAME
 from contract import TINY_A, check_one_line_failure, fresh_copy, run_cli, snapshot
 

@@ -1,5 +1,7 @@
 """The package's data flow points down: read every `import` in src/baldwin (module level or inside a
-function alike) and hold the modules to their layers, low to high. A module imports its own layer
+function alike) and hold the folders to their layers, low to high (a folder is one layer; the three
+modules at the root that only re-export a moved module, `genome`, `protocol` and `baselines`, sit in
+the layer of the module they re-export). A module imports its own layer
 or lower ones, never a higher one, and no chain of imports anywhere comes back to where it began.
 
 The package root (`baldwin/__init__.py`, which registers the Gymnasium environments) is left out: every
@@ -16,22 +18,19 @@ import pytest
 SOURCE = Path(__file__).resolve().parents[1] / "src" / "baldwin"
 
 LAYERS = [
-    # foundations: errors, files and their guards, seeds, the stored record, the thesis's numbers
-    {"errors", "files", "ranges", "rng", "limits", "lock", "sqlite_file", "store", "thesis", "fitness"},
+    {"errors", "rng", "fitness"},  # shared by every layer: the error type, the seed streams, eqs. 2.1-2.4
+    {"store"},  # storage: atomic files, limits, the directory lock, SQLite, the experiment store
     {"backends"},  # where lifetimes run: handed its functions (and its warm-up) from above
-    {"sections"},  # the sections every scenario shares
-    {"config"},
-    {"genome"},
-    {"learn"},
-    {"sim"},
-    {"reference"},
-    {"simulate"},
-    {"envs", "bench", "replay.trace"},
-    {"evolve"},
-    {"protocol"},
-    {"evolve.scales", "baselines", "learnability", "replay", "policies", "ppo", "study"},  # a reproduction's (a study's) scales name its test seeds
-    {"analysis", "calibration"},
-    {"cli", "cli_options", "__main__"},
+    {"config", "genome"},  # scenario records, sections, ranges, genome layouts, the thesis's numbers
+    {"learn"},  # the actor-critic learners
+    {"sim"},  # the world kernels
+    {"reference"},  # the same world in plain Python, the kernels' oracle
+    {"simulate"},  # lifetimes: populations through the kernels, single lifetimes traced
+    {"evolve"},  # the GA and the campaign loop
+    {"experiments", "protocol", "baselines"},  # test protocol, baselines, learnability, studies, calibration
+    {"analysis", "replay"},  # outputs: tables, figures, the report, replays
+    {"envs"},  # the Gymnasium interface, with PPO and policy evaluation
+    {"cli", "__main__"},  # the command line
 ]
 """Low to high; a name stands for a module or a package (the longest name that fits decides)."""
 
@@ -142,9 +141,9 @@ def test_backends_import_nothing_of_the_pipeline():
 
 
 @pytest.mark.parametrize("line, expect", [
-    ("from baldwin.simulate import run_population\n", "learn.learner (layer 5) imports simulate (layer 8)"),
-    ("from baldwin import cli\n", "learn.learner (layer 5) imports cli (layer 14)"),
-    ("from ..evolve import campaign\n", "learn.learner (layer 5) imports evolve.campaign (layer 10)"),
+    ("from baldwin.simulate import run_population\n", "learn.learner (layer 4) imports simulate (layer 7)"),
+    ("from baldwin import cli\n", "learn.learner (layer 4) imports cli (layer 12)"),
+    ("from ..evolve import campaign\n", "learn.learner (layer 4) imports evolve.campaign (layer 8)"),
 ])
 def test_an_upward_import_is_found(tmp_path, line, expect):
     """A copy of the package with one upward import added to the learner fails the check."""

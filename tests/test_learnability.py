@@ -1,5 +1,5 @@
 """Learnability: with learning on and no evolution, the designed behaviour of 2.1.1 / 2.1.2 emerges
-in the shipped economies (baldwin.learnability, docs/assumptions.md [learnability]).
+in the shipped economies (baldwin.experiments.learnability, docs/assumptions.md [learnability]).
 
 Scenario B runs populations of one hand-set genome on 20 seeds through the kernel; Scenario A reads
 the learner's P(WAIT) decision by decision from the reference's trace (which the equivalence tests
@@ -12,7 +12,7 @@ import pytest
 
 from baldwin.config import load_scenario
 from baldwin.evolve.genome import LAYOUT_B
-from baldwin.learnability import GENOMES, captures_by_phase, explorer, learnability_violations, wait_rise
+from baldwin.experiments.learnability import GENOMES, captures_by_phase, explorer, learnability_violations, wait_rise
 from baldwin.sim.scenario_b import GREEN, RED, YELLOW
 from conftest import scenario_with
 

@@ -201,7 +201,7 @@ def test_wandering_colorbots_move_and_stay_in_the_arena():
 
 
 def test_bench_reports_the_cost_of_each_option():
-    from baldwin.bench import run_option_bench
+    from baldwin.experiments.bench import run_option_bench
     from baldwin.errors import BaldwinError
 
     costs = run_option_bench(load_scenario("a"), {"a_noise": load_scenario("a_noise")}, population=4, repeats=1)

@@ -15,7 +15,7 @@ from baldwin.analysis import tables
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.evolve.ga import ranking
-from baldwin.protocol import parse_seeds
+from baldwin.experiments.protocol import parse_seeds
 from baldwin.simulate import run_population
 
 
@@ -126,8 +126,8 @@ def test_export_genome_replays_the_stored_individual(runs, tmp_path):
 
 def test_baselines_table_lists_learned_agents_with_both_tests(runs, tmp_path):
     from baldwin.analysis import calibration
-    from baldwin.baselines import no_evolution
-    from baldwin.policies import write_policy_tests
+    from baldwin.experiments.baselines import no_evolution
+    from baldwin.envs.policies import write_policy_tests
 
     run = load_run(runs / "a")
     seeds = run.store.test_seeds(None)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from baldwin.errors import BaldwinError
-from baldwin.protocol import parse_seeds
+from baldwin.experiments.protocol import parse_seeds
 from contract import check_contract, fresh_copy, run_cli, save_arrays, snapshot, trace_arrays, with_meta
 
 POPULATION_0 = ["evolve", "tiny.toml", "--out", "p0", "--trials", "1", "--generations", "1", "--population", "0"]
@@ -174,7 +174,7 @@ def test_population_0_prints_nothing_but_its_error_even_with_progress(sandbox):
 
 
 def test_a_busy_run_directory_is_refused_in_process(sandbox):
-    from baldwin.lock import RunLock
+    from baldwin.store.lock import RunLock
 
     lock = RunLock(sandbox / "run", "test").acquire()
     try:

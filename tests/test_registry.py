@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from baldwin import rng
-from baldwin.baselines import play
+from baldwin.experiments.baselines import play
 from baldwin.config import load_scenario
 from baldwin.sim.registry import WORLDS, world
 from baldwin.simulate import decision_log, run_population

@@ -17,7 +17,7 @@ from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError
 from baldwin.evolve.genome import LAYOUTS
 from baldwin.replay.page import write_page
-from baldwin.replay.trace import Trace, record
+from baldwin.simulate.trace import Trace, record
 from baldwin.simulate import decision_log, run_population
 from conftest import scenario_with
 

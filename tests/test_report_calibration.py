@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from test_protocol_report import runs  # noqa: F401  (the tiny evolved and tested runs of both scenarios)
 
-from baldwin import thesis
+from baldwin.config import thesis
 from baldwin.analysis import calibration, figures, tables
 from baldwin.analysis.report import _present, write_report
-from baldwin.baselines import strategies
+from baldwin.experiments.baselines import strategies
 from baldwin.evolve.campaign import load_run
 from baldwin.simulate import count_names
 

@@ -15,8 +15,8 @@ import pytest
 import baldwin  # noqa: F401
 from baldwin.config import load_scenario
 from baldwin.envs.wrappers import DurationDiscount, TrainingSeeds
-from baldwin.policies import evaluate_policy
-from baldwin.baselines import play
+from baldwin.envs.policies import evaluate_policy
+from baldwin.experiments.baselines import play
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = 'extends = "a"\n[time]\nlifetime_ticks = 1200\nphase_ticks = 300\n'

@@ -174,9 +174,9 @@ def test_an_arena_too_small_for_the_learners_is_refused():
 
 
 def test_one_learner_tools_refuse_an_arena_of_several_in_one_line():
-    from baldwin.baselines import play
+    from baldwin.experiments.baselines import play
     from baldwin.envs.foraging_a import ForagingAEnv
-    from baldwin.replay.trace import record
+    from baldwin.simulate.trace import record
 
     cfg = short("a", **{"robots.count": 2})
     for attempt in (lambda: record(cfg, LAYOUT_A.random(1, 1)[0], 0), lambda: play(cfg, "random", [0]),

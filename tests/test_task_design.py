@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import pytest
 
-from baldwin.baselines import one_environment, play, run_baselines, summary, task_design_violations
+from baldwin.experiments.baselines import one_environment, play, run_baselines, summary, task_design_violations
 from baldwin.config import load_scenario
-from baldwin.protocol import TEST_SEEDS, parse_seeds
+from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from conftest import scenario_with
 
 SEEDS = parse_seeds(TEST_SEEDS)

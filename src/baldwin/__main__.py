@@ -1,5 +1,5 @@
 """`python -m baldwin` is the `baldwin` command."""
 
-from baldwin.cli import main
+from baldwin.cli.app import main
 
 main()

@@ -1,6 +1,6 @@
 """The report's calibration tables: a run beside the numbers the thesis shares (Tables 4.1 / 4.3,
-baldwin.thesis), where its decisions fall among the β zones (baldwin.analysis.zones), and what the
-scripted strategies of baldwin.baselines score on the run's test seeds.
+baldwin.config.thesis), where its decisions fall among the β zones (baldwin.experiments.zones), and what the
+scripted strategies of baldwin.experiments.baselines score on the run's test seeds.
 """
 
 from __future__ import annotations
@@ -9,13 +9,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from baldwin import thesis
+from baldwin.config import thesis
 import csv
 from pathlib import Path
 
 from baldwin.analysis.tables import RunData, Table, two_tests
-from baldwin.analysis.zones import beta_zone_shares, has_zone_counts
-from baldwin.baselines import baseline_results, summary
+from baldwin.experiments.zones import beta_zone_shares, has_zone_counts
+from baldwin.experiments.baselines import baseline_results, summary
 from baldwin.errors import BaldwinError
 
 ZONE_COHORTS = ("gen1-random", "last-elites")

@@ -14,8 +14,8 @@ import numpy as np  # noqa: E402
 from baldwin.analysis.calibration import baseline_cohorts, has_zones, zone_shares  # noqa: E402
 from baldwin.analysis.tables import RunData  # noqa: E402
 from baldwin.config import COLOURS  # noqa: E402
-from baldwin.files import make_directory, write_atomically  # noqa: E402
-from baldwin.protocol import COHORTS  # noqa: E402
+from baldwin.store.files import make_directory, write_atomically  # noqa: E402
+from baldwin.experiments.protocol import COHORTS  # noqa: E402
 
 COHORT_COLOURS = {"first": "#8c8c8c", "last": "#1f77b4"}
 COLOUR_OF = {"YELLOW": "#e6b800", "RED": "#d62728", "GREEN": "#2ca02c"}

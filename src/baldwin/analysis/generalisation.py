@@ -22,8 +22,8 @@ from baldwin.analysis.figures import Figure, _save  # noqa: E402
 from baldwin.analysis.tables import Table, _shown  # noqa: E402
 from baldwin.errors import BaldwinError  # noqa: E402
 from baldwin.evolve.campaign import Run, load_run  # noqa: E402
-from baldwin.files import write_atomically  # noqa: E402
-from baldwin.study import Cell, Study, cells, read_study, wall_times  # noqa: E402
+from baldwin.store.files import write_atomically  # noqa: E402
+from baldwin.experiments.study import Cell, Study, cells, read_study, wall_times  # noqa: E402
 
 OVERFIT_SUCCESS = 0.2
 """A last elite whose test success rate is below this counts as overfitted (under 20 %)."""

@@ -18,9 +18,9 @@ from baldwin.analysis import figures as fig_module
 from baldwin.analysis import tables as table_module
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
-from baldwin.files import make_directory, write_atomically
+from baldwin.store.files import make_directory, write_atomically
 from baldwin.store import STORE_NAME
-from baldwin.study import is_study
+from baldwin.experiments.study import is_study
 
 STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
@@ -126,9 +126,9 @@ def _scenario_section(run, out: Path) -> str:
 
 def _replays_html(run, out: Path) -> str:
     """A replay page of every trial's last-generation elite on the first test seed (replays/)."""
-    from baldwin.protocol import elite
+    from baldwin.experiments.protocol import elite
     from baldwin.replay.page import write_page
-    from baldwin.replay.trace import record
+    from baldwin.simulate.trace import record
 
     seed = run.store.test_seeds(None)[0]
     if run.scenario.robots is not None and run.scenario.robots.on:

@@ -17,9 +17,9 @@ from scipy import stats
 
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
-from baldwin.genome import N_META
-from baldwin.files import write_atomically
-from baldwin.protocol import COHORTS
+from baldwin.config.genome import N_META
+from baldwin.store.files import write_atomically
+from baldwin.experiments.protocol import COHORTS
 from baldwin.sim.registry import WorldKind, world
 from baldwin.simulate import count_names
 from baldwin.store import Evaluated

@@ -15,7 +15,7 @@ class DurationDiscount(gym.Wrapper):
 
     A decision-level agent that discounts by a constant gamma per step treats a 1 s SEARCH and a
     10 s WAIT alike; with this factor in place of its gamma it discounts by time, as the thesis's
-    learners do. baldwin.ppo.DurationPPO is Stable-Baselines3's PPO reading it.
+    learners do. baldwin.envs.ppo.DurationPPO is Stable-Baselines3's PPO reading it.
     """
 
     def __init__(self, env: gym.Env, gamma: float = 0.99):

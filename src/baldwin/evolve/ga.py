@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from baldwin import rng
-from baldwin.genome import GenomeLayout
+from baldwin.config.genome import GenomeLayout
 
 
 @dataclass(frozen=True)

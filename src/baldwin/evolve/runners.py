@@ -9,7 +9,7 @@ from baldwin.backends import Backend, get_backend
 def warm_up_kernels() -> None:
     """One lifetime of each built-in scenario, single-threaded: loads numba's cache (or compiles)."""
     from baldwin.config import load_scenario
-    from baldwin.genome import LAYOUTS
+    from baldwin.config.genome import LAYOUTS
     from baldwin.simulate import run_population
 
     for scenario in ("a", "b"):

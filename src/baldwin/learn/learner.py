@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 
 from baldwin.config import MAX_ACTION_TICKS
-from baldwin import genome as g
+from baldwin.config import genome as g
 from baldwin.learn.network import net_forward, net_learn
 
 H = g.MAX_HIDDEN

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from baldwin import rng
-from baldwin.genome import MAX_HIDDEN, N_META, GenomeLayout
+from baldwin.config.genome import MAX_HIDDEN, N_META, GenomeLayout
 
 
 class SplitMix64:
@@ -100,7 +100,7 @@ class LifetimeClock:
         self.battery = cfg.battery.initial_fraction * cfg.battery.capacity_units
         self.battery_sum = 0.0
         self.recorder = None
-        """Anything with `tick(world)`: told after every tick (replay/trace.py records lifetimes)."""
+        """Anything with `tick(world)`: told after every tick (simulate/trace.py records lifetimes)."""
 
     def open_world(self, options, arena: list | None) -> None:
         """Take this seed's options and sense the first tick. In an arena of several learners, the
@@ -270,7 +270,7 @@ def sample(probs: list[float], u: float) -> int:
 
 def run_lone(world_type, learner_type, cfg, genome, seed: int, max_ticks: int | None = None, recorder=None):
     """One lifetime of a lone learner in either world (Alg. 1 / Alg. 2). `max_ticks` shortens the life
-    (for benchmarks); a `recorder` (replay/trace.py) is told every tick and every decision."""
+    (for benchmarks); a `recorder` (simulate/trace.py) is told every tick and every decision."""
     if max_ticks is not None:
         cfg = cfg.model_copy(update={"time": cfg.time.model_copy(update={"lifetime_ticks": max_ticks})})
     world = world_type(cfg, seed)

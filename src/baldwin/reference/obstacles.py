@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.reference.common import bounce_inside, wrap_angle
-from baldwin.sections import MOVING_DISC_CLEARANCE_BODY_RADII
+from baldwin.config.sections import MOVING_DISC_CLEARANCE_BODY_RADII
 
 SLACK_M = 1e-9  # a body pushed to contact may lie this far inside by rounding, m
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
-from baldwin.genome import LAYOUT_A
+from baldwin.config.genome import LAYOUT_A
 from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, run_lone, sample, softmax,
                                      start_pose)
 from baldwin.reference.options import WorldOptions

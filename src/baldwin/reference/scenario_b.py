@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
-from baldwin.genome import LAYOUT_B
+from baldwin.config.genome import LAYOUT_B
 from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, run_lone, sample, softmax,
                                      start_pose)
 from baldwin.reference.options import WorldOptions

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baldwin.files import write_atomically
-from baldwin.replay.trace import Trace
+from baldwin.store.files import write_atomically
+from baldwin.simulate.trace import Trace
 from baldwin.sim.registry import world
 
 PACK_COLOURS = ["#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"]

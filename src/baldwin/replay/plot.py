@@ -10,8 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from baldwin.files import write_atomically  # noqa: E402
-from baldwin.replay.trace import Trace  # noqa: E402
+from baldwin.store.files import write_atomically  # noqa: E402
+from baldwin.simulate.trace import Trace  # noqa: E402
 from baldwin.sim.registry import world  # noqa: E402
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from baldwin.errors import BaldwinError
-from baldwin.replay.trace import Trace
+from baldwin.simulate.trace import Trace
 
 
 def chosen_genome(layout, genome: str, genome_seed: int) -> np.ndarray:
@@ -49,8 +49,8 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
     """A trace from a .npz trace, a genome .json, a scenario id or TOML (a random genome), or a run
     directory's elite of the `cohort` (first or last) generation in `trial` (from 1)."""
     from baldwin.config import load_scenario
-    from baldwin.genome import LAYOUTS, load_genome
-    from baldwin.replay.trace import record
+    from baldwin.config.genome import LAYOUTS, load_genome
+    from baldwin.simulate.trace import record
 
     text = str(source)
     if not source.exists() and Path(text + ".npz").is_file():  # numpy added the suffix on save
@@ -64,7 +64,7 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
         cfg = load_scenario(text)
         return record(cfg, chosen_genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
     from baldwin.evolve.campaign import load_run
-    from baldwin.protocol import COHORTS, elite
+    from baldwin.experiments.protocol import COHORTS, elite
 
     run = load_run(source)
     with run.store:

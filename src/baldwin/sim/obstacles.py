@@ -52,7 +52,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS, MOVING_DISC_CLEARANCE_BODY_RADII
+from baldwin.config.sections import MAX_DISCS, MAX_MAZE_WALLS, MAX_WALLS, MOVING_DISC_CLEARANCE_BODY_RADII
 from baldwin.sim.options import bounce_inside, crosses_a_wall
 from baldwin.sim.sensing import wrap_angle
 

@@ -17,7 +17,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.sections import MAX_ENVS
+from baldwin.config.sections import MAX_ENVS
 from baldwin.sim.sensing import wrap_angle
 
 MAX_TARGETS = 32  # config MAX_PACKS == MAX_BOTS

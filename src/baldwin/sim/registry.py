@@ -14,7 +14,7 @@ from typing import Any, Callable
 import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig
-from baldwin.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
+from baldwin.config.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
 from baldwin.sim import arena_a, arena_b, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
 

@@ -18,7 +18,7 @@ from pathlib import Path
 from filelock import FileLock, Timeout
 
 from baldwin.errors import BaldwinError, os_problem
-from baldwin.files import write_atomically
+from baldwin.store.files import write_atomically
 
 LOCK_NAME = ".baldwin.lock"
 OWNER_NAME = ".baldwin.owner.json"

@@ -14,17 +14,17 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from baldwin.calibration.study import Budget
-from baldwin.cli_options import (BackendOpt, CohortOpt, Command, GenomeSeedOpt, Group, JsonOpt, QuietOpt, RayAddressOpt,
+from baldwin.experiments.calibration.study import Budget
+from baldwin.cli.options import (BackendOpt, CohortOpt, Command, GenomeSeedOpt, Group, JsonOpt, QuietOpt, RayAddressOpt,
                                  ReplayGenomeSeedOpt, ReplaySeedOpt, RunArg, ScenarioArg, SimulationSeedOpt, SourceArg,
                                  TrialOpt, WorkersOpt, choice, field_option, running_backend, shown)
 from baldwin.errors import BaldwinError, os_problem
 from baldwin.evolve.campaign import TRAINING_MODES, CampaignConfig
 from baldwin.evolve.ga import GAConfig
 from baldwin.evolve.display import CampaignDisplay
-from baldwin.evolve.scales import SCALES
-from baldwin.protocol import TEST_SEEDS
-from baldwin.study import REGIME_NAMES, STUDY_SCALES
+from baldwin.experiments.scales import SCALES
+from baldwin.experiments.protocol import TEST_SEEDS
+from baldwin.experiments.study import REGIME_NAMES, STUDY_SCALES
 
 try:  # typer vendors click from 0.2x on; older releases use click itself
     from typer._click.exceptions import ClickException, NoArgsIsHelpError
@@ -68,7 +68,7 @@ def simulate(
     genome_row = chosen_genome(layout_for(cfg), genome, genome_seed)
     result = run_population(cfg, genome_row[None, :], seed, parallel=False).lifetime(0)
     if trace is not None:
-        from baldwin.replay.trace import record
+        from baldwin.simulate.trace import record
 
         _note(f"trace: {record(cfg, genome_row, seed).save(trace)}")
     summary = {"scenario": cfg.scenario, "seed": seed, "genome": genome}
@@ -105,22 +105,22 @@ def baselines(
     as_json: JsonOpt = False,
 ):
     """Scripted strategies, the no-evolution actor-critic and optionally PPO on the seeds: survival, fitness, mean energy."""
-    from baldwin.baselines import baseline_results, summary
+    from baldwin.experiments.baselines import baseline_results, summary
     from baldwin.config import load_scenario
-    from baldwin.protocol import parse_seeds
+    from baldwin.experiments.protocol import parse_seeds
 
     cfg = load_scenario(scenario)
     seed_list = parse_seeds(seeds)
     extras, results = baseline_results(cfg, seed_list)
     outcome = {"scenario": cfg.scenario, "seeds": seed_list}
     if ppo_budget is not None or ppo_model is not None or ppo_gamma_per_s is not None or ppo_save is not None:
-        from baldwin.policies import ppo_baseline
+        from baldwin.envs.policies import ppo_baseline
 
         name, outcome["ppo"], results[name] = ppo_baseline(cfg, seed_list, ppo_budget, ppo_model, ppo_gamma_per_s, ppo_save)
     outcome["policies"] = {key: summary(r) for key, r in results.items()}
     outcome.update(extras)
     if tests_csv is not None:
-        from baldwin.policies import write_policy_tests
+        from baldwin.envs.policies import write_policy_tests
 
         _note(f"tests.csv rows: {write_policy_tests(cfg, {key: (seed_list, r) for key, r in results.items()}, tests_csv)}")
     if as_json:
@@ -150,7 +150,7 @@ def bench(
     as_json: JsonOpt = False,
 ):
     """Kernel throughput (robot-ticks/s) on all cores and one thread, and the reference, in one run."""
-    from baldwin.bench import bench_tables, run_bench, run_option_bench, run_vector_bench, vector_table
+    from baldwin.experiments.bench import bench_tables, run_bench, run_option_bench, run_vector_bench, vector_table
     from baldwin.config import load_scenario
 
     cfg = load_scenario(scenario)
@@ -214,7 +214,7 @@ def export_genome(
     rank: int = typer.Option(1, "--rank", help="1 for the generation's best individual, 2 for the next, ..."),
 ):
     """Write one stored individual as genome JSON, for `simulate --genome` and `replay`."""
-    from baldwin.files import write_atomically
+    from baldwin.store.files import write_atomically
     from baldwin.replay.source import stored_individual
 
     layout, genome, fitness, generation = stored_individual(directory, trial, generation, rank)
@@ -231,7 +231,7 @@ def test_command(
     ray_address: RayAddressOpt = None,
 ):
     """Test protocol (4.2.1): every trial's first- and last-generation elite on unseen seeds -> DIR/tests.csv."""
-    from baldwin.protocol import parse_seeds, run_tests
+    from baldwin.experiments.protocol import parse_seeds, run_tests
 
     chosen = parse_seeds(seeds)
     with running_backend(backend, workers, ray_address) as runner:
@@ -274,10 +274,10 @@ def reproduce(
 
     from baldwin.analysis.report import write_report
     from baldwin.evolve.campaign import run_campaign
-    from baldwin.evolve.scales import reproduced_scenarios, scale_of
-    from baldwin.files import make_directory
-    from baldwin.lock import RunLock
-    from baldwin.protocol import parse_seeds, run_tests
+    from baldwin.experiments.scales import reproduced_scenarios, scale_of
+    from baldwin.store.files import make_directory
+    from baldwin.store.lock import RunLock
+    from baldwin.experiments.protocol import parse_seeds, run_tests
 
     chosen, names = scale_of(scale), reproduced_scenarios(scenario)
     campaign = chosen.campaign(seed)
@@ -315,7 +315,7 @@ def study_generalisation(
 ):
     """Training regimes x {jitter, random} layouts, evolved and tested: one table (CSV, markdown) and one figure."""
     from baldwin.analysis.generalisation import write_outputs
-    from baldwin.study import Study, chosen_regimes, run_study
+    from baldwin.experiments.study import Study, chosen_regimes, run_study
 
     study, names = Study(scenario, scale, seed), chosen_regimes(regimes)
     study.check()
@@ -345,7 +345,7 @@ def calibrate(
     quiet: QuietOpt = False,
 ):
     """Fit a scenario's open constants to the thesis's eight shared numbers (Optuna, resumable)."""
-    from baldwin.calibration import calibrate as run_calibration, render
+    from baldwin.experiments.calibration import calibrate as run_calibration, render
 
     log = Console(stderr=True, soft_wrap=True)
     budget = Budget(trials=trials, campaign_trials=campaign_trials, generations=generations, population=population,

@@ -10,7 +10,7 @@ from baldwin.config import ScenarioConfig, load_scenario
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig
 from baldwin.evolve.ga import GAConfig
-from baldwin.protocol import TEST_SEEDS
+from baldwin.experiments.protocol import TEST_SEEDS
 
 
 @dataclass(frozen=True)

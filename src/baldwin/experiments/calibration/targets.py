@@ -3,7 +3,7 @@
 A target is a statistic over the population of one generation (maximum, mean and minimum fitness,
 success rate in per cent), averaged over the GA trials, in generation 1 or in the campaign's last
 generation (the thesis's generation 50). Its distance term is ((got - aim) / tolerance)^2, with
-aim and tolerance the centre and half-width of the agreement band of `baldwin.thesis` (the one
+aim and tolerance the centre and half-width of the agreement band of `baldwin.config.thesis` (the one
 record of the thesis's numbers): the thesis value ± the issue's tolerance, except Scenario B's
 generation-1 success, 0.7 % in the thesis but accepted anywhere in [0.2 %, 2 %] (aim 1.1 ± 0.9).
 """
@@ -16,7 +16,7 @@ from typing import Iterable
 
 import numpy as np
 
-from baldwin.thesis import STATISTICS, TOLERANCES, TRAINING_ROWS
+from baldwin.config.thesis import STATISTICS, TOLERANCES, TRAINING_ROWS
 
 GROUPS = ("gen1", "last")
 OBJECTIVE = ("sum over the eight targets of ((got - aim) / tolerance)^2; aim = the thesis value "
@@ -34,7 +34,7 @@ class Target:
     aim: float | None = None
     """Where the distance is measured from, when not the thesis value (a band's centre)."""
     stated: bool = True
-    """Whether the tolerance is an agreement band of baldwin.thesis (else only the distance's scale)."""
+    """Whether the tolerance is an agreement band of baldwin.config.thesis (else only the distance's scale)."""
 
     @property
     def centre(self) -> float:
@@ -57,12 +57,12 @@ class Target:
 
 
 MIN_FITNESS_SCALE = 0.10
-"""Tolerance of a statistic baldwin.thesis gives no band for (min fitness): the issue's ±0.10,
+"""Tolerance of a statistic baldwin.config.thesis gives no band for (min fitness): the issue's ±0.10,
 used as the distance's scale (`stated` false)."""
 
 
 def _targets(scenario: str) -> tuple[Target, ...]:
-    """The thesis's training rows and agreement bands (baldwin.thesis) as distance terms."""
+    """The thesis's training rows and agreement bands (baldwin.config.thesis) as distance terms."""
     made = []
     for group, generation in zip(GROUPS, sorted(TRAINING_ROWS[scenario])):
         for statistic in STATISTICS:

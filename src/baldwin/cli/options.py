@@ -16,7 +16,7 @@ from rich.markup import escape
 from typer.core import TyperCommand, TyperGroup
 
 from baldwin.backends import BACKENDS
-from baldwin.protocol import COHORTS
+from baldwin.experiments.protocol import COHORTS
 
 
 class _FlagsShowNoType:

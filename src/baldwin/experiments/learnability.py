@@ -22,9 +22,9 @@ from __future__ import annotations
 import numpy as np
 
 from baldwin.config import ScenarioConfig, with_schedule
-from baldwin import genome as g
-from baldwin.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
-from baldwin.replay.trace import record
+from baldwin.config import genome as g
+from baldwin.config.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
+from baldwin.simulate.trace import record
 from baldwin.sim.scenario_a import CAPTURE, WAIT
 from baldwin.sim.scenario_b import COUNT_CAPTURED, GREEN, RED, YELLOW
 from baldwin.simulate import run_population

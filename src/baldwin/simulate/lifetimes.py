@@ -11,8 +11,8 @@ import numpy as np
 from baldwin import rng
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
-from baldwin.genome import GenomeLayout
-from baldwin.limits import require_memory
+from baldwin.config.genome import GenomeLayout
+from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
 
 MAX_SEED = 2**63 - 1

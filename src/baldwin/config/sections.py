@@ -12,7 +12,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StrictBool,
                       model_validator)
 
 from baldwin.errors import brief
-from baldwin.ranges import number
+from baldwin.config.ranges import number
 
 # Capacities of the kernels' fixed-size records (sim/scenario_a.py, learn/model_a.py).
 MAX_PHASES = 64

@@ -27,10 +27,10 @@ from typing import Any
 import numpy as np
 
 from baldwin.errors import BaldwinError
-from baldwin.files import make_directory, write_atomically
-from baldwin.lock import FILES as LOCK_FILES
-from baldwin.lock import LOCK_NAME, RunLock
-from baldwin.sqlite_file import (SEAL_SUFFIX, begin_writing, checked_reader, close_writer, is_empty,
+from baldwin.store.files import make_directory, write_atomically
+from baldwin.store.lock import FILES as LOCK_FILES
+from baldwin.store.lock import LOCK_NAME, RunLock
+from baldwin.store.sqlite import (SEAL_SUFFIX, begin_writing, checked_reader, close_writer, is_empty,
                                  sqlite_problem, writer)
 
 STORE_NAME = "store.sqlite"

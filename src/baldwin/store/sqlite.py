@@ -22,7 +22,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from baldwin.errors import BaldwinError
-from baldwin.files import write_atomically
+from baldwin.store.files import write_atomically
 
 SEAL_SUFFIX = ".sha256"
 

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from baldwin.calibration.targets import GROUPS, OBJECTIVE, distances, residuals
+from baldwin.experiments.calibration.targets import GROUPS, OBJECTIVE, distances, residuals
 from baldwin.config import BUILTIN_SCENARIOS
 from baldwin.store import write_atomically
 
@@ -183,7 +183,7 @@ def to_toml(data: dict, prefix: tuple[str, ...] = ()) -> list[str]:
 
 def best_scenario(study, setting: dict) -> dict:
     """The study's scenario source with a setting's keys set: `extends` a built-in, or the user's file."""
-    from baldwin.calibration.space import with_setting
+    from baldwin.experiments.calibration.space import with_setting
 
     builtin = study.source in BUILTIN_SCENARIOS
     raw = {"extends": study.source} if builtin else tomllib.loads(Path(study.source).read_text("utf-8"))

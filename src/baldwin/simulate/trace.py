@@ -21,8 +21,8 @@ import numpy as np
 
 from baldwin.config import ScenarioConfig, scenario_from_dict
 from baldwin.errors import BaldwinError
-from baldwin.files import write_atomically
-from baldwin.limits import require_memory
+from baldwin.store.files import write_atomically
+from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
 from baldwin.simulate import check_seed, decision_log, layout_for
 

@@ -2,7 +2,7 @@
 
 Each Optuna trial is one setting of the open constants and categorical readings (`space.py`),
 applied to the scenario and validated like any TOML. It is checked by the constraints (the
-task-design check of `baldwin.baselines` and the β-zone check of a random generation; each skipped
+task-design check of `baldwin.experiments.baselines` and the β-zone check of a random generation; each skipped
 with a note where the code it needs is absent), then evaluated by a real reduced campaign
 (`run_campaign`, threads backend, default 3 GA trials x 50 generations x 100) whose statistics,
 averaged over the GA trials, are compared with the eight shared numbers of Tables 4.1 / 4.3
@@ -27,10 +27,10 @@ averaged over the GA trials, are compared with the eight shared numbers of Table
 - The shipped setting is the study's first trial (enqueued), evaluated like every other.
 """
 
-from baldwin.calibration.space import SPACES, Param, apply_setting, parse_fixes, resolve_space
-from baldwin.calibration.study import Budget, CalibrationStudy, beta_zone_violations, default_constraints
-from baldwin.calibration.summary import render
-from baldwin.calibration.targets import OBJECTIVE, TARGETS, Target, distances, generation_stats, residuals
+from baldwin.experiments.calibration.space import SPACES, Param, apply_setting, parse_fixes, resolve_space
+from baldwin.experiments.calibration.study import Budget, CalibrationStudy, beta_zone_violations, default_constraints
+from baldwin.experiments.calibration.summary import render
+from baldwin.experiments.calibration.targets import OBJECTIVE, TARGETS, Target, distances, generation_stats, residuals
 
 __all__ = ["SPACES", "Param", "apply_setting", "parse_fixes", "resolve_space", "Budget", "CalibrationStudy",
            "beta_zone_violations", "default_constraints", "render", "OBJECTIVE", "TARGETS", "Target", "distances",

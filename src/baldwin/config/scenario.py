@@ -23,9 +23,9 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, Field, ValidationError, model_serializer, model_validator
 
 from baldwin.errors import BaldwinError, ConfigError, brief
-from baldwin.files import read_bounded
-from baldwin.ranges import number
-from baldwin.sections import (  # noqa: F401 - re-exported: baldwin.config is where users look
+from baldwin.store.files import read_bounded
+from baldwin.config.ranges import number
+from baldwin.config.sections import (  # noqa: F401 - re-exported: baldwin.config is where users look
     MAX_PHASES, MAX_ENVS, MAX_PACKS, MAX_BOTS, MAX_ACTION_TICKS, COLOURS,
     MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
     Metres, Coordinate, Speed, Name, Section,

@@ -17,8 +17,8 @@ import numpy as np
 
 from baldwin.envs.episode import concatenate, raw_outputs
 from baldwin.errors import BaldwinError
-from baldwin.files import write_atomically
-from baldwin.protocol import tests_csv_text
+from baldwin.store.files import write_atomically
+from baldwin.experiments.protocol import tests_csv_text
 from baldwin.sim.registry import world
 from baldwin.simulate import PopulationResult, check_seed, population_result
 
@@ -26,7 +26,7 @@ from baldwin.simulate import PopulationResult, check_seed, population_result
 def as_batched(policy, batched: bool = False) -> Callable[[np.ndarray], np.ndarray]:
     """A batched policy from a callable, or from an SB3 model file (deterministic actions)."""
     if isinstance(policy, (str, Path)):
-        from baldwin.ppo import load_model, policy_of
+        from baldwin.envs.ppo import load_model, policy_of
 
         return policy_of(load_model(Path(policy)))
     if not callable(policy):
@@ -72,7 +72,7 @@ def ppo_baseline(cfg, seeds, budget: int | None, model_file: Path | None, gamma_
                  save: Path | None = None) -> tuple[str, dict, PopulationResult]:
     """PPO trained for `budget` decisions (or loaded from `model_file`), tested on `seeds`:
     (its name in the baselines, what it is: budget and wall time or the file, its results)."""
-    from baldwin.ppo import TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
+    from baldwin.envs.ppo import TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
 
     if (gamma_per_s is not None or save is not None) and budget is None:
         raise BaldwinError("--ppo-gamma-per-s and --ppo-save go with --ppo-budget")

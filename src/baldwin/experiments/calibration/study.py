@@ -20,13 +20,13 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from baldwin import rng
-from baldwin.analysis.zones import MIN_SHARE, beta_zone_shares, has_zone_counts
-from baldwin.calibration.space import apply_setting, lookup, parse_fixes, resolve_space
-from baldwin.calibration.targets import TARGETS, distances, generation_stats
+from baldwin.experiments.zones import MIN_SHARE, beta_zone_shares, has_zone_counts
+from baldwin.experiments.calibration.space import apply_setting, lookup, parse_fixes, resolve_space
+from baldwin.experiments.calibration.targets import TARGETS, distances, generation_stats
 from baldwin.config import ScenarioConfig, config_digest, load_scenario
 from baldwin.errors import BaldwinError, ConfigError
-from baldwin.lock import FILES as LOCK_FILES
-from baldwin.lock import RunLock
+from baldwin.store.lock import FILES as LOCK_FILES
+from baldwin.store.lock import RunLock
 from baldwin.simulate import MAX_SEED, count_names, layout_for, run_population
 from baldwin.store import config_differences
 
@@ -83,10 +83,10 @@ def beta_zone_violations(cfg: ScenarioConfig, seed: int, n: int = ZONE_GENOMES) 
 
 
 def default_constraints(cfg: ScenarioConfig, seed: int) -> tuple[dict[str, Constraint], list[str]]:
-    """The task-design check (baldwin.baselines), the learnability check (baldwin.learnability) and
+    """The task-design check (baldwin.experiments.baselines), the learnability check (baldwin.experiments.learnability) and
     the β-zone check."""
-    from baldwin.baselines import task_design_violations
-    from baldwin.learnability import learnability_violations
+    from baldwin.experiments.baselines import task_design_violations
+    from baldwin.experiments.learnability import learnability_violations
 
     active: dict[str, Constraint] = {"task_design": task_design_violations, "learnability": learnability_violations}
     notes = []
@@ -106,7 +106,7 @@ def _optuna():
 
 @contextlib.contextmanager
 def _exclusive(directory: Path) -> Iterator[None]:
-    """The study directory's owner lock (the same as a run directory's, baldwin.lock)."""
+    """The study directory's owner lock (the same as a run directory's, baldwin.store.lock)."""
     lock = RunLock(directory, "calibrate").acquire()
     try:
         yield
@@ -180,7 +180,7 @@ class CalibrationStudy:
     def run(self) -> dict:
         """Search to the trial budget, measure the noise, write calibration.json; the summary."""
         from baldwin.backends import get_backend
-        from baldwin.calibration.summary import best_trial, summarize, write_outputs
+        from baldwin.experiments.calibration.summary import best_trial, summarize, write_outputs
 
         optuna = _optuna()
         with _exclusive(self.prepare_directory()):

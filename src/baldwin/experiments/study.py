@@ -18,11 +18,11 @@ from typing import Callable
 from baldwin.config import ScenarioConfig, load_scenario, scenario_from_dict
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig, run_campaign
-from baldwin.evolve.scales import SCALES, Scale
-from baldwin.files import make_directory, write_atomically
-from baldwin.lock import FILES as LOCK_FILES
-from baldwin.lock import RunLock
-from baldwin.protocol import parse_seeds, run_tests
+from baldwin.experiments.scales import SCALES, Scale
+from baldwin.store.files import make_directory, write_atomically
+from baldwin.store.lock import FILES as LOCK_FILES
+from baldwin.store.lock import RunLock
+from baldwin.experiments.protocol import parse_seeds, run_tests
 
 STUDY_FILE = "study.json"
 WALL_TIMES = "wall_times.json"

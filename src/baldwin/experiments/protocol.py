@@ -1,0 +1,113 @@
+"""The test protocol of 4.2.1: the best individual of the first and of the last generation of every
+trial, each run on test seeds that training never used (1000-1029 by default).
+
+Results go into the run's store (one transaction per trial and cohort, so an interrupted run
+resumes) and into DIR/tests.csv.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.backends import Backend
+from baldwin.errors import BaldwinError, brief
+from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
+from baldwin.evolve.ga import ranking
+from baldwin.store.files import write_atomically
+from baldwin.store.limits import require_memory
+from baldwin.sim.registry import world
+from baldwin.simulate import MAX_SEED, count_names, require_lifetimes
+
+TEST_SEEDS = "1000-1029"
+"""The thesis's test seeds (4.2.1), never used in training."""
+
+COHORTS = ("first", "last")  # generation 1, the last generation
+TESTS_CSV = "tests.csv"
+SEED_BYTES = 120
+"""Memory of one parsed seed (a Python int in a set and a list)."""
+_SEED_PART = re.compile(r"\s*([0-9]{1,40})\s*(?:-\s*([0-9]{1,40})\s*)?")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'1000-1029' or '1000,1003,1010' (or both: '1000-1009,2000') -> a sorted list of distinct seeds.
+
+    Every part is a seed or a closed range of them; the size is bounded before a seed is listed."""
+    ranges, shown = [], brief(repr(text), 40)
+    for part in text.split(","):
+        match = _SEED_PART.fullmatch(part)
+        if match is None or (match[2] is not None and int(match[1]) > int(match[2])):
+            raise BaldwinError(f"--seeds {shown}: use a range such as 1000-1029 or a list such as 1000,1005")
+        first, last = int(match[1]), int(match[2] or match[1])
+        if last > MAX_SEED:
+            raise BaldwinError(f"--seeds {shown}: seeds must be integers in [0, {MAX_SEED}]")
+        ranges.append((first, last))
+    count = sum(last - first + 1 for first, last in ranges)
+    require_memory(f"--seeds {shown} ({count:,} seeds)", count * SEED_BYTES, "test on fewer seeds")
+    return sorted({seed for first, last in ranges for seed in range(first, last + 1)})
+
+
+def elite(run: Run, trial: int, cohort: str) -> tuple[int, np.ndarray]:
+    """(generation, genome) of the best individual of the cohort's generation."""
+    generation = 0 if cohort == "first" else run.campaign.generations - 1
+    genomes, result = run.generation(trial, generation)
+    return generation, genomes[ranking(result.fitness)[0]]
+
+
+def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
+    """Test every trial's first and last elite on `seeds`; skips what the store already holds.
+    Returns the run with its store open (the caller closes it)."""
+    run = load_run(directory, command="test")
+    try:
+        if not run.complete():
+            raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
+        require_lifetimes(run.scenario, len(seeds), f"testing on {len(seeds):,} seeds", "test on fewer seeds")
+        seeds = run.store.test_seeds(seeds)
+        done = run.store.tested()
+        for trial in range(run.campaign.trials):
+            for cohort in COHORTS:
+                if (trial, cohort) not in done:
+                    generation, genome = elite(run, trial, cohort)
+                    rows = np.repeat(genome[None, :], len(seeds), axis=0)
+                    result = evaluate_pairs(run.scenario, rows, np.array(seeds), backend)
+                    run.store.commit_tests(trial, cohort, generation, genome, seeds, result)
+        write_tests_csv(run)
+    except BaseException:
+        run.store.close()
+        raise
+    return run
+
+
+def csv_columns(cfg) -> list[str]:
+    """tests.csv columns: the contract's first eight, then per-phase counts (phase numbered from 1)."""
+    phases = range(1, len(cfg.time.phases) + 1)
+    names = count_names(cfg)
+    columns = ["scenario", "trial", "cohort", "seed", "fitness", "survived", "ticks", "mean_energy"]
+    columns += [f"{name.lower()}_{p}" for name in names for p in phases]
+    return columns + world(cfg).extra.csv_columns(len(phases))
+
+
+def tests_csv_text(cfg, keys, result) -> str:
+    """tests.csv of `result`'s rows; `keys[i]` is (trial from 0, cohort, seed) of row i."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(csv_columns(cfg))
+    columns = world(cfg).extra
+    extra = columns.split(result.extra, len(cfg.time.phases))
+    for i, (trial, cohort, seed) in enumerate(keys):
+        row = [cfg.scenario, trial + 1, cohort, seed, repr(float(result.fitness[i])),
+               int(result.survived[i]), int(result.ticks[i]), repr(float(result.mean_energy[i]))]
+        row += [int(v) for v in result.counts[i].T.ravel()]
+        row += columns.csv_values(extra, i)
+        writer.writerow(row)
+    return buffer.getvalue()
+
+
+def write_tests_csv(run: Run) -> Path:
+    keys, _, result = run.store.tests(run.layout.size, run.counts_shape, run.extra_width)
+    text = tests_csv_text(run.scenario, [(trial, cohort, seed) for trial, cohort, seed, _ in keys], result)
+    return write_atomically(run.directory / TESTS_CSV, text)
