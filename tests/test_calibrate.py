@@ -32,7 +32,8 @@ def thesis_stats(scenario: str) -> dict[str, float]:
 
 def test_distance_is_the_sum_of_squared_tolerances():
     stats = thesis_stats("a")
-    assert distances(stats, TARGETS["a"]) == {"gen1": pytest.approx(0), "last": pytest.approx(0), "total": pytest.approx(0)}
+    assert distances(stats, TARGETS["a"]) == {"gen1": pytest.approx(0), "last": pytest.approx(0),
+                                              "behaviour": pytest.approx(0), "total": pytest.approx(0)}
     stats.update(gen1_max=1.6637 + 0.15, last_success=62.4 - 16.0, last_mean=1.2059 + 0.05)
     d = distances(stats, TARGETS["a"])
     assert d["gen1"] == pytest.approx(1.0) and d["last"] == pytest.approx(4.0 + 0.25) and d["total"] == pytest.approx(5.25)
@@ -41,6 +42,24 @@ def test_distance_is_the_sum_of_squared_tolerances():
     assert rows["last_success"]["residual_tolerances"] == pytest.approx(-2.0) and not rows["last_success"]["within"]
     assert rows["gen1_max"]["within"] and rows["last_mean"]["within"]
     assert not rows["gen1_min"]["tolerance_stated"] and rows["gen1_mean"]["tolerance_stated"]
+
+
+def test_a_behaviour_target_counts_factors_in_log_ratios():
+    """Table 4.11's medians: a median off by the agreement factor (2 for WAIT, 3 for SEARCH and
+    CAPTURE) costs one unit, measured on (median + 1) so that a median of 0 has a finite distance."""
+    from baldwin.experiments.calibration.targets import behaviour_stats
+
+    targets = {t.name: t for t in TARGETS["a"] if t.group == "behaviour"}
+    assert len(targets) == 12 and not any(t.group == "behaviour" for t in TARGETS["b"])
+    wait, search = targets["behaviour_p1_wait"], targets["behaviour_p2_search"]
+    assert (wait.thesis, wait.tolerance, search.thesis, search.tolerance) == (872.5, 2.0, 90.0, 3.0)
+    assert wait.tolerances(2 * 872.5 + 1) == pytest.approx(1.0) and search.tolerances((91.0 / 3) - 1) == pytest.approx(-1.0)
+    assert wait.within(436.25) and wait.within(1745.0) and not wait.within(436.0) and not search.within(271.0)
+    stats = {**thesis_stats("a"), "behaviour_p1_wait": 2 * 872.5 + 1}
+    assert distances(stats, TARGETS["a"])["behaviour"] == pytest.approx(1.0)
+    per_phase = {a: np.array([[1, 2, 3, 4], [3, 4, 5, 6], [5, 6, 7, 8]]) * k for k, a in enumerate(("WAIT", "SEARCH", "CAPTURE"), 1)}
+    got = behaviour_stats(per_phase)
+    assert got["behaviour_p1_wait"] == 3 and got["behaviour_p4_capture"] == 18 and len(got) == 12
 
 
 def test_b_generation1_success_is_a_band_not_the_thesis_point():

@@ -45,3 +45,18 @@ def test_bad_values_are_named(tmp_path, body, names):
 def test_unknown_scenario():
     with pytest.raises(ConfigError, match="unknown scenario 'zz'"):
         load_scenario("zz")
+
+
+@pytest.mark.parametrize("section, key, default, other", [
+    ("reward", "signal", "change", "level"),
+    ("actions", "wait_ends_on", "cone", "range"),
+    ("fitness", "energy_over", "lived_ticks", "lifetime_ticks"),
+])
+def test_a_reading_at_its_default_keeps_the_stored_hash(tmp_path, section, key, default, other):
+    """Scenario A's readings ([A-reward], [A-wait-end], [A-energy-mean]): written out at their default
+    the config (and so a stored run's hash) is the one without them; another value changes it."""
+    shipped = config_digest(load_scenario("a"))
+    for value, same in ((default, True), (other, False)):
+        path = tmp_path / f"{key}-{value}.toml"
+        path.write_text(f'extends = "a"\n[{section}]\n{key} = "{value}"\n')
+        assert (config_digest(load_scenario(str(path))) == shipped) is same

@@ -94,6 +94,11 @@ OPTIONS = [  # the optional world features (docs/scenarios.md), each on its own 
     {"obstacles.discs": [{"x_m": 0.0, "y_m": 0.0, "radius_m": 0.5}], "obstacles.occlude_sensor": False,
      "wander.speed_cm_s": 4.0, "sensor.recharging_packs_in_distance": True},
     {"reward.action_duration": "step_counter"},  # a reading (docs/assumptions.md [A-duration]), not an option
+    {"reward.signal": "level"},  # the readings of Alg. 1 l.23 ([A-reward]) and l.17 ([A-wait-end])
+    {"reward.signal": "level_duration", "reward.action_duration": "step_counter"},
+    {"actions.wait_ends_on": "range", "battery.initial_fraction": 1.0},
+    {"actions.wait_ends_on": "range", "reward.signal": "level_duration",
+     "obstacles.walls": [{"x0_m": -0.9, "y0_m": 0.0, "x1_m": 0.9, "y1_m": 0.0}], "noise.dropout_probability": 0.2},
     {"fault.speed_loss_fraction": 0.8, "fault.envs": ["ENV2"]},  # faulty in the ENV2 phases only
     {"fault.wheel": "right", "fault.speed_loss_fraction": 1.0, "fault.envs": ["ENV1"], "fault.start_tick": 900},
     {"obstacles.maze": {"cells_x": 5, "cells_y": 7}},  # a perfect maze of 0.5 m cells

@@ -101,3 +101,16 @@ def test_run_population_failures_use_eq_2_2():
     expected = 0.5 * res.ticks / 200 + 0.49 * res.mean_energy
     np.testing.assert_allclose(res.fitness, expected, rtol=0, atol=1e-15)
     assert (res.fitness < 1.0).all()
+
+
+def test_failure_energy_over_the_lifetime_reads_the_dead_ticks_as_zero():
+    """[A-energy-mean] eq. 2.2 with fitness.energy_over = "lifetime_ticks": a failure at T_norm 0.25 with a
+    mean battery of 0.4 over its lived ticks has E_avg_norm 0.1 over the lifetime; survivors are unchanged."""
+    from baldwin.fitness import fitness_a
+
+    survived, ticks, energy = np.array([False, True]), np.array([10800, 43200]), np.array([0.4, 0.6])
+    lived = fitness_a(survived, ticks, 43200, energy)
+    whole = fitness_a(survived, ticks, 43200, energy, "lifetime_ticks")
+    assert lived[0] == pytest.approx(0.5 * 0.25 + 0.49 * 0.4)
+    assert whole[0] == pytest.approx(0.5 * 0.25 + 0.49 * 0.1)
+    assert lived[1] == whole[1] == pytest.approx(1.6)

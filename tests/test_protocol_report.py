@@ -107,9 +107,10 @@ def test_report_has_every_table_and_figure(runs):
     assert run.returncode == 0, run.stderr
     page = (runs / "report" / "index.html").read_text()
     assert len(re.findall(r"<img ", page)) == 8 + 9  # with the baselines figure
-    for needle in ("Scenario A", "Scenario B", "Mann–Whitney", "t-test p", "Tables 4.1 / 4.3", "Figures 4.17-4.19"):
+    for needle in ("Scenario A", "Scenario B", "Mann–Whitney", "t-test p", "Tables 4.1 / 4.3", "Figures 4.17-4.19",
+                   "median ratio"):  # the column of Table 4.11 beside ours
         assert needle in page
-    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 12 + 12
+    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 13 + 12  # A's with Table 4.11 beside it
     assert len(list((runs / "report" / "figures").glob("*.png"))) == 17  # with the baselines figures
 
 
@@ -144,3 +145,17 @@ def test_baselines_table_lists_learned_agents_with_both_tests(runs, tmp_path):
     last = data.tests["last"].fitness
     assert rows["no-evolution"][7] == stats.mannwhitneyu(stored.fitness, last, alternative="two-sided").pvalue
     assert rows["no-evolution"][6] == stats.ttest_ind(stored.fitness, last).pvalue
+
+
+def test_a_behaviour_stands_beside_table_4_11(runs):
+    from baldwin.config import thesis
+
+    data = tables.load(load_run(runs / "a"))
+    beside = tables.behaviour_thesis(data)
+    ours = {(r[0], r[2]): r[5] for r in tables.behaviour(data).rows}  # phase, action -> median
+    assert len(beside.rows) == 12
+    for phase, env, action, t_mean, t_median, t_max, mean, median, top, ratio, within, *_ in beside.rows:
+        assert (t_mean, t_median, t_max) == tuple(thesis.BEHAVIOUR_A[phase][action][i] for i in (0, 2, 3))
+        assert median == ours[(phase, action)] and ratio == pytest.approx(median / t_median)
+        assert within == ("yes" if thesis.behaviour_agrees(phase, action, median) else "no")
+    assert not tables.has_thesis_behaviour(tables.load(load_run(runs / "b")))

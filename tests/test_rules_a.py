@@ -272,6 +272,33 @@ def test_wait_ends_on_the_tick_a_reactivated_pack_is_in_view():
     assert w["nearest"] == 0
 
 
+@pytest.mark.parametrize("wait_ends_on, ticks", [("cone", 20), ("range", 1)])
+def test_wait_ends_on_a_pack_behind_only_when_read_as_range(wait_ends_on, ticks):
+    """[A-wait-end]: a pack 1 m behind the robot is out of the cone but within the 3 m range."""
+    params = fresh_params(wait_ends_in_range=wait_ends_on == "range")
+    worlds, params = make_world(packs={0: (-1.0, 0.0)}, params=params)
+    assert worlds[0]["nearest"] == -1
+    assert step(worlds, params, WAIT) == ticks
+
+
+def test_wait_ends_on_range_needs_the_pack_within_range():
+    params = fresh_params(wait_ends_in_range=True, range_sq=0.5**2, range_m=0.5)
+    worlds, params = make_world(packs={0: (-1.0, 0.0)}, params=params)
+    assert step(worlds, params, WAIT) == 20
+
+
+@pytest.mark.parametrize("signal, expected", [
+    ("change", (7000.0 - 7100.0) / 14.0),  # the battery change / energy_scale_units
+    ("level", 7000.0 / 21600.0),  # the battery level at the action's end / capacity
+    ("level_duration", 7000.0 / 21600.0 * 10.0),  # that level times the action's 20 ticks = 10 s
+])
+def test_reward_signal_of_alg_1_line_23(signal, expected):
+    from baldwin.sim.scenario_a import reward_a
+
+    cfg = scenario_from_dict({**CFG.model_dump(mode="json"), "reward": {"energy_scale_units": 14.0, "signal": signal}})
+    assert reward_a(params_a(cfg)[0], 7100.0, 7000.0, 20) == pytest.approx(expected, rel=1e-15)
+
+
 def test_energy_average_accumulates_battery_after_each_tick():
     worlds, params = make_world(battery=1000.0)
     w = worlds[0]

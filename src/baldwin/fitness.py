@@ -3,10 +3,16 @@
 import numpy as np
 
 
-def fitness_a(survived: np.ndarray, ticks: np.ndarray, lifetime_ticks: int, mean_energy: np.ndarray) -> np.ndarray:
-    """Survivors 1 + mean battery / MAX (eq. 2.1, in [1, 2]); failures 0.5 T_norm + 0.49 E_avg_norm (eq. 2.2)."""
+def fitness_a(survived: np.ndarray, ticks: np.ndarray, lifetime_ticks: int, mean_energy: np.ndarray,
+              energy_over: str = "lived_ticks") -> np.ndarray:
+    """Survivors 1 + mean battery / MAX (eq. 2.1, in [1, 2]); failures 0.5 T_norm + 0.49 E_avg_norm (eq. 2.2).
+
+    mean_energy is the mean over the ticks lived; with `energy_over="lifetime_ticks"` a failure's
+    E_avg_norm is taken over the whole lifetime instead, the ticks after its death reading 0.
+    """
     t_norm = np.asarray(ticks, dtype=np.float64) / lifetime_ticks
-    return np.where(survived, 1.0 + mean_energy, 0.5 * t_norm + 0.49 * mean_energy)
+    e_avg = mean_energy * t_norm if energy_over == "lifetime_ticks" else mean_energy
+    return np.where(survived, 1.0 + mean_energy, 0.5 * t_norm + 0.49 * e_avg)
 
 
 def phase_energy(phase_battery: np.ndarray, ticks: np.ndarray, phase_lengths, capacity: float,

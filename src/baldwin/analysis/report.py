@@ -108,6 +108,7 @@ def _scenario_section(run, out: Path) -> str:
         "<p>Behaviour: what the evolved learners do in each environment phase.</p>",
         _table_html(tables["behaviour"]), _figure_html(figures["behaviour"]),
         *_present(tables, figures, "behaviour_ticks", table_module.NO_TICKS),
+        *([_table_html(tables["behaviour_thesis"])] if "behaviour_thesis" in tables else []),
     ]
     if "colour_captures" in tables:
         parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]

@@ -17,6 +17,7 @@ from scipy import stats
 
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
+from baldwin.config import thesis
 from baldwin.config.genome import N_META
 from baldwin.store.files import write_atomically
 from baldwin.experiments.protocol import COHORTS
@@ -261,6 +262,35 @@ def behaviour_ticks(d: RunData) -> Table:
     return t
 
 
+def has_thesis_behaviour(d: RunData) -> bool:
+    """Whether the run is Scenario A on Table 4.11's schedule (its four phases, in its order)."""
+    return d.scenario == "a" and d.phases == ["ENV1", "ENV2", "ENV1", "ENV2"]
+
+
+def behaviour_thesis(d: RunData) -> Table:
+    """Table 4.11 beside this run's last elites: decisions per phase and action, and their ticks."""
+    last = d.tests["last"]
+    t = Table(f"{d.scenario}_behaviour_thesis", "Scenario A: behaviour beside the thesis's (Table 4.11)",
+              "Decisions per test phase of the last-generation elites: the thesis's mean, median and maximum "
+              "(Table 4.11) beside this run's, the ratio of the medians and whether it lies within the "
+              "agreement factor (2 for WAIT, 3 for SEARCH and CAPTURE), then this run's mean ticks in the "
+              "action and their share of the phase's acting ticks (the thesis gives no ticks).",
+              ["phase", "environment", "action", "thesis mean", "thesis median", "thesis max", "mean", "median",
+               "max", "median ratio", "within factor", "mean ticks", "tick share"])
+    ticks = {a: d.column(last.counts, f"TICKS_{a}").mean(axis=0) for a in d.actions} if has_tick_counts(d) else None
+    for p, env in enumerate(d.phases):
+        acted = sum(ticks[a][p] for a in d.actions) if ticks else 0.0
+        for action in thesis.ACTIONS_A:
+            mean, _, median, top = thesis.BEHAVIOUR_A[p + 1][action]
+            got = d.column(last.counts, action)[:, p].astype(float)
+            ours = float(np.median(got))
+            row = [p + 1, env, action, mean, median, top, got.mean(), ours, got.max(), ours / median,
+                   "yes" if thesis.behaviour_agrees(p + 1, action, ours) else "no"]
+            row += [ticks[action][p], ticks[action][p] / acted if acted else float("nan")] if ticks else ["", ""]
+            t.rows.append(row)
+    return t
+
+
 def colour_captures(d: RunData) -> Table:
     last = d.tests["last"]
     rewarded = d.world.rewarded(d.run.scenario)
@@ -279,6 +309,8 @@ def all_tables(d: RunData) -> list[Table]:
               test_per_trial(d), test_comparison(d), behaviour(d)]
     if has_tick_counts(d):
         tables.append(behaviour_ticks(d))
+    if has_thesis_behaviour(d):
+        tables.append(behaviour_thesis(d))
     if d.world.target_names:
         tables.append(colour_captures(d))
     return tables

@@ -55,6 +55,16 @@ class ScenarioAActions(Section):
     """Energy lost by a CAPTURE with no battery in view, units."""
     capture_timeout_ticks: ActionTicks
     """Longest CAPTURE approach, ticks."""
+    wait_ends_on: Literal["cone", "range"] = "cone"
+    """What ends a WAIT early (Alg. 1 l.17, CHECKTIMEOUTORBATTERYSPOTTED): an available pack in the
+    forward cone ('cone', hasBattery of READSENSORS) or anywhere within the sensor's range ('range',
+    the range-and-bearing receiver hears all around)."""
+
+    @model_serializer(mode="wrap")
+    def _without_default_wait_end(self, handler) -> dict:
+        # the default is not serialised, so the stored config (and its hash) of existing runs holds
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "wait_ends_on" and v == "cone")}
 
 
 class EnvironmentA(Section):
@@ -109,6 +119,20 @@ class RewardConfig(Section):
         # the default is not serialised, so the stored config (and its hash) of existing runs holds
         data = handler(self)
         return {k: v for k, v in data.items() if not (k == "action_duration" and v == "ticks_run")}
+
+
+class RewardAConfig(RewardConfig):
+    signal: Literal["change", "level", "level_duration"] = "change"
+    """What REGISTERREWARDANDUPDATEAGENT(duration, batteryLevel) of Alg. 1 l.23 rewards: the battery
+    change over the action / energy_scale_units ('change'), the battery level / capacity at the
+    action's end ('level'), or that level times the action's duration in seconds ('level_duration')."""
+
+    @model_serializer(mode="wrap")
+    def _without_defaults(self, handler) -> dict:
+        # the defaults are not serialised, so the stored config (and its hash) of existing runs holds
+        data = handler(self)
+        return {k: v for k, v in data.items()
+                if not ((k == "action_duration" and v == "ticks_run") or (k == "signal" and v == "change"))}
 
 
 
@@ -241,6 +265,20 @@ class ScenarioBase(OptionalFeatures):
         return list(dict.fromkeys(self.time.phases))
 
 
+class FitnessAConfig(Section):
+    energy_over: Literal["lived_ticks", "lifetime_ticks"] = "lived_ticks"
+    """E_avg_norm of a failure (eq. 2.2): the mean battery / capacity over the ticks lived
+    ('lived_ticks'), or over the whole lifetime, the ticks after the death reading 0 ('lifetime_ticks').
+    A survivor's mean (eq. 2.1) is the same either way."""
+
+    @model_serializer(mode="wrap")
+    def _without_default_energy(self, handler) -> dict:
+        # the default is not serialised (and the empty section not at all), so the stored config
+        # (and its hash) of existing runs holds
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k == "energy_over" and v == "lived_ticks")}
+
+
 class ScenarioAConfig(ScenarioBase):
     scenario: Literal["a"]
     sensor: SensorAConfig
@@ -248,7 +286,8 @@ class ScenarioAConfig(ScenarioBase):
     envs: dict[Name, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
     packs: PacksConfig
     start: StartConfig
-    reward: RewardConfig
+    reward: RewardAConfig
+    fitness: FitnessAConfig = FitnessAConfig()
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioAConfig:

@@ -363,10 +363,11 @@ class OptionalFeatures(Section):
 
     @model_serializer(mode="wrap")
     def _without_absent_options(self, handler) -> dict:
-        # a scenario without an optional section serialises as before the options existed, so the
-        # stored config (and its hash) of every existing scenario is unchanged
+        # a scenario without an optional section serialises as before the options existed, and so
+        # does Scenario A's fitness section when every key of it is at its default: the stored
+        # config (and its hash) of every existing scenario is unchanged
         data = handler(self)
-        return {k: v for k, v in data.items() if not (k in OPTION_SECTIONS and v is None)}
+        return {k: v for k, v in data.items() if not ((k in OPTION_SECTIONS and v is None) or (k == "fitness" and v == {}))}
 
 
 MAX_PLACEMENT_ATTEMPTS = 100_000

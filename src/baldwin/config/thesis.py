@@ -1,7 +1,9 @@
-"""The numbers the thesis shares about its results: the training rows of Tables 4.1 and 4.3
-(shared/spec/thesis-method.md), with the tolerances within which a reproduction counts as agreeing
-(issue "Faithful economies"). Statistics over the population of one generation, averaged over the
-GA trials; success in per cent. Generation 50 is the campaign's last generation.
+"""The numbers the thesis shares about its results, with the tolerances within which a
+reproduction counts as agreeing: the training rows of Tables 4.1 and 4.3 (statistics over the
+population of one generation, averaged over the GA trials; success in per cent; generation 50 is
+the campaign's last generation) and Scenario A's behaviour of Table 4.11 (decisions per test phase
+of the last-generation elites). The thesis is *Online Robot Adaptation by Actor-Critic
+Reinforcement Learning*, Chapter 4.
 """
 
 from __future__ import annotations
@@ -29,3 +31,26 @@ def agrees(scenario: str, generation: int, statistic: str, value: float) -> bool
     """Whether `value` lies in its band (None for a statistic without one)."""
     band = TOLERANCES[scenario][generation].get(statistic)
     return None if band is None else band[0] <= value <= band[1]
+
+
+ACTIONS_A = ("WAIT", "SEARCH", "CAPTURE")
+
+BEHAVIOUR_A = {  # Table 4.11: phase -> action -> (mean, std, median, max) decisions in the phase
+    1: {"WAIT": (659.58, 373.72, 872.50, 1372), "SEARCH": (958.92, 937.15, 361.50, 2778),
+        "CAPTURE": (278.11, 185.35, 188.50, 572)},
+    2: {"WAIT": (686.68, 411.05, 962.00, 1354), "SEARCH": (1076.81, 1416.20, 90.00, 3559),
+        "CAPTURE": (94.64, 97.91, 62.00, 451)},
+    3: {"WAIT": (884.24, 1455.72, 949.50, 10799), "SEARCH": (953.11, 1148.63, 149.50, 3183),
+        "CAPTURE": (125.81, 101.79, 90.50, 494)},
+    4: {"WAIT": (654.69, 433.29, 958.50, 1067), "SEARCH": (1187.94, 1546.34, 121.00, 3565),
+        "CAPTURE": (64.02, 86.03, 45.00, 480)},
+}
+
+BEHAVIOUR_FACTORS = {"WAIT": 2.0, "SEARCH": 3.0, "CAPTURE": 3.0}
+"""A median agrees with Table 4.11's when within this factor of it, either way."""
+
+
+def behaviour_agrees(phase: int, action: str, median: float) -> bool:
+    """Whether a median of decisions in phase `phase` (from 1) lies within its factor of Table 4.11's."""
+    thesis, factor = BEHAVIOUR_A[phase][action][2], BEHAVIOUR_FACTORS[action]
+    return thesis / factor <= median <= thesis * factor

@@ -110,7 +110,7 @@ class ForagingAEnv(ArenaRendering, gym.Env):
         ticks = scenario_a.step_world_a(self._worlds, self._params, int(action))
         captured, penalties = self._totals()
         w = self._worlds[0]
-        reward = (float(w["battery"]) - before) / self.cfg.reward.energy_scale_units
+        reward = scenario_a.reward_a(self._params[0], before, float(w["battery"]), ticks)
         terminated, truncated, end = episode_end(self.cfg, w)
         info = self._info(ticks, captured - captured_before, penalties - penalties_before)
         info.update(end)

@@ -130,6 +130,9 @@ class World(LifetimeClock):
         self.phase = self.cfg.time.phase_at(self.tick)
         self.env = self.cfg.time.phases[self.phase]
         self.sighting = self.nearest_visible()  # hasBattery, distance and angle of Alg. 1 l.2
+        self.pack_in_range = self.cfg.actions.wait_ends_on == "range" and any(
+            pack.active and self.rab_reading(pack) is not None
+            and not self.options.obstacles.hides(self.robot.x, self.robot.y, pack.x, pack.y) for pack in self.packs)
         recharging = self.cfg.sensor.recharging_packs_in_distance
         self.distance_sighting = self.nearest_visible(True) if recharging else self.sighting
         if self.options.dropped(self.tick):  # [noise]: this tick's detection is lost
@@ -187,7 +190,7 @@ class World(LifetimeClock):
             ended = ticks >= a.search_ticks
         elif action == WAIT:
             self.battery -= a.wait_cost_per_tick
-            ended = seen is not None or ticks >= a.wait_max_ticks
+            ended = seen is not None or self.pack_in_range or ticks >= a.wait_max_ticks
         else:
             if seen is None:
                 if ticks == 1:
@@ -285,7 +288,7 @@ class LearnerA:
         """The TD update of the action that just ended (Alg. 1 l.20-24); False when not finite."""
         cfg = world.cfg
         s_next = world.observation()
-        reward = (world.battery - self.before) / cfg.reward.energy_scale_units
+        reward = self.reward(cfg, world.battery, ticks)
         if not self.agent.learn(self.s, self.action, self.probs, self.hidden, reward, action_duration_s(cfg, ticks),
                                 s_next):
             self.non_finite = True
@@ -294,6 +297,13 @@ class LearnerA:
             self.recorder.learned(self.agent.last_delta, reward)
         self.s = s_next
         return True
+
+    def reward(self, cfg, battery: float, ticks: int) -> float:
+        """REGISTERREWARDANDUPDATEAGENT(duration, batteryLevel) of Alg. 1 l.23 (reward.signal)."""
+        if cfg.reward.signal == "change":
+            return (battery - self.before) / cfg.reward.energy_scale_units
+        level = battery / cfg.battery.capacity_units
+        return level if cfg.reward.signal == "level" else level * action_duration_s(cfg, ticks)
 
     def result(self, world: World) -> ReferenceResult:
         return ReferenceResult(world.tick, world.died, self.non_finite, world.battery_sum, world.battery, world.counts,

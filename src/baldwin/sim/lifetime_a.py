@@ -14,7 +14,7 @@ from baldwin.learn.learner import advance_state
 from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
 from baldwin.learn.policy import beta_zone
 from baldwin.sim.common import lifetime_over
-from baldwin.sim.scenario_a import COUNT_BETA, new_world_a, observe_a, run_action
+from baldwin.sim.scenario_a import COUNT_BETA, new_world_a, observe_a, reward_a, run_action
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -28,10 +28,9 @@ def decide_a(w, m):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def learn_after_a(w, p, m, action, battery_before, ticks):
-    """The TD update of an action that ended (Alg. 1 l.20-24), the battery change its reward; False
-    if not finite."""
+    """The TD update of an action that ended (Alg. 1 l.20-24), rewarded by `reward_a`; False if not finite."""
     observe_a(w, p, m.s_next)
-    if not learn_a(m, action, (w.battery - battery_before) / p.reward_scale, ticks - p.duration_lag_ticks):
+    if not learn_a(m, action, reward_a(p, battery_before, w.battery, ticks), ticks - p.duration_lag_ticks):
         return False
     advance_state(m)
     return True

@@ -119,7 +119,8 @@ class WorldKind:
 
 
 def _finish_a(cfg: ScenarioConfig, result: PopulationResult, _phase_battery) -> None:
-    result.fitness = fitness_a(result.survived, result.ticks, cfg.time.lifetime_ticks, result.mean_energy)  # eqs. 2.1-2.2
+    result.fitness = fitness_a(result.survived, result.ticks, cfg.time.lifetime_ticks, result.mean_energy,  # eqs. 2.1-2.2
+                               cfg.fitness.energy_over)
 
 
 def _describe_a(result: PopulationResult, i: int) -> dict:

@@ -41,6 +41,8 @@ from baldwin.sim.sensing import bearing, visible_d2, wrap_angle
 SEARCH, WAIT, CAPTURE = 0, 1, 2
 ACTION_NAMES = ("SEARCH", "WAIT", "CAPTURE")
 N_ACTIONS = 3
+REWARD_SIGNALS = ("change", "level", "level_duration")  # reward.signal, in kernel code order
+REWARD_CHANGE, REWARD_LEVEL, REWARD_LEVEL_DURATION = 0, 1, 2
 
 # Columns of the per-phase counters of a lifetime (rows are phases): selections per action,
 # captures, penalties, ticks spent per action, decisions per beta zone.
@@ -73,6 +75,8 @@ PARAMS_A = np.dtype(
         ("pack_half_width_m", np.float64),
         ("pack_half_length_m", np.float64),
         ("recharging_in_distance", np.bool_),
+        ("wait_ends_in_range", np.bool_),  # any available pack within range ends a WAIT, not only one in the cone
+        ("reward_signal", np.int64),  # REWARD_* of reward.signal
         ("ahead_holds", np.bool_),  # a pack's direction taken after a tick's motion holds at the next tick
     ]
     + LAYOUT_PARAM_FIELDS,
@@ -87,6 +91,7 @@ WORLD_A = np.dtype(
         ("pack_active", np.uint8, (MAX_PACKS,)),  # 1 = active (numba records hold no bool arrays)
         ("pack_ready_tick", np.int64, (MAX_PACKS,)),  # an inactive pack of the env reactivates then
         ("seen_d2", np.float64),  # nearest pack in view for the distance input s2, inf if none
+        ("pack_in_range", np.bool_),  # an available pack within range, in any direction (wait_ends_in_range only)
         ("counts", np.int64, (MAX_PHASES, N_COUNTS)),
     ],
     align=True,
@@ -124,6 +129,8 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
     p["pack_jitter_m"] = cfg.packs.position_jitter_m
     p["pack_half_width_m"], p["pack_half_length_m"] = half_w, half_l
     p["recharging_in_distance"] = cfg.sensor.recharging_packs_in_distance
+    p["wait_ends_in_range"] = a.wait_ends_on == "range"
+    p["reward_signal"] = REWARD_SIGNALS.index(cfg.reward.signal)
     p["ahead_holds"] = not (p["wander_on"] or p["discs_move"])  # no pack walks, no disc shoves the body
     fill_layout_params(p, cfg, cfg.packs)
     return params
@@ -196,6 +203,7 @@ def sense(w, p):
     nearest = -1
     nearest_d2 = math.inf
     recharging_d2 = math.inf
+    in_range = False
     for j in range(p.env_pack_count[env]):  # other environments' packs are all inactive
         k = p.env_packs[env, j]
         if w.pack_active[k] == 0:
@@ -214,6 +222,10 @@ def sense(w, p):
         if d2 >= 0.0 and d2 < nearest_d2:
             nearest = k
             nearest_d2 = d2
+        if p.wait_ends_in_range and not in_range:
+            dx, dy = w.pack_x[k] - x, w.pack_y[k] - y
+            in_range = dx * dx + dy * dy < range_sq and not (p.occlude and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]))
+    w.pack_in_range = in_range
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
     w.seen_d2 = min(nearest_d2, recharging_d2)
@@ -241,6 +253,18 @@ def observe_a(w, p, s):
     s[0] = 1.0
     s[1] = w.battery / p.capacity
     s[2] = math.sqrt(w.seen_d2) / p.range_m if w.seen_d2 < math.inf else 1.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def reward_a(p, battery_before, battery, ticks):
+    """The critic's reward of an action that ran `ticks` ticks from `battery_before` to `battery`
+    (REGISTERREWARDANDUPDATEAGENT(duration, batteryLevel), Alg. 1 l.23; reward.signal, [A-reward])."""
+    if p.reward_signal == REWARD_CHANGE:
+        return (battery - battery_before) / p.reward_scale
+    level = battery / p.capacity
+    if p.reward_signal == REWARD_LEVEL:
+        return level
+    return level * (ticks - p.duration_lag_ticks) * p.tick_s  # level x the duration of eq. 1.4, seconds
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -285,9 +309,9 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
         v_right = p.search_speed_m_s
         w.battery -= p.search_cost
         ended = ticks_done >= p.search_ticks
-    elif action == WAIT:  # motors stopped; a battery in view ends it early (Alg. 1 l.15-17)
+    elif action == WAIT:  # motors stopped; a battery in view (or, wait_ends_in_range, in range) ends it early (Alg. 1 l.15-17)
         w.battery -= p.wait_cost
-        ended = w.nearest >= 0 or ticks_done >= p.wait_max_ticks
+        ended = w.nearest >= 0 or (p.wait_ends_in_range and w.pack_in_range) or ticks_done >= p.wait_max_ticks
     else:  # CAPTURE (Alg. 1 l.9-11)
         k = w.nearest
         if k < 0:  # nothing in view: a penalty if it was so from the start, else the target is lost

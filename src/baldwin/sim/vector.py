@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numba as nb
 
-from baldwin.sim.scenario_a import observe_a, run_action
+from baldwin.sim.scenario_a import observe_a, reward_a, run_action
 from baldwin.sim.scenario_b import observe_b, run_action_b
 
 
@@ -22,7 +22,7 @@ def observe_worlds_a(worlds, params, obs):
 
 @nb.njit(cache=True, error_model="numpy")
 def step_worlds_a(worlds, params, actions, active, obs, rewards, ticks):
-    """One action per active world; reward = battery change / reward scale (the env's, [A-reward])."""
+    """One action per active world, rewarded as the evolved learner is (`reward_a`, [A-reward])."""
     p = params[0]
     for i in range(worlds.shape[0]):
         if not active[i]:
@@ -30,7 +30,7 @@ def step_worlds_a(worlds, params, actions, active, obs, rewards, ticks):
         w = worlds[i]
         before = w.battery
         ticks[i] = run_action(w, p, actions[i])
-        rewards[i] = (w.battery - before) / p.reward_scale
+        rewards[i] = reward_a(p, before, w.battery, ticks[i])
         observe_a(w, p, obs[i])
 
 

@@ -40,6 +40,10 @@ SPACES: dict[str, dict[str, dict[str, Any]]] = {
         "battery.initial_fraction": {"low": 0.3, "high": 1.0},
         "actions.capture_timeout_ticks": {"low": 40, "high": 200},
         "sensor.recharging_packs_in_distance": {"choices": [True, False]},
+        # the readings of Alg. 1 l.17, l.23 and eq. 2.2 ([A-regime]); searched where the scenario names them
+        "actions.wait_ends_on": {"choices": ["cone", "range"]},
+        "reward.signal": {"choices": ["change", "level", "level_duration"]},
+        "fitness.energy_over": {"choices": ["lived_ticks", "lifetime_ticks"]},
     },
     "b": {  # [B-motion], [B-reward], [B-average], [B-search], and the categorical readings of 2.2 / 3.2;
         # capture_rule is not searched: under "nearest" even the rewarded-colour oracle dies ([B-capture-rule])
@@ -113,6 +117,21 @@ def with_setting(data: dict, setting: dict[str, Any], create: bool = False) -> d
             node = node.setdefault(part, {})
         node[leaf] = value
     return data
+
+
+def with_defaults(data: dict, cfg: ScenarioConfig, keys) -> dict:
+    """`data` (a scenario's serialised mapping) with each of `keys` that the config holds at a default
+    value, which serialising leaves out (so that stored hashes hold), written back in."""
+    missing = {}
+    for key in keys:
+        if has_key(data, key):
+            continue
+        node: Any = cfg
+        for part in key.split("."):
+            node = getattr(node, part, None)
+        if node is not None:
+            missing[key] = node
+    return with_setting(data, missing, create=True)
 
 
 def apply_setting(base: dict, setting: dict[str, Any], source: str = "calibration setting") -> ScenarioConfig:

@@ -21,9 +21,11 @@ import numpy as np
 
 from baldwin import rng
 from baldwin.experiments.zones import MIN_SHARE, beta_zone_shares, has_zone_counts
-from baldwin.experiments.calibration.space import apply_setting, lookup, parse_fixes, resolve_space
-from baldwin.experiments.calibration.targets import TARGETS, distances, generation_stats
+from baldwin.experiments.calibration.space import SPACES, apply_setting, lookup, parse_fixes, resolve_space, with_defaults
+from baldwin.experiments.calibration.targets import (BEHAVIOUR_SEEDS, TARGETS, behaviour_stats, distances,
+                                                     generation_stats)
 from baldwin.config import ScenarioConfig, config_digest, load_scenario
+from baldwin.config.thesis import ACTIONS_A
 from baldwin.errors import BaldwinError, ConfigError
 from baldwin.store.lock import FILES as LOCK_FILES
 from baldwin.store.lock import RunLock
@@ -123,7 +125,7 @@ class CalibrationStudy:
         budget.check()
         self.source, self.directory, self.budget = scenario, Path(directory), budget
         shipped = load_scenario(scenario)
-        self.base = shipped.model_dump(mode="json")
+        self.base = with_defaults(shipped.model_dump(mode="json"), shipped, SPACES[shipped.scenario])
         self.kind = self.base["scenario"]
         self.targets = TARGETS[self.kind]
         self.fixed = parse_fixes(list(fixes), self.base)
@@ -252,7 +254,9 @@ class CalibrationStudy:
         d = trial.user_attrs["distance"]
         feasible = "feasible" if not trial.user_attrs["violations"] else f"{len(trial.user_attrs['violations'])} violation(s)"
         took = (trial.datetime_complete - trial.datetime_start).total_seconds()
-        return f"{head} distance {d['total']:.2f} (gen 1 {d['gen1']:.2f}, last {d['last']:.2f}), {feasible}, {took:.0f} s"
+        behaviour = f", behaviour {d['behaviour']:.2f}" if d.get("behaviour") else ""
+        return (f"{head} distance {d['total']:.2f} (gen 1 {d['gen1']:.2f}, last {d['last']:.2f}{behaviour}), "
+                f"{feasible}, {took:.0f} s")
 
     # --- evaluations ---------------------------------------------------------------------------
 
@@ -260,24 +264,39 @@ class CalibrationStudy:
         return rng.derive_key("calibrate", self.kind, self.budget.seed, repeat) & MAX_SEED
 
     def evaluate(self, cfg: ScenarioConfig, repeat: int) -> dict[str, float]:
-        """The eight statistics of one reduced campaign (repeat 0: the search's campaign seed).
+        """The statistics of one reduced campaign (repeat 0: the search's campaign seed): the eight
+        training statistics, and where the scenario has behaviour targets those of its last elites.
 
         The campaign runs in STUDY_DIR/campaigns/<digest> (resumable if killed) and is deleted
         once its statistics are taken."""
-        from baldwin.evolve.campaign import CampaignConfig, run_campaign, run_config
+        from baldwin.evolve.campaign import CampaignConfig, load_run, run_campaign, run_config
         from baldwin.evolve.ga import GAConfig
 
         b = self.budget
         campaign = CampaignConfig(trials=b.campaign_trials, generations=b.generations, seed=self.campaign_seed(repeat))
         ga = GAConfig(population=b.population)
         directory = self.directory / "campaigns" / _digest(run_config(cfg, campaign, ga))
-        store = run_campaign(cfg, campaign, ga, directory, self.backend)
+        run_campaign(cfg, campaign, ga, directory, self.backend).close()
+        run = load_run(directory)
         try:
-            rows = list(store.generation_rows())
+            stats = generation_stats(run.store.generation_rows(), b.generations - 1)
+            if any(t.group == "behaviour" for t in self.targets):
+                stats.update(self.behaviour(run))
         finally:
-            store.close()
+            run.store.close()
         shutil.rmtree(directory)
-        return generation_stats(rows, b.generations - 1)
+        return stats
+
+    def behaviour(self, run) -> dict[str, float]:
+        """Table 4.11's statistics of every trial's last elite, on the behaviour seeds (kept apart
+        from the test protocol's)."""
+        from baldwin.experiments.protocol import elite
+
+        genomes = np.concatenate([np.repeat(elite(run, trial, "last")[1][None, :], len(BEHAVIOUR_SEEDS), axis=0)
+                                  for trial in range(run.campaign.trials)])
+        seeds = np.tile(np.array(BEHAVIOUR_SEEDS), run.campaign.trials)
+        result = run_population(run.scenario, genomes, seeds)
+        return behaviour_stats({a: result.counts[:, :, result.count_names.index(a)] for a in ACTIONS_A})
 
     def noise(self, trial) -> list[dict[str, float]]:
         """The trial's statistics on its search seed and on `noise_repeats` further campaign seeds

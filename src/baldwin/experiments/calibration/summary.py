@@ -69,6 +69,11 @@ def _setting_entry(study, trial, runs) -> dict:
             "feasible": feasible(trial), "violations": trial.user_attrs.get("violations", []), "targets": rows, "noise": noise}
 
 
+def distance_parts(targets) -> tuple[str, ...]:
+    """The distance's parts a scenario has: the total, then each group of its targets."""
+    return ("total", *(group for group in GROUPS if any(t.group == group for t in targets)))
+
+
 def sensitivity(study, trials: list) -> dict:
     """PED-ANOVA importances (Optuna, no extra dependency) of each searched key for the summed
     distance and its two halves, and the region of the best settings."""
@@ -83,7 +88,7 @@ def sensitivity(study, trials: list) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # PED-ANOVA's reminder that it rewards low targets
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)  # experimental before Optuna 4
-        for part in ("total", *GROUPS) if len(trials) >= 2 else ():
+        for part in distance_parts(study.targets) if len(trials) >= 2 else ():
             try:
                 importances[part] = optuna.importance.get_param_importances(
                     study.study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(),
@@ -97,7 +102,8 @@ def sensitivity(study, trials: list) -> dict:
         values = [t.params[param.key] for t in top if param.key in t.params]
         region = sorted(set(values), key=str) if param.choices is not None else [min(values), max(values)]
         result["params"].append({"key": param.key, "best": ranked[0].params.get(param.key), "good_region": region,
-                                 "importance": {part: importances.get(part, {}).get(param.key) for part in ("total", *GROUPS)}})
+                                 "importance": {part: importances.get(part, {}).get(param.key)
+                                                for part in distance_parts(study.targets)}})
     return result
 
 
@@ -115,7 +121,7 @@ def unreached(study, trials: list, best) -> list[dict]:
                     "every setting overshoots" if min(values) > target.centre else "settings straddle, none lands in")
             found.append({"target": target.name, "reached_by_any": False, "closest_trial": closest.number + 1,
                           "closest_value": closest.user_attrs["stats"][target.name],
-                          "why": f"{side} the aim {target.centre:g} ± {target.tolerance:g} (values "
+                          "why": f"{side} the aim {target.centre:g} {'×÷' if target.log else '±'} {target.tolerance:g} (values "
                                  f"{min(values):.4g} to {max(values):.4g} over {len(pool)} settings)"})
         elif not target.within(best.user_attrs["stats"][target.name]):
             other = min(reached, key=lambda t: t.value)
@@ -220,7 +226,7 @@ def render(summary: dict, console) -> None:
                   "noise sd", "within", title="Residuals: value (signed distance from the aim in tolerances)")
     for row in best["targets"]:
         before = old.get(row["name"])
-        table.add_row(row["name"], _fmt(row["thesis"]), f"{row['aim']:g} ± {row['tolerance']:g}" + ("" if row["tolerance_stated"] else " (scale)"),
+        table.add_row(row["name"], _fmt(row["thesis"]), f"{row['aim']:g} {'×÷' if row.get('log') else '±'} {row['tolerance']:g}" + ("" if row["tolerance_stated"] else " (scale)"),
                       "-" if before is None else f"{before['value']:.4g} ({before['residual_tolerances']:+.2f})",
                       f"{row['value']:.4g} ({row['residual_tolerances']:+.2f})", _fmt(row["noise_sd"]),
                       "yes" if row["within"] else "NO")
@@ -236,13 +242,15 @@ def render(summary: dict, console) -> None:
     for point in summary["pareto_front"]:
         front.add_row(str(point["trial"]), f"{point['gen1_distance']:.3f}", f"{point['last_distance']:.3f}", f"{point['distance']:.3f}")
     console.print(front)
-    sens = Table("key", "best", "good region", "importance (summed)", "gen 1", "last", title="Sensitivity")
+    parts = [part for part in ("total", *GROUPS) if any(part in row["importance"] for row in summary["sensitivity"]["params"])]
+    names = {"total": "importance (summed)", "gen1": "gen 1", "last": "last", "behaviour": "behaviour"}
+    sens = Table("key", "best", "good region", *(names[part] for part in parts), title="Sensitivity")
     categorical = {p["key"] for p in summary["space"] if "choices" in p}
     for row in summary["sensitivity"]["params"]:
         share = row["importance"]
         joiner = ", " if row["key"] in categorical else " .. "
         sens.add_row(row["key"], _fmt(row["best"]), joiner.join(_fmt(v) for v in row["good_region"]),
-                     *(_fmt(share[part]) for part in ("total", *GROUPS)))
+                     *(_fmt(share.get(part)) for part in parts))
     console.print(sens)
     for line in ([f"{'out of reach' if not u['reached_by_any'] else 'missed by the best'}: {u['target']}: {u['why']}"
                   for u in summary["unreached"]] + summary["notes"]

@@ -1,4 +1,5 @@
-"""The eight shared numbers of Tables 4.1 / 4.3 per scenario, and the distance of a campaign to them.
+"""The thesis's shared numbers per scenario, and the distance of a campaign to them: the eight of
+Tables 4.1 / 4.3, and for Scenario A the twelve medians of Table 4.11.
 
 A target is a statistic over the population of one generation (maximum, mean and minimum fitness,
 success rate in per cent), averaged over the GA trials, in generation 1 or in the campaign's last
@@ -6,6 +7,11 @@ generation (the thesis's generation 50). Its distance term is ((got - aim) / tol
 aim and tolerance the centre and half-width of the agreement band of `baldwin.config.thesis` (the one
 record of the thesis's numbers): the thesis value ± the issue's tolerance, except Scenario B's
 generation-1 success, 0.7 % in the thesis but accepted anywhere in [0.2 %, 2 %] (aim 1.1 ± 0.9).
+
+A behaviour target is the median, over the last-generation elites' lifetimes on the behaviour seeds,
+of one action's decisions in one phase. Its distance term is (log((got + 1) / (thesis + 1)) /
+log(factor))^2: one unit at the agreement factor of `baldwin.config.thesis` (2 for WAIT, 3 for SEARCH
+and CAPTURE), so that a median off by the same factor costs the same whatever its size.
 """
 
 from __future__ import annotations
@@ -16,11 +22,15 @@ from typing import Iterable
 
 import numpy as np
 
-from baldwin.config.thesis import STATISTICS, TOLERANCES, TRAINING_ROWS
+from baldwin.config.thesis import BEHAVIOUR_A, BEHAVIOUR_FACTORS, STATISTICS, TOLERANCES, TRAINING_ROWS
 
-GROUPS = ("gen1", "last")
-OBJECTIVE = ("sum over the eight targets of ((got - aim) / tolerance)^2; aim = the thesis value "
-             "(Scenario B generation-1 success: the centre 1.1 % of the accepted band [0.2 %, 2 %])")
+GROUPS = ("gen1", "last", "behaviour")
+OBJECTIVE = ("sum over the training targets of ((got - aim) / tolerance)^2, aim = the thesis value "
+             "(Scenario B generation-1 success: the centre 1.1 % of the accepted band [0.2 %, 2 %]); "
+             "Scenario A adds, over Table 4.11's twelve medians, (log((got + 1) / (thesis + 1)) / log(factor))^2")
+BEHAVIOUR_SEEDS = tuple(range(5000, 5030))
+"""Simulation seeds on which the behaviour targets run each trial's last elite: as many as the test
+protocol's, and kept apart from them (1000-1029), so that calibrating does not tune to the test."""
 
 
 @dataclass(frozen=True)
@@ -35,6 +45,8 @@ class Target:
     """Where the distance is measured from, when not the thesis value (a band's centre)."""
     stated: bool = True
     """Whether the tolerance is an agreement band of baldwin.config.thesis (else only the distance's scale)."""
+    log: bool = False
+    """A behaviour target: the tolerance is a factor, and the distance is measured in log ratios."""
 
     @property
     def centre(self) -> float:
@@ -46,14 +58,18 @@ class Target:
 
     def tolerances(self, got: float) -> float:
         """Signed distance from the aim in tolerances."""
+        if self.log:
+            return math.log((got + 1) / (self.centre + 1)) / math.log(self.tolerance)
         return (got - self.centre) / self.tolerance
 
     def within(self, got: float) -> bool:
+        if self.log:  # the agreement factor on the median itself
+            return self.centre / self.tolerance <= got <= self.centre * self.tolerance
         return abs(got - self.centre) <= self.tolerance * (1 + 1e-12)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "thesis": self.thesis, "aim": self.centre, "tolerance": self.tolerance,
-                "tolerance_stated": self.stated}
+                "tolerance_stated": self.stated, **({"log": True} if self.log else {})}
 
 
 MIN_FITNESS_SCALE = 0.10
@@ -73,7 +89,21 @@ def _targets(scenario: str) -> tuple[Target, ...]:
                 continue
             centre, half = (band[0] + band[1]) / 2, round((band[1] - band[0]) / 2, 10)
             made.append(Target(f"{group}_{statistic}", thesis, half, None if math.isclose(centre, thesis) else centre))
+    if scenario == "a":
+        made += [Target(behaviour_name(phase, action), row[action][2], BEHAVIOUR_FACTORS[action], log=True)
+                 for phase, row in BEHAVIOUR_A.items() for action in row]
     return tuple(made)
+
+
+def behaviour_name(phase: int, action: str) -> str:
+    """The target of Table 4.11's median of `action` decisions in phase `phase` (from 1)."""
+    return f"behaviour_p{phase}_{action.lower()}"
+
+
+def behaviour_stats(per_phase: dict[str, np.ndarray]) -> dict[str, float]:
+    """The behaviour statistics from each action's decisions per lifetime and phase, (lifetimes, phases)."""
+    return {behaviour_name(phase, action): float(np.median(per_phase[action][:, phase - 1]))
+            for phase, row in BEHAVIOUR_A.items() for action in row}
 
 
 TARGETS: dict[str, tuple[Target, ...]] = {scenario: _targets(scenario) for scenario in ("a", "b")}
@@ -99,7 +129,7 @@ def distances(stats: dict[str, float], targets: tuple[Target, ...]) -> dict[str,
     parts = {group: 0.0 for group in GROUPS}
     for target in targets:
         parts[target.group] += target.tolerances(stats[target.name]) ** 2
-    return {**parts, "total": parts["gen1"] + parts["last"]}
+    return {**parts, "total": sum(parts.values())}
 
 
 def residuals(stats: dict[str, float], targets: tuple[Target, ...]) -> list[dict]:
