@@ -42,22 +42,38 @@ def tests(tables: Path, scenario: str) -> list[str]:
     return lines
 
 
+def behaviour(tables: Path, scenario: str) -> list[str]:
+    """Table 4.11 beside the run's (Scenario A on its schedule only)."""
+    path = tables / f"{scenario}_behaviour_thesis.csv"
+    if not path.exists():
+        return []
+    lines = ["Behaviour (Table 4.11): decisions per test phase of the last-generation elites, medians, and "
+             "the share of the phase's acting ticks:", "",
+             "| phase | environment | action | thesis median | this run's median | within factor | tick share |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows(path):
+        share = f"{100 * float(r['tick share']):.0f} %" if r["tick share"] else "–"
+        lines.append(f"| {r['phase']} | {r['environment']} | {r['action']} | {r['thesis median']} "
+                     f"| {number(r['median'], 1)} | {r['within factor']} | {share} |")
+    return lines + [""]
+
+
 def page(root: Path) -> str:
     tables = root / "report" / "tables"
     out = ["# Results of a full reproduction", "",
            "A full `baldwin reproduce` (10 GA trials x 50 generations x 100 learners per scenario, campaign "
            "seed 0, test seeds 1000-1029) beside the training rows the thesis shares (Tables 4.1 / 4.3). "
            "This page is written by `scripts/results_page.py` from the run's report tables; the thesis's "
-           "results chapter is otherwise withheld, and the agreement bands are the project's (issue "
-           "\"Faithful economies\"). Why some numbers miss their band is measured in "
-           "[Assumptions](../assumptions.md) ([fit]).", ""]
+           "results chapter is otherwise withheld, and the agreement bands are the project's. Why some "
+           "numbers miss their band is measured in [Assumptions](../assumptions.md) ([fit], [A-regime]).", ""]
     for scenario in ("a", "b"):
         if not (tables / f"{scenario}_thesis_training.csv").exists():
             continue
         out += [f"## {NAMES[scenario]}", "", "Training, generation 1 and the last generation:", "",
                 *training(tables, scenario), "",
                 "Test protocol (4.2.1): every trial's first- and last-generation elite on the 30 test seeds "
-                "(mean ± standard deviation over elites and seeds):", "", *tests(tables, scenario), ""]
+                "(mean ± standard deviation over elites and seeds):", "", *tests(tables, scenario), "",
+                *behaviour(tables, scenario)]
     return "\n".join(out)
 
 

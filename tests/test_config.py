@@ -52,11 +52,17 @@ def test_unknown_scenario():
     ("actions", "wait_ends_on", "cone", "range"),
     ("fitness", "energy_over", "lived_ticks", "lifetime_ticks"),
 ])
-def test_a_reading_at_its_default_keeps_the_stored_hash(tmp_path, section, key, default, other):
-    """Scenario A's readings ([A-reward], [A-wait-end], [A-energy-mean]): written out at their default
-    the config (and so a stored run's hash) is the one without them; another value changes it."""
-    shipped = config_digest(load_scenario("a"))
-    for value, same in ((default, True), (other, False)):
-        path = tmp_path / f"{key}-{value}.toml"
-        path.write_text(f'extends = "a"\n[{section}]\n{key} = "{value}"\n')
-        assert (config_digest(load_scenario(str(path))) == shipped) is same
+def test_a_reading_at_its_default_is_not_serialised(section, key, default, other):
+    """Scenario A's readings ([A-reward], [A-wait-end], [A-energy-mean]): written out at the schema's
+    default a config (and so a stored run's hash) is the one without the key; another value is not."""
+    import tomllib
+    from importlib import resources
+
+    from baldwin.config import scenario_from_dict
+
+    data = tomllib.loads(resources.files("baldwin.scenarios").joinpath("a.toml").read_text())
+    data.setdefault(section, {}).pop(key, None)
+    absent = config_digest(scenario_from_dict(data, "test"))
+    digest = {value: config_digest(scenario_from_dict({**data, section: {**data[section], key: value}}, "test"))
+              for value in (default, other)}
+    assert digest[default] == absent != digest[other]

@@ -42,18 +42,19 @@ def test_b_the_check_fails_where_beta_cannot_move():
     assert any("TYPE2" in v for v in learnability_violations(stuck))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "finding [learnability]: after a capture the state [1, battery, 1.0] is the same as being lost, and "
-    "in the economy fitted to Tables 4.1 (capture gain 40 units, reward scale 14) no hand-set learner "
-    "learns to WAIT there: SEARCH wins. WAIT is learnt when a capture's reward is at most about +1 "
-    "(reward scale >= gain, gain <= 30), where random learners survive at 60-70 % (thesis: 21.8 %)"))
 def test_a_waiting_by_a_just_captured_env2_pack_rises():
     """In ENV2 the pack comes back in 20 ticks: the patient learner learns to WAIT after a capture."""
     early, late = wait_rise(load_scenario("a"))
     assert late > early + 0.1, (early, late)
 
 
-def test_a_waiting_is_learnt_where_a_capture_is_worth_about_one():
-    """The same check passes with a capture's reward at +1 (gain 30 units = reward scale), so it can pass."""
-    early, late = wait_rise(scenario_with("a", **{"packs.capture_gain_units": 30.0, "reward.energy_scale_units": 30.0}))
-    assert late > early + 0.1, (early, late)
+PREVIOUS_A = {"actions.wait_ends_on": "cone"}
+"""Scenario A's rule before [A-wait-end]: a WAIT ended early by a pack in the cone only."""
+
+
+def test_a_the_check_fails_where_waiting_pays_only_through_a_discounted_capture():
+    """The check can fail: under the previous rules a WAIT after a capture lasted until the pack came
+    back (up to 20 ticks, 10 s), so its reward came only through the capture after it, discounted by
+    gamma^10, and the patient learner's P(WAIT) after a capture fell ([learnability])."""
+    early, late = wait_rise(scenario_with("a", **PREVIOUS_A))
+    assert not late > early + 0.1, (early, late)

@@ -344,7 +344,7 @@ def calibrate(
     as_json: bool = typer.Option(False, "--json", help="Print the summary (calibration.json) as one JSON object."),
     quiet: QuietOpt = False,
 ):
-    """Fit a scenario's open constants to the thesis's eight shared numbers (Optuna, resumable)."""
+    """Fit a scenario's open constants to the thesis's shared numbers: Tables 4.1 / 4.3, and 4.11 for A (Optuna, resumable)."""
     from baldwin.experiments.calibration import calibrate as run_calibration, render
 
     log = Console(stderr=True, soft_wrap=True)

@@ -5,10 +5,11 @@ applied to the scenario and validated like any TOML. It is checked by the constr
 task-design check of `baldwin.experiments.baselines` and the β-zone check of a random generation; each skipped
 with a note where the code it needs is absent), then evaluated by a real reduced campaign
 (`run_campaign`, threads backend, default 3 GA trials x 50 generations x 100) whose statistics,
-averaged over the GA trials, are compared with the eight shared numbers of Tables 4.1 / 4.3
-(`targets.py`). Choices made here:
+averaged over the GA trials, are compared with the eight shared numbers of Tables 4.1 / 4.3, and
+for Scenario A its last elites' decisions with the twelve medians of Table 4.11 (`targets.py`). Choices made here:
 
-- Objective: one number, the sum over the eight targets of ((got - aim) / tolerance)^2, minimised
+- Objective: one number, the sum over the targets of ((got - aim) / tolerance)^2 (log ratios for
+  Table 4.11's medians), minimised
   by a seeded multivariate TPE sampler (a fresh sampler per trial, seeded by (seed, trials
   finished), so a study resumed after a kill proposes what an uninterrupted one would have). A single objective spends the
   budget on the summed distance; the Pareto front over (generation-1 distance, last-generation

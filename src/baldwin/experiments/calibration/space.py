@@ -38,7 +38,7 @@ SPACES: dict[str, dict[str, dict[str, Any]]] = {
         "packs.capture_gain_units": {"low": 10.0, "high": 120.0},
         "reward.energy_scale_units": {"low": 5.0, "high": 200.0, "log": True},
         "battery.initial_fraction": {"low": 0.3, "high": 1.0},
-        "actions.capture_timeout_ticks": {"low": 40, "high": 200},
+        "actions.capture_timeout_ticks": {"low": 40, "high": 256},
         "sensor.recharging_packs_in_distance": {"choices": [True, False]},
         # the readings of Alg. 1 l.17, l.23 and eq. 2.2 ([A-regime]); searched where the scenario names them
         "actions.wait_ends_on": {"choices": ["cone", "range"]},
