@@ -62,7 +62,8 @@ def page(root: Path) -> str:
     tables = root / "report" / "tables"
     out = ["# Results of a full reproduction", "",
            "A full `baldwin reproduce` (10 GA trials x 50 generations x 100 learners per scenario, campaign "
-           "seed 0, test seeds 1000-1029) beside the training rows the thesis shares (Tables 4.1 / 4.3). "
+           "seed 0, test seeds 1000-1029) beside the training rows the thesis shares (Tables 4.1 / 4.3) and, for "
+           "Scenario A, its behaviour (Table 4.11). "
            "This page is written by `scripts/results_page.py` from the run's report tables; the thesis's "
            "results chapter is otherwise withheld, and the agreement bands are the project's. Why some "
            "numbers miss their band is measured in [Assumptions](../assumptions.md) ([fit], [A-regime]).", ""]

@@ -137,6 +137,7 @@ class World(LifetimeClock):
         self.distance_sighting = self.nearest_visible(True) if recharging else self.sighting
         if self.options.dropped(self.tick):  # [noise]: this tick's detection is lost
             self.sighting = self.distance_sighting = None
+            self.pack_in_range = False
         else:  # one distance error for both readings (slot 1), the bearing's (slot 4)
             self.sighting = self.options.perceived(self.tick, self.sighting, 1, 4)
             self.distance_sighting = self.options.perceived(self.tick, self.distance_sighting, 1, 4)

@@ -235,12 +235,13 @@ def sense(w, p):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def perceive_a(w, p):
-    """[noise]: the tick's readings as perceived: lost (dropout), or the distances (both inputs,
-    one error) and the bearing with this tick's errors."""
+    """[noise]: the tick's readings as perceived: lost (dropout, the range reading of a WAIT's early
+    end too), or the distances (both inputs, one error) and the bearing with this tick's errors."""
     if detection_dropped(w, p):
         w.nearest = -1
         w.nearest_d2 = math.inf
         w.seen_d2 = math.inf
+        w.pack_in_range = False
         return
     w.nearest_d2 = noisy_d2(w, p, w.nearest_d2, 1)
     w.seen_d2 = noisy_d2(w, p, w.seen_d2, 1)
