@@ -18,9 +18,9 @@ import math
 import sys
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, Field, ValidationError, model_serializer, model_validator
+from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from baldwin.errors import BaldwinError, ConfigError, brief
 from baldwin.store.files import read_bounded
@@ -60,11 +60,7 @@ class ScenarioAActions(Section):
     forward cone ('cone', hasBattery of READSENSORS) or anywhere within the sensor's range ('range',
     the range-and-bearing receiver hears all around)."""
 
-    @model_serializer(mode="wrap")
-    def _without_default_wait_end(self, handler) -> dict:
-        # the default is not serialised, so the stored config (and its hash) of existing runs holds
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "wait_ends_on" and v == "cone")}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"wait_ends_on": "cone"}
 
 
 class EnvironmentA(Section):
@@ -114,11 +110,7 @@ class RewardConfig(Section):
     and Alg. 2 l.25 compute it within the control step that ends the action: one tick less (0 s
     for an action that ends in the tick it was chosen)."""
 
-    @model_serializer(mode="wrap")
-    def _without_default_duration(self, handler) -> dict:
-        # the default is not serialised, so the stored config (and its hash) of existing runs holds
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "action_duration" and v == "ticks_run")}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"action_duration": "ticks_run"}
 
 
 class RewardAConfig(RewardConfig):
@@ -127,12 +119,7 @@ class RewardAConfig(RewardConfig):
     change over the action / energy_scale_units ('change'), the battery level / capacity at the
     action's end ('level'), or that level times the action's duration in seconds ('level_duration')."""
 
-    @model_serializer(mode="wrap")
-    def _without_defaults(self, handler) -> dict:
-        # the defaults are not serialised, so the stored config (and its hash) of existing runs holds
-        data = handler(self)
-        return {k: v for k, v in data.items()
-                if not ((k == "action_duration" and v == "ticks_run") or (k == "signal" and v == "change"))}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {**RewardConfig.LEFT_OUT, "signal": "change"}
 
 
 
@@ -271,12 +258,7 @@ class FitnessAConfig(Section):
     ('lived_ticks'), or over the whole lifetime, the ticks after the death reading 0 ('lifetime_ticks').
     A survivor's mean (eq. 2.1) is the same either way."""
 
-    @model_serializer(mode="wrap")
-    def _without_default_energy(self, handler) -> dict:
-        # the default is not serialised (and the empty section not at all), so the stored config
-        # (and its hash) of existing runs holds
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "energy_over" and v == "lived_ticks")}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"energy_over": "lived_ticks"}
 
 
 class ScenarioAConfig(ScenarioBase):
@@ -288,6 +270,8 @@ class ScenarioAConfig(ScenarioBase):
     start: StartConfig
     reward: RewardAConfig
     fitness: FitnessAConfig = FitnessAConfig()
+
+    LEFT_OUT: ClassVar[dict[str, Any]] = {**ScenarioBase.LEFT_OUT, "fitness": {}}  # fitness at every default
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioAConfig:
@@ -341,12 +325,7 @@ class EnvironmentB(Section):
     wrong_units: number(-MAX_UNITS, MAX_UNITS) | None = None
     """Battery change of capturing another colour here, units (default: captures.wrong_units)."""
 
-    @model_serializer(mode="wrap")
-    def _without_unset_amounts(self, handler) -> dict:
-        # an environment that keeps the global amounts serialises as before they existed, so the
-        # stored config (and its hash) of a scenario that does not use them is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k in ("correct_units", "wrong_units") and v is None)}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"correct_units": None, "wrong_units": None}  # the global amounts
 
 
 class CaptureRewardsB(Section):
@@ -405,11 +384,7 @@ class FitnessBConfig(Section):
     ('captures', a ratio in [-1, 1]) or the most correct captures the schedule allows
     ('max_captures': per phase, the rewarded ColorBots x the phase's ticks / reactivation_ticks)."""
 
-    @model_serializer(mode="wrap")
-    def _without_default_score(self, handler) -> dict:
-        # the default is not serialised, so the stored config (and its hash) of existing runs holds
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "score_over" and v == "captures")}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"score_over": "captures"}
 
 
 class ScenarioBConfig(ScenarioBase):

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StringConstraints, model_serializer,
                       model_validator)
@@ -44,6 +44,15 @@ class Section(BaseModel):
     # strict: no bool or string for a number, no float for an integer, in any field (also one without
     # a `number` range); no NaN or infinity in any float field
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    LEFT_OUT: ClassVar[dict[str, Any]] = {}
+    """Keys serialised only when they differ from the value given here: a key added after runs were
+    stored leaves their stored config (and its hash) as it was while it keeps that value."""
+
+    @model_serializer(mode="wrap")
+    def _without_left_out(self, handler) -> dict:
+        data = handler(self)
+        return {k: v for k, v in data.items() if not (k in self.LEFT_OUT and v == self.LEFT_OUT[k])}
 
 
 def _check_phase_ticks(value):
@@ -212,11 +221,7 @@ class FaultConfig(Section):
     def on(self) -> bool:
         return self.speed_loss_fraction > 0
 
-    @model_serializer(mode="wrap")
-    def _without_unset_envs(self, handler) -> dict:
-        # unset, it serialises as before it existed: a stored config (and its hash) is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "envs" and v is None)}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"envs": None}
 
 
 class WanderConfig(Section):
@@ -257,11 +262,7 @@ class DiscObstacle(Section):
     def moving(self) -> bool:
         return self.speed_cm_s > 0
 
-    @model_serializer(mode="wrap")
-    def _without_unset_motion(self, handler) -> dict:
-        # a static disc serialises as before discs could move: a stored config (and its hash) is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k in ("speed_cm_s", "turn_deg_s") and v == 0)}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"speed_cm_s": 0, "turn_deg_s": 0}  # a static disc
 
 
 class WallObstacle(Section):
@@ -323,11 +324,7 @@ class ObstaclesConfig(Section):
         """Whether a disc moves."""
         return any(d.moving for d in self.discs)
 
-    @model_serializer(mode="wrap")
-    def _without_unset_maze(self, handler) -> dict:
-        # unset, it serialises as before it existed: a stored config (and its hash) is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "maze" and v is None)}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"maze": None}
 
 
 MAX_ROBOTS = 8
@@ -361,13 +358,7 @@ class OptionalFeatures(Section):
     obstacles: ObstaclesConfig | None = None
     robots: RobotsConfig | None = None
 
-    @model_serializer(mode="wrap")
-    def _without_absent_options(self, handler) -> dict:
-        # a scenario without an optional section serialises as before the options existed, and so
-        # does Scenario A's fitness section when every key of it is at its default: the stored
-        # config (and its hash) of every existing scenario is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not ((k in OPTION_SECTIONS and v is None) or (k == "fitness" and v == {}))}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {name: None for name in OPTION_SECTIONS}  # an absent option
 
 
 MAX_PLACEMENT_ATTEMPTS = 100_000
@@ -406,8 +397,4 @@ class Targets(Section):
     """When set, each seed draws every target's position afresh (each keeps its environments or its
     colour) instead of jittering `layout`; unset: the layout, jittered."""
 
-    @model_serializer(mode="wrap")
-    def _without_unset(self, handler) -> dict:
-        # unset, it serialises as before it existed: a stored config (and its hash) is unchanged
-        data = handler(self)
-        return {k: v for k, v in data.items() if not (k == "random_positions" and v is None)}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"random_positions": None}
