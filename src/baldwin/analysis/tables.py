@@ -246,19 +246,26 @@ def has_tick_counts(d: RunData) -> bool:
     return all(f"TICKS_{action}" in d.count_names for action in d.actions)
 
 
+def mean_ticks(d: RunData) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Per action, the last elites' mean ticks in it per phase (an action's ticks count in the phase
+    it started in), and the mean ticks spent acting per phase."""
+    last = d.tests["last"]
+    ticks = {a: d.column(last.counts, f"TICKS_{a}").mean(axis=0) for a in d.actions}
+    return ticks, sum(ticks.values())
+
+
 def behaviour_ticks(d: RunData) -> Table:
     """Decisions and ticks per phase and action; an action's ticks count in the phase it started in."""
     last = d.tests["last"]
-    ticks = np.stack([d.column(last.counts, f"TICKS_{a}").mean(axis=0) for a in d.actions])  # (actions, phases)
-    acted = ticks.sum(axis=0)
+    ticks, acted = mean_ticks(d)
     t = Table(f"{d.scenario}_behaviour_ticks", f"Scenario {d.scenario.upper()}: decisions and time per action and phase",
               "For each phase of the last-generation elites' test lifetimes, the mean number of decisions for each "
               "action, the mean ticks spent in it, and its share of the ticks spent acting in that phase.",
               ["phase", "environment", "action", "mean decisions", "mean ticks", "tick share"])
     for p, env in enumerate(d.phases):
-        for a, action in enumerate(d.actions):
-            share = ticks[a, p] / acted[p] if acted[p] else float("nan")
-            t.rows.append([p + 1, env, action, d.column(last.counts, action)[:, p].mean(), ticks[a, p], share])
+        for action in d.actions:
+            share = ticks[action][p] / acted[p] if acted[p] else float("nan")
+            t.rows.append([p + 1, env, action, d.column(last.counts, action)[:, p].mean(), ticks[action][p], share])
     return t
 
 
@@ -277,16 +284,15 @@ def behaviour_thesis(d: RunData) -> Table:
               "action and their share of the phase's acting ticks (the thesis gives no ticks).",
               ["phase", "environment", "action", "thesis mean", "thesis median", "thesis max", "mean", "median",
                "max", "median ratio", "within factor", "mean ticks", "tick share"])
-    ticks = {a: d.column(last.counts, f"TICKS_{a}").mean(axis=0) for a in d.actions} if has_tick_counts(d) else None
+    ticks, acted = mean_ticks(d) if has_tick_counts(d) else (None, None)
     for p, env in enumerate(d.phases):
-        acted = sum(ticks[a][p] for a in d.actions) if ticks else 0.0
         for action in thesis.ACTIONS_A:
             mean, _, median, top = thesis.BEHAVIOUR_A[p + 1][action]
             got = d.column(last.counts, action)[:, p].astype(float)
             ours = float(np.median(got))
             row = [p + 1, env, action, mean, median, top, got.mean(), ours, got.max(), ours / median,
                    "yes" if thesis.behaviour_agrees(p + 1, action, ours) else "no"]
-            row += [ticks[action][p], ticks[action][p] / acted if acted else float("nan")] if ticks else ["", ""]
+            row += [ticks[action][p], ticks[action][p] / acted[p] if acted[p] else float("nan")] if ticks else ["", ""]
             t.rows.append(row)
     return t
 
