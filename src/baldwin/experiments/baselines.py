@@ -24,7 +24,7 @@ from baldwin.sim.registry import world
 from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, run_population, seed_keys
 
 DESIGN_MARGIN_B = 0.5
-"""Fitness by which capture-rewarded must beat capture-any (issue 10, point 3)."""
+"""Fitness by which capture-rewarded must beat capture-any: the task design of 2.1.2 ([design])."""
 
 
 def strategies(cfg: ScenarioConfig) -> tuple[str, ...]:

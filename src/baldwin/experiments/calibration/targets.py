@@ -5,7 +5,7 @@ A target is a statistic over the population of one generation (maximum, mean and
 success rate in per cent), averaged over the GA trials, in generation 1 or in the campaign's last
 generation (the thesis's generation 50). Its distance term is ((got - aim) / tolerance)^2, with
 aim and tolerance the centre and half-width of the agreement band of `baldwin.config.thesis` (the one
-record of the thesis's numbers): the thesis value ± the issue's tolerance, except Scenario B's
+record of the thesis's numbers): the thesis value ± the project's agreement tolerance, except Scenario B's
 generation-1 success, 0.7 % in the thesis but accepted anywhere in [0.2 %, 2 %] (aim 1.1 ± 0.9).
 
 A behaviour target is the median, over the last-generation elites' lifetimes on the behaviour seeds,
@@ -73,7 +73,7 @@ class Target:
 
 
 MIN_FITNESS_SCALE = 0.10
-"""Tolerance of a statistic baldwin.config.thesis gives no band for (min fitness): the issue's ±0.10,
+"""Tolerance of a statistic baldwin.config.thesis gives no band for (min fitness): the project's ±0.10,
 used as the distance's scale (`stated` false)."""
 
 
