@@ -43,6 +43,7 @@ nav:
       - Run on a Ray cluster: ray.md
       - Resume and inspect a run directory: howto/runs.md
       - Calibrate the open constants: calibration.md
+      - Run evolved learners in ARGoS3: argos.md
       - Write a task, or a new world kind: scenarios.md
   - Reference:
       - Command line: reference/cli.md

@@ -38,24 +38,36 @@ def cli_reference() -> str:
     from baldwin.cli.app import app
 
     group = typer.main.get_command(app)
-    parts = []
     with Context(group, info_name="baldwin") as ctx:
-        for name in group.list_commands(ctx):
-            command = group.get_command(ctx, name)
-            usage = " ".join(command.collect_usage_pieces(ctx))
-            parts += [f"### `baldwin {name}`", "", _cell(command.help or ""), "",
-                      f"```text\nbaldwin {name} {usage}\n```", "",
-                      "| argument / option | takes | default | what it is |", "|---|---|---|---|"]
-            for param in command.params:
-                if param.name == "help":
-                    continue
-                option = param.param_type_name == "option"
-                flags = ", ".join(f"`{o}`" for o in param.opts) if option else f"`{param.name.upper()}`"
-                takes = "flag" if getattr(param, "is_flag", False) else _annotation(param.type_descriptor.annotation)
-                default = "" if param.required or param.default in (None, False) else f"`{param.default}`"
-                parts.append(f"| {flags} | {takes} | {default} | {_cell(getattr(param, 'help', '') or '')} |")
-            parts.append("")
-    return "\n".join(parts)
+        return "\n".join(_commands(group, ctx, "baldwin"))
+
+
+def _commands(group, ctx, prefix: str) -> list[str]:
+    """One section per command, descending into command groups (`baldwin study generalisation`)."""
+    parts = []
+    for name in group.list_commands(ctx):
+        command, path = group.get_command(ctx, name), f"{prefix} {name}"
+        if hasattr(command, "list_commands"):  # a group: its help, then each of its commands
+            parts += [f"### `{path}`", "", _cell(command.help or ""), ""]
+            with Context(command, info_name=name, parent=ctx) as sub:
+                parts += _commands(command, sub, path)
+            continue
+        usage = " ".join(command.collect_usage_pieces(ctx))
+        parts += [f"### `{path}`", "", _cell(command.help or ""), "",
+                  f"```text\n{path} {usage}\n```", "",
+                  "| argument / option | takes | default | what it is |", "|---|---|---|---|"]
+        for param in command.params:
+            if param.name == "help":
+                continue
+            option = param.param_type_name == "option"
+            flags = ", ".join(f"`{o}`" for o in param.opts + getattr(param, "secondary_opts", [])) if option \
+                else f"`{param.name.upper()}`"
+            takes = "flag" if getattr(param, "is_flag", False) else _annotation(param.type_descriptor.annotation)
+            hidden = param.required or param.default is None or param.default is False
+            default = "" if hidden else f"`{param.default}`"
+            parts.append(f"| {flags} | {takes} | {default} | {_cell(getattr(param, 'help', '') or '')} |")
+        parts.append("")
+    return parts
 
 
 def _docstrings(model: type) -> dict[str, str]:

@@ -28,6 +28,7 @@ LAYERS = [
     {"simulate"},  # lifetimes: populations through the kernels, single lifetimes traced
     {"evolve"},  # the GA and the campaign loop
     {"experiments", "protocol", "baselines"},  # test protocol, baselines, learnability, studies, calibration
+    {"argos"},  # the learners inside ARGoS3: experiments written, lifetimes run, both simulators compared
     {"analysis", "replay"},  # outputs: tables, figures, the report, replays
     {"envs"},  # the Gymnasium interface, with PPO and policy evaluation
     {"cli", "__main__"},  # the command line
@@ -142,7 +143,7 @@ def test_backends_import_nothing_of_the_pipeline():
 
 @pytest.mark.parametrize("line, expect", [
     ("from baldwin.simulate import run_population\n", "learn.learner (layer 4) imports simulate (layer 7)"),
-    ("from baldwin import cli\n", "learn.learner (layer 4) imports cli (layer 12)"),
+    ("from baldwin import cli\n", "learn.learner (layer 4) imports cli (layer 13)"),
     ("from ..evolve import campaign\n", "learn.learner (layer 4) imports evolve.campaign (layer 8)"),
 ])
 def test_an_upward_import_is_found(tmp_path, line, expect):

@@ -8,7 +8,11 @@ embedded (PNG, base64) and beside it in `figures/`, and every table as HTML and 
 from __future__ import annotations
 
 import base64
+import csv
 import html
+import io
+import json
+import math
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -18,7 +22,7 @@ from baldwin.analysis import figures as fig_module
 from baldwin.analysis import tables as table_module
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
-from baldwin.store.files import make_directory, write_atomically
+from baldwin.store.files import make_directory, read_bounded, write_atomically
 from baldwin.store import STORE_NAME
 from baldwin.experiments.study import is_study
 
@@ -68,6 +72,39 @@ def _present(tables: dict, figures: dict, key: str, missing: str) -> list[str]:
     return [_table_html(tables[key])] + ([_figure_html(figures[key])] if key in figures else [])
 
 
+COMPARISON_BYTES = 1 << 20
+"""Largest ARGoS3 comparison file the report reads."""
+
+
+def argos_tables(directory: Path, scenario: str, tables: Path) -> list[table_module.Table]:
+    """The run's comparisons with ARGoS3 (`baldwin argos compare` writes RUN/argos/compare_<cohort>.*),
+    each written to `tables` too; none where the run has not been compared."""
+    from baldwin.experiments.protocol import COHORTS
+
+    found = []
+    for cohort in COHORTS:
+        summary, table = directory / "argos" / f"compare_{cohort}.json", directory / "argos" / f"compare_{cohort}.csv"
+        if not (summary.is_file() and table.is_file()):
+            continue
+        try:
+            outcome = json.loads(read_bounded(summary, COMPARISON_BYTES, "an ARGoS3 comparison").decode())
+            rows = [[r[0], *(float(v) for v in r[1:])] for r in list(csv.reader(io.StringIO(read_bounded(table, COMPARISON_BYTES, "an ARGoS3 comparison").decode())))[1:]]
+            p_mwu, p_w, n = float(outcome["fitness_mannwhitney_p"]), float(outcome["fitness_wilcoxon_p"]), len(outcome["seeds"])
+        except (ValueError, KeyError, TypeError, IndexError, UnicodeDecodeError):
+            raise BaldwinError(f"{summary.parent}: an unreadable ARGoS3 comparison; rerun `baldwin argos compare {directory}`") from None
+        if not all(math.isfinite(v) for row in rows for v in row[1:]) or not (0 <= p_mwu <= 1 and 0 <= p_w <= 1):
+            raise BaldwinError(f"{table}: a value that is not a finite number; rerun `baldwin argos compare {directory}`")
+        found.append(table_module.Table(
+            f"{scenario}_argos_{cohort}", f"Scenario {scenario.upper()} in ARGoS3: the {cohort} elites",
+            f"Every {cohort} elite on {n} seeds in this project's kernels and in ARGoS3, the thesis's simulator "
+            f"(range-and-bearing occlusions {'on' if outcome.get('occlusions') else 'off'}; docs/argos.md); fitness "
+            f"Mann-Whitney p = {p_mwu:.3g}, paired Wilcoxon p = {p_w:.3g}; {outcome.get('identical_lifetimes')} "
+            "lifetimes take identical decisions in both.",
+            ["metric", "baldwin", "ARGoS3", "ARGoS3 - baldwin"], rows))
+        found[-1].write_csv(tables)
+    return found
+
+
 def _ready_run(directory: Path):
     """The run, reopened read-only, if it is evolved and tested."""
     run = load_run(directory)
@@ -109,6 +146,7 @@ def _scenario_section(run, out: Path) -> str:
         _table_html(tables["behaviour"]), _figure_html(figures["behaviour"]),
         *_present(tables, figures, "behaviour_ticks", table_module.NO_TICKS),
         *([_table_html(tables["behaviour_thesis"])] if "behaviour_thesis" in tables else []),
+        *(_table_html(t) for t in argos_tables(directory, data.scenario, out / "tables")),
     ]
     if "colour_captures" in tables:
         parts += [_table_html(tables["colour_captures"]), _figure_html(figures["colour_captures"])]

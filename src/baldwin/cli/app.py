@@ -403,6 +403,91 @@ def _fail(message: str) -> None:
     sys.exit(2)
 
 
+argos_app = typer.Typer(cls=Group, no_args_is_help=True,
+                        help="The learners inside ARGoS3, the thesis's simulator (needs an ARGoS3 install; docs/argos.md).")
+app.add_typer(argos_app, name="argos")
+ArgosOpt = typer.Option(None, "--argos", help="ARGoS3 install prefix (default: ARGOS3_PREFIX, else the argos3 on PATH).")
+OcclusionsOpt = typer.Option(None, "--occlusions/--no-occlusions", show_default=False,
+                             help="Whether bodies block range-and-bearing messages in ARGoS3 (default: in B, not in A; docs/argos.md).")
+
+
+@argos_app.command("run", cls=Command)
+def argos_run(
+    source: Path = typer.Argument(..., help="A genome (.json) or an evolved run directory (its elite)."),
+    scenario: Optional[str] = typer.Option(None, "--scenario", help="Scenario: a, b or a TOML file (default: the genome's or the run's)."),
+    seed: SimulationSeedOpt = 1000,
+    trial: TrialOpt = 1,
+    cohort: CohortOpt = "last",
+    argos: Optional[Path] = ArgosOpt,
+    occlusions: Optional[bool] = OcclusionsOpt,
+    as_json: JsonOpt = False,
+):
+    """Run one lifetime in ARGoS3 and report it as `baldwin simulate` does."""
+    from baldwin.argos.experiment import check_supported
+    from baldwin.argos.install import build
+    from baldwin.argos.lifetime import as_population, raw_lifetime
+    from baldwin.config import load_scenario
+    from baldwin.replay.source import chosen_source_genome
+    from baldwin.simulate import check_seed
+
+    check_seed(seed, "--seed")
+    cfg, genome = chosen_source_genome(source, trial, cohort)
+    if scenario is not None:
+        chosen = load_scenario(scenario)
+        if chosen.scenario != cfg.scenario:
+            raise BaldwinError(f"--scenario {scenario} is Scenario {chosen.scenario.upper()}, but {source} holds a "
+                               f"Scenario {cfg.scenario.upper()} genome")
+        cfg = chosen
+    check_supported(cfg)
+    result = as_population(cfg, [raw_lifetime(build(argos), cfg, genome, seed, occlusions)]).lifetime(0)
+    summary = {"scenario": cfg.scenario, "seed": seed, "genome": str(source), "simulator": "argos3", **result}
+    if as_json:
+        print(json.dumps(summary, allow_nan=False))
+        return
+    verdict = "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
+    screen.print(f"ARGoS3, Scenario {cfg.scenario}, seed {seed}: {verdict} after {result['ticks']:,} ticks; "
+                 f"fitness {result['fitness']:.4f}, mean energy {result['mean_energy']:.3f} of capacity")
+
+
+@argos_app.command("compare", cls=Command)
+def argos_compare(
+    run: RunArg,
+    cohort: CohortOpt = "last",
+    seeds: str = typer.Option(TEST_SEEDS, "--seeds", help="Simulation seeds: a range or a list."),
+    argos: Optional[Path] = ArgosOpt,
+    occlusions: Optional[bool] = OcclusionsOpt,
+    workers: Optional[int] = typer.Option(None, "--workers", min=1, help="ARGoS3 processes at once (default: all cores)."),
+    quiet: QuietOpt = False,
+    as_json: JsonOpt = False,
+):
+    """Every elite of the cohort on every seed in both simulators: the table side by side, the fitness tests, the first divergence."""
+    from baldwin.argos.compare import compare
+    from baldwin.argos.install import build
+    from baldwin.experiments.protocol import parse_seeds
+
+    seed_list = parse_seeds(seeds)
+    built = build(argos)
+
+    def progress(done: int, total: int) -> None:
+        if not quiet and (done == total or done % max(1, total // 20) == 0):
+            _note(f"ARGoS3 lifetimes: {done}/{total}")
+
+    outcome = compare(run, cohort, seed_list, built, occlusions, workers, progress)
+    _note(f"tables: {outcome['table']}, {Path(outcome['table']).with_suffix('.md')}")
+    if as_json:
+        print(json.dumps(outcome))
+        return
+    table = Table("", "baldwin", "ARGoS3", title=f"Scenario {outcome['scenario']}: {outcome['cohort']} elites on "
+                                                 f"{len(seed_list)} seeds in both simulators")
+    for key in ("survival", "fitness", "mean_energy"):
+        table.add_row(key.replace("_", " "), f"{outcome['baldwin'][key]:.3f}", f"{outcome['argos'][key]:.3f}")
+    screen.print(table)
+    median = outcome["first_divergence_tick_median"]
+    screen.print(f"fitness: Mann-Whitney p {outcome['fitness_mannwhitney_p']:.3g}, paired Wilcoxon p "
+                 f"{outcome['fitness_wilcoxon_p']:.3g}; first divergence at tick "
+                 f"{'(none)' if median is None else f'{median:.0f}'} (median), {outcome['identical_lifetimes']} lifetimes identical")
+
+
 def main(args: Optional[list[str]] = None) -> None:
     """Entry point: user errors, OS faults and store faults print one line on stderr and exit with
     code 2, without a traceback."""

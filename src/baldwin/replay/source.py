@@ -49,7 +49,7 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
     """A trace from a .npz trace, a genome .json, a scenario id or TOML (a random genome), or a run
     directory's elite of the `cohort` (first or last) generation in `trial` (from 1)."""
     from baldwin.config import load_scenario
-    from baldwin.config.genome import LAYOUTS, load_genome
+    from baldwin.config.genome import LAYOUTS
     from baldwin.simulate.trace import record
 
     text = str(source)
@@ -57,12 +57,21 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
         source, text = Path(text + ".npz"), text + ".npz"
     if text.endswith(".npz") or (source.is_file() and source.suffix not in (".json", ".toml")):
         return Trace.load(source)
-    if text.endswith(".json"):
-        scenario_id, genome = load_genome(source)
-        return record(load_scenario(scenario_id), genome, seed)
     if text in ("a", "b") or text.endswith(".toml"):
         cfg = load_scenario(text)
         return record(cfg, chosen_genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
+    return record(*chosen_source_genome(source, trial, cohort), seed)
+
+
+def chosen_source_genome(source: Path, trial: int, cohort: str):
+    """(scenario config, genome) of a genome JSON file, or of a run directory's elite of the `cohort`
+    (first or last) generation in `trial` (from 1)."""
+    from baldwin.config import load_scenario
+    from baldwin.config.genome import load_genome
+
+    if str(source).endswith(".json"):
+        scenario_id, genome = load_genome(source)
+        return load_scenario(scenario_id), genome
     from baldwin.evolve.campaign import load_run
     from baldwin.experiments.protocol import COHORTS, elite
 
@@ -72,4 +81,4 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
         if cohort not in COHORTS:
             raise BaldwinError(f"--cohort must be first or last, got {cohort!r}")
         _, genome = elite(run, trial - 1, cohort)
-    return record(run.scenario, genome, seed)
+    return run.scenario, genome
