@@ -93,6 +93,25 @@ def test_comparison_statistics_are_scipy_on_the_test_lifetimes(runs):
     assert fitness_row[9] == stats.mannwhitneyu(last, first, alternative="two-sided").pvalue
 
 
+@pytest.mark.parametrize("scenario", ["a", "b"])
+def test_trial_level_table_pairs_the_elites_of_each_trial(runs, scenario):
+    data = tables.load(load_run(runs / scenario))
+    table = tables.test_trial_level(data)
+    assert table.key == f"{scenario}_test_trial_level" and table.columns == tables.TRIAL_COLUMNS
+    rows = {row[0]: dict(zip(table.columns, row)) for row in table.rows}
+    assert list(rows) == ["success", "fitness"]
+    for metric, row in rows.items():
+        assert row["difference"] == row["last"] - row["first"]
+        assert row["ci95_low"] <= row["difference"] <= row["ci95_high"]
+        assert 0 <= row["paired_wilcoxon_p"] <= 1 and row["n_trials"] == 2
+        first, last = (tables.per_elite_means(data, cohort, metric) for cohort in ("first", "last"))
+        assert row["first"] == first.mean() and row["last"] == last.mean()
+        assert first.tolist() != last.tolist() or row["paired_wilcoxon_p"] == 1.0
+    success = [r for r in tables.test_per_trial(data).rows if r[1] == "last"]
+    assert tables.per_elite_means(data, "last", "success").tolist() == [r[4] for r in success]
+    assert tables.test_trial_level(data).rows == table.rows, "the bootstrap draws the same resamples every time"
+
+
 def test_evolution_table_matches_generations_csv(runs):
     data = tables.load(load_run(runs / "b"))
     table = tables.evolution_overall(data)
@@ -108,9 +127,13 @@ def test_report_has_every_table_and_figure(runs):
     page = (runs / "report" / "index.html").read_text()
     assert len(re.findall(r"<img ", page)) == 8 + 9  # with the baselines figure
     for needle in ("Scenario A", "Scenario B", "Mann–Whitney", "t-test p", "Tables 4.1 / 4.3", "Figures 4.17-4.19",
-                   "median ratio"):  # the column of Table 4.11 beside ours
+                   "median ratio",  # the column of Table 4.11 beside ours
+                   "as the thesis computed them (lifetimes as independent samples)", "The trial is the unit"):
         assert needle in page
-    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 13 + 12  # A's with Table 4.11 beside it
+    trial_level = list(csv.DictReader((runs / "report" / "tables" / "b_test_trial_level.csv").open()))
+    assert [r["metric"] for r in trial_level] == ["success", "fitness"] and list(trial_level[0]) == tables.TRIAL_COLUMNS
+    assert all(float(r["difference"]) == float(r["last"]) - float(r["first"]) for r in trial_level)
+    assert len(list((runs / "report" / "tables").glob("*.csv"))) == 14 + 13  # A's with Table 4.11 beside it
     assert len(list((runs / "report" / "figures").glob("*.png"))) == 17  # with the baselines figures
 
 

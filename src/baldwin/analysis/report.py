@@ -139,7 +139,8 @@ def _scenario_section(run, out: Path) -> str:
         _table_html(tables["parameters"]), _table_html(tables["elites"]),
         "<p>Test protocol (4.2.1): the first- and last-generation elites of every trial on seeds never used in "
         "training.</p>",
-        _table_html(tables["test_comparison"]), _figure_html(figures["first_vs_last"]),
+        _table_html(tables["test_comparison"]), _table_html(tables["test_trial_level"]),
+        _figure_html(figures["first_vs_last"]),
         _table_html(tables["test_trials"]), _figure_html(figures["test_fitness_per_elite"]),
         _figure_html(figures["test_success_per_elite"]),
         "<p>Behaviour: what the evolved learners do in each environment phase.</p>",

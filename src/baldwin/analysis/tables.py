@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from baldwin.analysis.trials import RESAMPLES, Paired, paired
 from baldwin.evolve.campaign import Run
 from baldwin.evolve.ga import ranking
 from baldwin.config import thesis
@@ -55,6 +56,15 @@ class Table:
         head = "".join(f"<th>{html.escape(c)}</th>" for c in self.columns)
         body = "".join("<tr>" + "".join(f"<td>{html.escape(_shown(v))}</td>" for v in row) + "</tr>" for row in self.rows)
         return f'<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+    def to_markdown(self) -> str:
+        return markdown_table(self.columns, self.rows)
+
+
+def markdown_table(head: list[str], rows: list[list]) -> str:
+    """A Markdown table, numbers shown as in the HTML report."""
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    return "\n".join(lines + ["| " + " | ".join(_shown(v) for v in row) + " |" for row in rows])
 
 
 def _csv(value) -> str:
@@ -199,7 +209,8 @@ def test_per_trial(d: RunData) -> Table:
 
 def test_comparison(d: RunData) -> Table:
     first, last = d.tests["first"], d.tests["last"]
-    t = Table(f"{d.scenario}_test_comparison", f"Scenario {d.scenario.upper()}: first- vs last-generation elites on unseen seeds",
+    t = Table(f"{d.scenario}_test_comparison", f"Scenario {d.scenario.upper()}: first- vs last-generation elites on unseen "
+              "seeds, as the thesis computed them (lifetimes as independent samples)",
               "Over all test lifetimes: success rate and mean fitness (± std) of the first- and the last-generation "
               "elites, the relative change, Student's independent t-test and the Mann–Whitney U (Wilcoxon rank-sum) "
               "test with statistics and p-values.",
@@ -208,6 +219,34 @@ def test_comparison(d: RunData) -> Table:
     for label, a, b in (("success rate", first.survived, last.survived), ("fitness", first.fitness, last.fitness)):
         change = 100.0 * (b.mean() - a.mean()) / abs(a.mean()) if a.mean() != 0 else float("nan")
         t.rows.append([label, a.mean(), a.std(ddof=1), b.mean(), b.std(ddof=1), change, *two_tests(a, b)])
+    return t
+
+
+TRIAL_MEASURES = ("success", "fitness")
+TRIAL_COLUMNS = ["metric", "first", "last", "difference", "ci95_low", "ci95_high", "paired_wilcoxon_p", "n_trials"]
+
+
+def per_elite_means(d: RunData, cohort: str, measure: str) -> np.ndarray:
+    """Per trial, the cohort's elite over its test seeds: its success rate ('success') or its mean fitness."""
+    values = d.tests[cohort].survived if measure == "success" else d.tests[cohort].fitness
+    of_trial = d.test_trials[cohort]
+    return np.array([values[of_trial == t].mean() for t in range(d.run.campaign.trials)], dtype=float)
+
+
+def trial_level(d: RunData) -> dict[str, Paired]:
+    """Per measure, the last elites against the first with the trial as the unit."""
+    return {m: paired(per_elite_means(d, "first", m), per_elite_means(d, "last", m), m) for m in TRIAL_MEASURES}
+
+
+def test_trial_level(d: RunData) -> Table:
+    t = Table(f"{d.scenario}_test_trial_level", f"Scenario {d.scenario.upper()}: first- vs last-generation elites, "
+              "the trial as the unit",
+              "The trial is the unit (lifetimes cluster by elite and a trial's first and last elites are paired): per "
+              "trial, each elite's success rate and mean fitness over the test seeds; their means over the trials, "
+              f"the paired difference last − first with a 95 % cluster-bootstrap interval ({RESAMPLES:,} "
+              "resamples of trials) and the two-sided paired Wilcoxon signed-rank p.", TRIAL_COLUMNS)
+    for measure, r in trial_level(d).items():
+        t.rows.append([measure, r.first, r.last, r.difference, r.ci_low, r.ci_high, r.wilcoxon_p, r.n])
     return t
 
 
@@ -312,7 +351,7 @@ def colour_captures(d: RunData) -> Table:
 
 def all_tables(d: RunData) -> list[Table]:
     tables = [evolution_overall(d), evolution_per_trial(d), parameter_evolution(d), elites_table(d),
-              test_per_trial(d), test_comparison(d), behaviour(d)]
+              test_per_trial(d), test_comparison(d), test_trial_level(d), behaviour(d)]
     if has_tick_counts(d):
         tables.append(behaviour_ticks(d))
     if has_thesis_behaviour(d):
