@@ -13,6 +13,7 @@ import sys
 import numpy as np
 import pytest
 
+from baldwin.analysis.trials import holm
 from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig, policy_seeds, training_seeds
@@ -102,8 +103,19 @@ def test_tiny_study_runs_resumes_and_reports(tmp_path):
     for r in rows:
         assert 0 <= float(r["success t-test p"]) <= 1 or r["success t-test p"] == "nan"
         assert r["last elites under 20 % success"].endswith("of 2")
+        for m in ("success", "fitness"):
+            low, difference, high = (float(r[f"{m} trial {part}"]) for part in ("CI low", "difference", "CI high"))
+            assert low <= difference <= high and 0 <= float(r[f"{m} Wilcoxon p"]) <= 1
+            assert difference == pytest.approx(float(r[f"test {m} last"]) - float(r[f"test {m} first"]), abs=1e-12)
+            against = [float(r[f"last {m} vs fixed{part}"]) for part in ("", " CI low", " CI high")]
+            assert all(map(math.isnan, against)) if r["regime"] == "fixed" else against[1] <= against[0] <= against[2]
+    for column in ("success Wilcoxon p", "fitness t-test p"):
+        assert [float(r[column.removesuffix(" p") + " Holm p"]) for r in rows] == pytest.approx(
+            holm([float(r[column]) for r in rows]).tolist(), nan_ok=True)
+        assert all(float(r[column.removesuffix(" p") + " Holm p"]) >= float(r[column]) for r in rows if r[column] != "nan")
     text = (out / "b_generalisation.md").read_text()
     assert "At equal numbers of simulated lifetimes" in text and "Not finished yet: jitter-per-generation" in text
+    assert "With the trial as the unit" in text and "last succ − fixed [95 % CI]" in text
     assert (out / "b_generalisation.png").read_bytes()[:4] == b"\x89PNG"
     stored = (out / "random-fixed" / "store.sqlite").read_bytes()
     again = baldwin("study", "generalisation", "--scenario", "b", "--out", str(out), "--scale", "tiny",
