@@ -72,8 +72,8 @@ def compared_at(cell: Cell) -> str:
     return "equal generations" if cell.regime.generation_share == 1 else "equal lifetimes"
 
 
-def _ready(directory: Path) -> Run | None:
-    """The cell's run if it is evolved and tested, else None (not run yet, or stopped)."""
+def finished_run(directory: Path) -> Run | None:
+    """The run in `directory` if it is evolved and tested, else None (not run yet, or stopped)."""
     if not directory.is_dir():
         return None
     run = load_run(directory)
@@ -137,7 +137,7 @@ def study_table(directory: Path) -> tuple[Study, Table, list[str]]:
                   "resampling each regime's trials).", COLUMNS)
     missing, done = [], []
     for cell in cells():
-        run = _ready(directory / cell.name)
+        run = finished_run(directory / cell.name)
         if run is None:
             missing.append(cell.name)
             continue

@@ -7,7 +7,7 @@ import functools
 import json
 import sys
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 import typer
 from rich.console import Console
@@ -27,8 +27,10 @@ from baldwin.experiments.protocol import TEST_SEEDS
 from baldwin.experiments.study import REGIME_NAMES, STUDY_SCALES
 
 try:  # typer vendors click from 0.2x on; older releases use click itself
+    from typer._click.core import ParameterSource
     from typer._click.exceptions import ClickException, NoArgsIsHelpError
 except ImportError:  # pragma: no cover
+    from click.core import ParameterSource
     from click.exceptions import ClickException, NoArgsIsHelpError
 
 
@@ -257,13 +259,75 @@ def _holding(lock):
         lock.release()
 
 
+CampaignSeedsOpt = typer.Option(
+    None, "--campaign-seeds", help="Instead of --seed, several campaign seeds: a range (0-2) or a list (0,1,4). Each "
+    "seed's run goes to OUT/seed-N (each resumable), then the headline numbers over the seeds to "
+    "OUT/campaign_seeds.csv and .md. One seed is --seed's layout.")
+
+
+def _campaign_seeds(ctx: typer.Context, seed: int, text: str | None) -> list[int]:
+    """--seed's one seed, or the seeds of --campaign-seeds (not both)."""
+    if text is None:
+        return [seed]
+    if ctx.get_parameter_source("seed") is not ParameterSource.DEFAULT:
+        raise BaldwinError("--campaign-seeds and --seed exclude each other: give one of them")
+    from baldwin.experiments.campaign_seeds import parse_campaign_seeds
+
+    return parse_campaign_seeds(text)
+
+
+def _check_out(out: Path, seeds: list[int]) -> None:
+    """Refuse an --out that cannot take the seeds' runs, before any backend starts or anything is written."""
+    from baldwin.experiments.campaign_seeds import check_holder
+
+    if len(seeds) > 1:
+        check_holder(out)
+    elif out.exists() and not out.is_dir():
+        raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
+
+
+def _over_seeds(out: Path, seeds: list[int], command: str, run_one: Callable[[Path, int], list[Path]]) -> list[Path]:
+    """`run_one(OUT/seed-N, N)` for every campaign seed, then the summary over them in OUT."""
+    from baldwin.analysis.seed_summary import write_summary
+    from baldwin.experiments.campaign_seeds import seed_directory
+    from baldwin.store.files import make_directory
+    from baldwin.store.lock import RunLock
+
+    with _holding(RunLock(make_directory(out), command)):
+        for seed in seeds:
+            written = run_one(seed_directory(out, seed), seed)
+            _note(f"campaign seed {seed}: {', '.join(map(str, written))}")
+        return write_summary(out, {seed: seed_directory(out, seed) for seed in seeds})
+
+
+def _reproduce_into(out: Path, chosen, names, seed: int, runner, quiet: bool) -> list[Path]:
+    """Evolve, test and report every chosen scenario with campaign seed `seed` in `out`; [the report]."""
+    from baldwin.analysis.report import write_report
+    from baldwin.evolve.campaign import run_campaign
+    from baldwin.experiments.protocol import parse_seeds, run_tests
+    from baldwin.store.files import make_directory
+    from baldwin.store.lock import RunLock
+
+    campaign = chosen.campaign(seed)
+    with _holding(RunLock(make_directory(out), "reproduce")):
+        for name, scenario_cfg in names:
+            display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
+            with display:
+                run_campaign(scenario_cfg, campaign, chosen.ga(), out / name, runner, display.update).close()
+            run_tests(out / name, parse_seeds(chosen.test_seeds), runner).store.close()
+            _note(f"scenario {name}: evolved and tested in {out / name}")
+        return [write_report(out)]
+
+
 @command()
 def reproduce(
+    ctx: typer.Context,
     out: Path = typer.Option(Path("reproduction"), "--out", help="Directory of the reproduction (resumable)."),
     scale: choice(tuple(SCALES)) = typer.Option("full", "--scale", metavar=shown(SCALES),
                                                 help="full: the thesis's 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40."),
     scenario: str = typer.Option("both", "--scenario", help="a, b, both, a shipped task (a_irregular, b_return) or a scenario TOML file."),
     seed: int = field_option(CampaignConfig, "seed"),
+    campaign_seeds: Optional[str] = CampaignSeedsOpt,
     backend: BackendOpt = "threads",
     workers: WorkersOpt = None,
     ray_address: RayAddressOpt = None,
@@ -272,28 +336,21 @@ def reproduce(
     """The thesis end to end: evolve, test protocol and report, for one or both scenarios or a task file."""
     import time
 
-    from baldwin.analysis.report import write_report
-    from baldwin.evolve.campaign import run_campaign
     from baldwin.experiments.scales import reproduced_scenarios, scale_of
-    from baldwin.store.files import make_directory
-    from baldwin.store.lock import RunLock
-    from baldwin.experiments.protocol import parse_seeds, run_tests
 
+    seeds = _campaign_seeds(ctx, seed, campaign_seeds)
     chosen, names = scale_of(scale), reproduced_scenarios(scenario)
-    campaign = chosen.campaign(seed)
-    campaign.check()
+    for each in seeds:
+        chosen.campaign(each).check()
     started = time.perf_counter()
-    if out.exists() and not out.is_dir():
-        raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
-    with running_backend(backend, workers, ray_address) as runner, _holding(RunLock(make_directory(out), "reproduce")):
-        for name, scenario_cfg in names:
-            display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
-            with display:
-                run_campaign(scenario_cfg, campaign, chosen.ga(), out / name, runner, display.update).close()
-            run_tests(out / name, parse_seeds(chosen.test_seeds), runner).store.close()
-            _note(f"scenario {name}: evolved and tested in {out / name}")
-        index = write_report(out)
-    _note(f"report: {index} ({time.perf_counter() - started:.0f} s)")
+    _check_out(out, seeds)
+    with running_backend(backend, workers, ray_address) as runner:
+        def run_one(directory: Path, each: int) -> list[Path]:
+            return _reproduce_into(directory, chosen, names, each, runner, quiet)
+
+        written = run_one(out, seeds[0]) if len(seeds) == 1 else _over_seeds(out, seeds, "reproduce", run_one)
+    _note(f"{'report' if len(seeds) == 1 else 'over campaign seeds'}: {', '.join(map(str, written))} "
+          f"({time.perf_counter() - started:.0f} s)")
 
 
 study_app = typer.Typer(cls=Group, no_args_is_help=True, help="Studies made of many runs (resumable).")
@@ -302,12 +359,14 @@ app.add_typer(study_app, name="study")
 
 @study_app.command("generalisation", cls=Command)
 def study_generalisation(
+    ctx: typer.Context,
     scenario: choice(("a", "b")) = typer.Option(..., "--scenario", metavar="[a|b]", help="The scenario."),
     out: Path = typer.Option(..., "--out", help="Study directory: one run directory per cell; rerun to resume."),
     scale: choice(tuple(STUDY_SCALES)) = typer.Option("full", "--scale", metavar=shown(STUDY_SCALES),
                                                       help="full: 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40; tiny: 2 x 5 x 10, 5 test seeds."),
     regimes: Optional[str] = typer.Option(None, "--regimes", help=f"Only these regimes, comma-separated (default: all: {', '.join(REGIME_NAMES)})."),
     seed: int = field_option(CampaignConfig, "seed"),
+    campaign_seeds: Optional[str] = CampaignSeedsOpt,
     backend: BackendOpt = "threads",
     workers: WorkersOpt = None,
     ray_address: RayAddressOpt = None,
@@ -317,16 +376,21 @@ def study_generalisation(
     from baldwin.analysis.generalisation import write_outputs
     from baldwin.experiments.study import Study, chosen_regimes, run_study
 
-    study, names = Study(scenario, scale, seed), chosen_regimes(regimes)
-    study.check()
+    seeds, names = _campaign_seeds(ctx, seed, campaign_seeds), chosen_regimes(regimes)
+    for each in seeds:
+        Study(scenario, scale, each).check()
+    _check_out(out, seeds)
 
     def display(cell, campaign):
         return CampaignDisplay(campaign.trials, campaign.generations, enabled=not quiet, label=cell.name)
 
     with running_backend(backend, workers, ray_address) as runner:
-        written = run_study(out, study, runner, names, display=display, write=write_outputs,
-                            on_cell=lambda cell, s: _note(f"{cell.name}: evolved and tested ({s:.0f} s)"))
-    _note(f"study: {', '.join(str(p) for p in written)}")
+        def run_one(directory: Path, each: int) -> list[Path]:
+            return run_study(directory, Study(scenario, scale, each), runner, names, display=display, write=write_outputs,
+                             on_cell=lambda cell, s: _note(f"{cell.name}: evolved and tested ({s:.0f} s)"))
+
+        written = run_one(out, seeds[0]) if len(seeds) == 1 else _over_seeds(out, seeds, "study generalisation", run_one)
+    _note(f"{'study' if len(seeds) == 1 else 'over campaign seeds'}: {', '.join(str(p) for p in written)}")
 
 
 @command()

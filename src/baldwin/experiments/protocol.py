@@ -33,21 +33,24 @@ SEED_BYTES = 120
 _SEED_PART = re.compile(r"\s*([0-9]{1,40})\s*(?:-\s*([0-9]{1,40})\s*)?")
 
 
-def parse_seeds(text: str) -> list[int]:
+def parse_seeds(text: str, option: str = "--seeds", examples: tuple[str, str] = ("1000-1029", "1000,1005")) -> list[int]:
     """'1000-1029' or '1000,1003,1010' (or both: '1000-1009,2000') -> a sorted list of distinct seeds.
 
-    Every part is a seed or a closed range of them; the size is bounded before a seed is listed."""
+    Every part is a seed or a closed range of them; the size is bounded before a seed is listed.
+    `option` names the option in a refusal, `examples` are a range and a list it suggests."""
     ranges, shown = [], brief(repr(text), 40)
     for part in text.split(","):
         match = _SEED_PART.fullmatch(part)
-        if match is None or (match[2] is not None and int(match[1]) > int(match[2])):
-            raise BaldwinError(f"--seeds {shown}: use a range such as 1000-1029 or a list such as 1000,1005")
+        if match is None:
+            raise BaldwinError(f"{option} {shown}: use a range such as {examples[0]} or a list such as {examples[1]}")
         first, last = int(match[1]), int(match[2] or match[1])
+        if first > last:
+            raise BaldwinError(f"{option} {shown}: the range {first}-{last} runs downwards; write it {last}-{first}")
         if last > MAX_SEED:
-            raise BaldwinError(f"--seeds {shown}: seeds must be integers in [0, {MAX_SEED}]")
+            raise BaldwinError(f"{option} {shown}: seeds must be integers in [0, {MAX_SEED}]")
         ranges.append((first, last))
     count = sum(last - first + 1 for first, last in ranges)
-    require_memory(f"--seeds {shown} ({count:,} seeds)", count * SEED_BYTES, "test on fewer seeds")
+    require_memory(f"{option} {shown} ({count:,} seeds)", count * SEED_BYTES, "give fewer seeds")
     return sorted({seed for first, last in ranges for seed in range(first, last + 1)})
 
 

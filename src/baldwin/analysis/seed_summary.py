@@ -1,0 +1,69 @@
+"""The headline numbers of a reproduction or a study over its campaign seeds (`--campaign-seeds`):
+per run (a scenario, or a study's cell) and number, the mean and the spread over the seeds.
+
+The headline numbers are those of the trial-level table (tables.trial_level): the last elites' test
+success and fitness (means over the trials of each elite's mean over the test seeds) and the
+differences last − first.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.analysis import tables as table_module
+from baldwin.analysis.generalisation import finished_run
+from baldwin.analysis.tables import Table
+from baldwin.errors import BaldwinError
+from baldwin.evolve.campaign import Run
+from baldwin.experiments.campaign_seeds import SUMMARY
+from baldwin.store import STORE_NAME
+from baldwin.store.files import write_atomically
+
+COLUMNS = ["run", "measure", "campaign seeds", "mean", "std", "min", "max"]
+
+
+def headlines(run: Run) -> dict[str, float]:
+    level = table_module.trial_level(table_module.load(run))
+    return {"last-elite test success": level["success"].last, "last-elite test fitness": level["fitness"].last,
+            "trial-level success difference": level["success"].difference,
+            "trial-level fitness difference": level["fitness"].difference}
+
+
+def _per_seed(seed_directories: dict[int, Path]) -> dict[tuple[str, str], list[float]]:
+    """(run name, measure) -> its value in each seed where the run is evolved and tested."""
+    values: dict[tuple[str, str], list[float]] = {}
+    for directory in seed_directories.values():
+        for store in sorted(Path(directory).glob(f"*/{STORE_NAME}")):
+            run = finished_run(store.parent)
+            if run is None:
+                continue
+            try:
+                for measure, value in headlines(run).items():
+                    values.setdefault((store.parent.name, measure), []).append(value)
+            finally:
+                run.store.close()
+    return values
+
+
+def summary_table(seed_directories: dict[int, Path]) -> Table:
+    seeds = ", ".join(map(str, seed_directories))
+    table = Table(SUMMARY, "Headline numbers over campaign seeds",
+                  f"Per run and headline number, over campaign seeds {seeds} (each evolved and tested in its own "
+                  "seed-N directory): the number of seeds, the mean, the sample standard deviation, the minimum and "
+                  "the maximum; the numbers are the trial-level table's (the last elites' test success and fitness "
+                  "over the trials, and the paired differences last − first).", COLUMNS)
+    for (name, measure), found in _per_seed(seed_directories).items():
+        v = np.array(found)
+        table.rows.append([name, measure, len(v), v.mean(), v.std(ddof=1) if len(v) > 1 else 0.0, v.min(), v.max()])
+    if not table.rows:
+        raise BaldwinError(f"no run is evolved and tested in any of campaign seeds {seeds}")
+    return table
+
+
+def write_summary(out: Path, seed_directories: dict[int, Path]) -> list[Path]:
+    """OUT/campaign_seeds.csv and .md."""
+    table = summary_table(seed_directories)
+    text = f"# {table.title}\n\n{table.sentence}\n\n{table.to_markdown()}\n"
+    return [table.write_csv(out), write_atomically(Path(out) / f"{SUMMARY}.md", text)]
