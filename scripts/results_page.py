@@ -42,6 +42,22 @@ def tests(tables: Path, scenario: str) -> list[str]:
     return lines
 
 
+def trial_level(tables: Path, scenario: str) -> list[str]:
+    """The same comparison with the trial as the unit (reports written before that table have none)."""
+    path = tables / f"{scenario}_test_trial_level.csv"
+    if not path.exists():
+        return []
+    lines = ["With the trial as the unit (each elite's mean over the test seeds; the paired difference over the "
+             "trials with its 95 % cluster-bootstrap interval and the paired Wilcoxon p):", "",
+             "| measure | first-generation elites | last-generation elites | difference [95 % CI] | Wilcoxon p | trials |",
+             "|---|---|---|---|---|---|"]
+    for r in rows(path):
+        lines.append(f"| {r['metric']} | {number(r['first'])} | {number(r['last'])} | {float(r['difference']):+.3f} "
+                     f"[{float(r['ci95_low']):+.3f}, {float(r['ci95_high']):+.3f}] | {float(r['paired_wilcoxon_p']):.3g} "
+                     f"| {r['n_trials']} |")
+    return lines + [""]
+
+
 def behaviour(tables: Path, scenario: str) -> list[str]:
     """Table 4.11 beside the run's (Scenario A on its schedule only)."""
     path = tables / f"{scenario}_behaviour_thesis.csv"
@@ -73,7 +89,9 @@ def page(root: Path) -> str:
         out += [f"## {NAMES[scenario]}", "", "Training, generation 1 and the last generation:", "",
                 *training(tables, scenario), "",
                 "Test protocol (4.2.1): every trial's first- and last-generation elite on the 30 test seeds "
-                "(mean ± standard deviation over elites and seeds):", "", *tests(tables, scenario), "",
+                "(mean ± standard deviation over elites and seeds; the p-values as the thesis computed them, lifetimes "
+                "as independent samples — the report's `*_test_trial_level` table repeats the comparison with the "
+                "trial as the unit):", "", *tests(tables, scenario), "", *trial_level(tables, scenario),
                 *behaviour(tables, scenario)]
     return "\n".join(out)
 

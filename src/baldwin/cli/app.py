@@ -262,7 +262,7 @@ def _holding(lock):
 CampaignSeedsOpt = typer.Option(
     None, "--campaign-seeds", help="Instead of --seed, several campaign seeds: a range (0-2) or a list (0,1,4). Each "
     "seed's run goes to OUT/seed-N (each resumable), then the headline numbers over the seeds to "
-    "OUT/campaign_seeds.csv and .md. One seed is --seed's layout.")
+    "OUT/campaign_seeds.csv and .md; a single seed writes what --seed writes.")
 
 
 def _campaign_seeds(ctx: typer.Context, seed: int, text: str | None) -> list[int]:
