@@ -42,36 +42,39 @@ def tests(tables: Path, scenario: str) -> list[str]:
     return lines
 
 
-def trial_level(tables: Path, scenario: str) -> list[str]:
-    """The same comparison with the trial as the unit (reports written before that table have none)."""
-    path = tables / f"{scenario}_test_trial_level.csv"
+def optional_table(path: Path, intro: str, head: str, line) -> list[str]:
+    """`intro`, then a table with the columns `head` ('a | b') and one `line(row)` per row of the CSV at
+    `path`; nothing where the report has no such table."""
     if not path.exists():
         return []
-    lines = ["With the trial as the unit (each elite's mean over the test seeds; the paired difference over the "
-             "trials with its 95 % cluster-bootstrap interval and the paired Wilcoxon p):", "",
-             "| measure | first-generation elites | last-generation elites | difference [95 % CI] | Wilcoxon p | trials |",
-             "|---|---|---|---|---|---|"]
-    for r in rows(path):
-        lines.append(f"| {r['metric']} | {number(r['first'])} | {number(r['last'])} | {float(r['difference']):+.3f} "
-                     f"[{float(r['ci95_low']):+.3f}, {float(r['ci95_high']):+.3f}] | {float(r['paired_wilcoxon_p']):.3g} "
-                     f"| {r['n_trials']} |")
-    return lines + [""]
+    return [intro, "", f"| {head} |", "|" + "---|" * len(head.split(" | ")), *map(line, rows(path)), ""]
+
+
+def trial_level(tables: Path, scenario: str) -> list[str]:
+    """The same comparison with the trial as the unit (reports written before that table have none)."""
+    return optional_table(
+        tables / f"{scenario}_test_trial_level.csv",
+        "With the trial as the unit (each elite's mean over the test seeds; the paired difference over the trials "
+        "with its 95 % cluster-bootstrap interval and the paired Wilcoxon p):",
+        "measure | first-generation elites | last-generation elites | difference [95 % CI] | Wilcoxon p | trials",
+        lambda r: (f"| {r['metric']} | {number(r['first'])} | {number(r['last'])} | {float(r['difference']):+.3f} "
+                   f"[{float(r['ci95_low']):+.3f}, {float(r['ci95_high']):+.3f}] | {float(r['paired_wilcoxon_p']):.3g} "
+                   f"| {r['n_trials']} |"))
+
+
+def _behaviour_line(r: dict) -> str:
+    share = f"{100 * float(r['tick share']):.0f} %" if r["tick share"] else "–"
+    return (f"| {r['phase']} | {r['environment']} | {r['action']} | {r['thesis median']} "
+            f"| {number(r['median'], 1)} | {r['within factor']} | {share} |")
 
 
 def behaviour(tables: Path, scenario: str) -> list[str]:
     """Table 4.11 beside the run's (Scenario A on its schedule only)."""
-    path = tables / f"{scenario}_behaviour_thesis.csv"
-    if not path.exists():
-        return []
-    lines = ["Behaviour (Table 4.11): decisions per test phase of the last-generation elites, medians, and "
-             "the share of the phase's acting ticks:", "",
-             "| phase | environment | action | thesis median | this run's median | within factor | tick share |",
-             "|---|---|---|---|---|---|---|"]
-    for r in rows(path):
-        share = f"{100 * float(r['tick share']):.0f} %" if r["tick share"] else "–"
-        lines.append(f"| {r['phase']} | {r['environment']} | {r['action']} | {r['thesis median']} "
-                     f"| {number(r['median'], 1)} | {r['within factor']} | {share} |")
-    return lines + [""]
+    return optional_table(
+        tables / f"{scenario}_behaviour_thesis.csv",
+        "Behaviour (Table 4.11): decisions per test phase of the last-generation elites, medians, and the share of "
+        "the phase's acting ticks:",
+        "phase | environment | action | thesis median | this run's median | within factor | tick share", _behaviour_line)
 
 
 def page(root: Path) -> str:
