@@ -71,3 +71,15 @@ def test_two_seeds_reproduce_into_their_own_directories_and_are_summarised(tmp_p
     assert float(fitness["mean"]) == pytest.approx(np.mean(last)) and float(fitness["std"]) == pytest.approx(np.std(last, ddof=1))
     assert float(fitness["min"]) == min(last) and float(fitness["max"]) == max(last)
     assert "| short | last-elite test success | 2 |" in (tmp_path / "two" / "campaign_seeds.md").read_text()
+
+
+def test_two_seeds_of_a_tiny_study_are_two_studies_and_a_summary(tmp_path):
+    done = subprocess.run([sys.executable, "-W", "ignore", "-m", "baldwin", "study", "generalisation", "--scenario", "b",
+                           "--scale", "tiny", "--regimes", "fixed", "--campaign-seeds", "0-1", "--out", "gen", "--quiet"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    for seed in (0, 1):
+        assert f'"seed": {seed}' in (tmp_path / "gen" / f"seed-{seed}" / "study.json").read_text()
+        assert (tmp_path / "gen" / f"seed-{seed}" / "b_generalisation.csv").is_file()
+    rows = list(csv.DictReader((tmp_path / "gen" / "campaign_seeds.csv").open()))
+    assert {r["run"] for r in rows} == {"jitter-fixed", "random-fixed"} and {r["campaign seeds"] for r in rows} == {"2"}

@@ -93,7 +93,7 @@ def cell_values(cell: Cell, run: Run, seconds: float | None) -> tuple[dict, dict
     train_fitness = d.generations[:, -1, 0]  # the elite's training fitness is its generation's maximum
     first_gen, last_gen = d.generations[:, 0].mean(axis=0), d.generations[:, -1].mean(axis=0)
     c = run.campaign
-    values = dict(zip(COLUMNS, [
+    values = dict(zip(COLUMNS, [  # the columns up to the lifetime-level tests, in order
         cell.layout, cell.regime.name, c.training, c.training_seeds, c.generations, lifetimes_per_trial(run),
         compared_at(cell), first_gen[0], first_gen[1], first_gen[3], last_gen[0], last_gen[1], last_gen[3],
         success[1], success[3], success[7], success[9], fitness[1], fitness[3], fitness[7], fitness[9]]))
