@@ -1,9 +1,9 @@
 """Learnability: with learning on and no evolution, the designed behaviour of 2.1.1 / 2.1.2 emerges
 in the shipped economies (baldwin.experiments.learnability, docs/assumptions.md [learnability]).
 
-Scenario B runs populations of one hand-set genome on 20 seeds through the kernel; Scenario A reads
-the learner's P(WAIT) decision by decision from the reference's trace (which the equivalence tests
-tie to the kernel).
+Scenario B runs populations of one hand-set genome on 100 seeds of the development range through
+the kernel; Scenario A reads the learner's P(WAIT) decision by decision from the reference's trace
+(which the equivalence tests tie to the kernel).
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ import pytest
 
 from baldwin.config import load_scenario
 from baldwin.evolve.genome import LAYOUT_B
-from baldwin.experiments.learnability import GENOMES, captures_by_phase, explorer, learnability_violations, wait_rise
+from baldwin.experiments.learnability import (B_MIN_RED_PER_LIFE, B_SEEDS, GENOMES, captures_by_phase, explorer,
+                                              learnability_violations, wait_rise)
 from baldwin.sim.scenario_b import GREEN, RED, YELLOW
 from conftest import scenario_with
 
@@ -32,12 +33,13 @@ def test_b_re_adapts_after_a_switch_to_another_colour():
     captured = captures_by_phase(B, ["TYPE1", "TYPE2", "TYPE2"], explorer(LAYOUT_B))
     assert captured[0][YELLOW] > 3 * (captured[0][RED] + captured[0][GREEN]), captured.tolist()
     late = captured[2]
-    assert late[RED] > 100 and late[RED] >= 3 * (late[YELLOW] + late[GREEN]), captured.tolist()
+    assert late[RED] >= B_MIN_RED_PER_LIFE * len(B_SEEDS) and late[RED] >= 3 * (late[YELLOW] + late[GREEN]), captured.tolist()
 
 
 def test_b_the_check_fails_where_beta_cannot_move():
     """The check can fail: with beta driven by eq. 3.2's normalised performance at the reward scale
-    of 3 units, every decision of the explorer falls below en1 and it keeps capturing YELLOW."""
+    of 3 units, every decision of the explorer falls below en1 and it keeps capturing YELLOW into TYPE2,
+    where nearly every life ends (the few that re-adapt leave the mean far below B_MIN_RED_PER_LIFE)."""
     stuck = scenario_with("b", **{"learner.beta_input": "performance_norm", "reward.energy_scale_units": 3.0})
     assert any("TYPE2" in v for v in learnability_violations(stuck))
 

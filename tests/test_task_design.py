@@ -1,17 +1,17 @@
 """The task design of 2.1.1 / 2.1.2 holds in the shipped economies: scripted strategies, run by the
-same world kernels as the learners on the 30 test seeds, rank as the thesis designs them
-(docs/assumptions.md [design])."""
+same world kernels as the learners on the check's 30 development seeds (not the test seeds), rank
+as the thesis designs them (docs/assumptions.md [design])."""
 
 from __future__ import annotations
 
 import pytest
 
-from baldwin.experiments.baselines import one_environment, play, run_baselines, summary, task_design_violations
+from baldwin.experiments.baselines import (DESIGN_SEEDS, one_environment, play, run_baselines, summary,
+                                           task_design_violations)
 from baldwin.config import load_scenario
-from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from conftest import scenario_with
 
-SEEDS = parse_seeds(TEST_SEEDS)
+SEEDS = list(DESIGN_SEEDS)
 
 
 @pytest.fixture(scope="module")
@@ -46,13 +46,13 @@ def test_b_capture_rewarded_beats_capture_any_and_capture_wrong_dies(b_report):
 
 @pytest.mark.parametrize("scenario", ["a", "b"])
 def test_no_violation_in_the_shipped_economies(scenario):
-    assert task_design_violations(load_scenario(scenario), SEEDS) == []
+    assert task_design_violations(load_scenario(scenario)) == []  # on DESIGN_SEEDS, as calibration runs it
 
 
 def test_the_nearest_capture_rule_traps_even_the_oracle():
     """Measured reason for [B-capture-rule]: with CAPTURE bound to the nearest ColorBot in view, the
     rewarded-colour oracle is stuck in front of a nearer ColorBot of another colour (CAPTURE is
-    penalised, SEARCH for the rewarded colour ends at once) and dies in every test lifetime."""
+    penalised, SEARCH for the rewarded colour ends at once) and dies in every lifetime."""
     trapped = summary(play(scenario_with("b", **{"actions.capture_rule": "nearest"}), "capture-rewarded", SEEDS))
     assert trapped["survival"] == 0.0
     assert summary(play(load_scenario("b"), "capture-rewarded", SEEDS))["survival"] == 1.0

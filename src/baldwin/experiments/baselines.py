@@ -5,7 +5,8 @@ kernels as the learners and scores it with the same fitness (eqs. 2.1-2.4), besi
 the actor-critic of the Table 4.5 midpoint genome (learnability.midpoint), learning during its
 lifetime with no GA, in the same kernels on the same seeds; learned agents evaluated elsewhere
 (PPO: baldwin.envs.policies) join the table as further entries. `task_design_violations`
-states what the thesis's task design says must hold between them (docs/assumptions.md [design]):
+states what the thesis's task design says must hold between them (docs/assumptions.md [design]),
+by default on DESIGN_SEEDS of the development range (a calibration constraint tunes on them):
 
   A  wait-by-pack beats search-capture in worlds of ENV2 only, and loses in worlds of ENV1 only;
      phase-oracle beats every fixed strategy over a lifetime;
@@ -20,11 +21,14 @@ import numpy as np
 from baldwin.config import ScenarioConfig, with_schedule
 from baldwin.experiments.learnability import midpoint
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
+from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.sim.registry import world
 from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, run_population, seed_keys
 
 DESIGN_MARGIN_B = 0.5
 """Fitness by which capture-rewarded must beat capture-any: the task design of 2.1.2 ([design])."""
+DESIGN_SEEDS = DEVELOPMENT[:30]
+"""The task-design check's seeds: as many as the test protocol's, none of them (7000-7029)."""
 
 
 def strategies(cfg: ScenarioConfig) -> tuple[str, ...]:
@@ -102,8 +106,9 @@ def run_baselines(cfg: ScenarioConfig, seeds=None, learned: dict[str, Population
 
 
 def task_design_violations(cfg: ScenarioConfig, seeds=None) -> list[str]:
-    """What of the task design (module docstring) does not hold in `cfg`; empty when all does."""
-    seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
+    """What of the task design (module docstring) does not hold in `cfg` on `seeds` (DESIGN_SEEDS);
+    empty when all does."""
+    seeds = list(DESIGN_SEEDS if seeds is None else seeds)
     return DESIGN.get(cfg.scenario, lambda report: [])(run_baselines(cfg, seeds))
 
 

@@ -8,11 +8,12 @@ A few documented hand-set genomes (docs/assumptions.md [learnability]) learn in 
   explorer  the midpoint with gamma 0.7, every learning rate 0.3, beta 1 / 3 / 10, en 0.4 / 0.8:
             exploits at a high beta input, explores at a low one (B's re-adaptation).
 
-The checks (`learnability_violations`):
+The checks (`learnability_violations`), on seeds of the development range (a calibration
+constraint tunes on them):
 
-  B  in a life of TYPE1 only, YELLOW is at least 10x the other captures in its last third
-     (midpoint, patient, explorer); after TYPE1 a double-length TYPE2, the explorer's RED captures
-     are at least 3x the others in the last third;
+  B  in lives of TYPE1 only, YELLOW is at least 10x the other captures in their last third, summed
+     over 100 seeds (midpoint, patient, explorer); after TYPE1 a double-length TYPE2, the explorer's
+     RED captures are at least 3x the others in the last third and average at least 30 a life;
   A  in a life of ENV2 only, the patient learner's P(WAIT) at the decisions after a capture rises by
      more than 0.1 from the first to the last quarter of them (mean over 4 seeds).
 """
@@ -24,15 +25,21 @@ import numpy as np
 from baldwin.config import ScenarioConfig, with_schedule
 from baldwin.config import genome as g
 from baldwin.config.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
+from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.simulate.trace import record
 from baldwin.sim.scenario_a import CAPTURE, WAIT
 from baldwin.sim.scenario_b import COUNT_CAPTURED, GREEN, RED, YELLOW
 from baldwin.simulate import run_population
 
 RATES = [g.ALPHA1, g.ALPHA2, g.P1, g.P2]
-B_SEEDS = np.arange(20)
+B_SEEDS = DEVELOPMENT[:100]
+"""So many that no single life decides a check: the midpoint survives 7-9 % of one-colour B lives
+(on 20 seeds one or none), and where beta cannot move 1-5 % of the explorer's lives still re-adapt."""
 B_PHASE_TICKS = 7200
-A_SEEDS = range(4)
+B_MIN_RED_PER_LIFE = 30
+"""RED captures per life in the switch world's last third: the shipped explorer averages 75-89 over
+blocks of 100 development seeds, 1.4-5.5 where beta cannot move (tests/test_learnability.py)."""
+A_SEEDS = DEVELOPMENT[:4]
 
 
 def midpoint(layout: GenomeLayout) -> np.ndarray:
@@ -64,7 +71,7 @@ GENOMES = {"midpoint": midpoint, "patient": patient, "explorer": explorer}
 def captures_by_phase(cfg: ScenarioConfig, phases: list[str], genome: np.ndarray) -> np.ndarray:
     """Scenario B: (phase, colour) captures summed over B_SEEDS in a world of these 7,200-tick phases."""
     world = with_schedule(cfg, phases, B_PHASE_TICKS)
-    result = run_population(world, np.tile(genome, (len(B_SEEDS), 1)), B_SEEDS)
+    result = run_population(world, np.tile(genome, (len(B_SEEDS), 1)), np.array(B_SEEDS))
     return result.counts[:, :, COUNT_CAPTURED : COUNT_CAPTURED + 3].sum(axis=0)
 
 
@@ -108,7 +115,7 @@ def _violations_b(cfg: ScenarioConfig) -> list[str]:
         if not (late[YELLOW] > 100 and late[YELLOW] >= 10 * (late[RED] + late[GREEN])):
             bad.append(f"TYPE1 only: {name} captures {late.tolist()} (Y, R, G) in the last third")
     late = captures_by_phase(cfg, ["TYPE1", "TYPE2", "TYPE2"], explorer(LAYOUT_B))[2]
-    if not (late[RED] > 100 and late[RED] >= 3 * (late[YELLOW] + late[GREEN])):
+    if not (late[RED] >= B_MIN_RED_PER_LIFE * len(B_SEEDS) and late[RED] >= 3 * (late[YELLOW] + late[GREEN])):
         bad.append(f"TYPE1 then TYPE2: the explorer captures {late.tolist()} (Y, R, G) late in TYPE2")
     return bad
 

@@ -18,13 +18,14 @@ from baldwin.backends import Backend
 from baldwin.errors import BaldwinError, brief
 from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
+from baldwin.experiments.seeds import PROTOCOL, span
 from baldwin.store.files import write_atomically
 from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
 from baldwin.simulate import MAX_SEED, count_names, require_lifetimes
 
-TEST_SEEDS = "1000-1029"
-"""The thesis's test seeds (4.2.1), never used in training."""
+TEST_SEEDS = span(PROTOCOL)
+"""The thesis's test seeds (4.2.1), never used in training or tuning: "1000-1029"."""
 
 COHORTS = ("first", "last")  # generation 1, the last generation
 TESTS_CSV = "tests.csv"

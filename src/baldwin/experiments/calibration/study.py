@@ -20,6 +20,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from baldwin import rng
+from baldwin.experiments.seeds import span
 from baldwin.experiments.zones import MIN_SHARE, beta_zone_shares, has_zone_counts
 from baldwin.experiments.calibration.space import SPACES, apply_setting, lookup, parse_fixes, resolve_space, with_defaults
 from baldwin.experiments.calibration.targets import (BEHAVIOUR_SEEDS, TARGETS, behaviour_stats, distances,
@@ -75,11 +76,15 @@ def _digest(value: Any) -> str:
     return hashlib.sha256(json.dumps(value, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
+def beta_zone_seeds(seed: int, n: int = ZONE_GENOMES) -> np.ndarray:
+    """The β-zone check's simulation seeds: 63-bit hashes of the study's seed, as training seeds are."""
+    return np.array([rng.derive_key("calibrate", "beta-zones", seed, k) & MAX_SEED for k in range(n)], dtype=np.int64)
+
+
 def beta_zone_violations(cfg: ScenarioConfig, seed: int, n: int = ZONE_GENOMES) -> list[str]:
     """A random generation (Table 4.5 genomes, own seeds) must use every β zone for >= MIN_SHARE."""
     genomes = layout_for(cfg).random(rng.derive_key("calibrate", "beta-zones", cfg.scenario, seed), n)
-    seeds = np.array([rng.derive_key("calibrate", "beta-zones", seed, k) & MAX_SEED for k in range(n)], dtype=np.int64)
-    shares = beta_zone_shares(run_population(cfg, genomes, seeds))
+    shares = beta_zone_shares(run_population(cfg, genomes, beta_zone_seeds(seed, n)))
     return [f"beta zone {zone} holds {share:.1%} of a random generation's decisions (< {MIN_SHARE:.0%})"
             for zone, share in shares.items() if share < MIN_SHARE]
 
@@ -97,6 +102,16 @@ def default_constraints(cfg: ScenarioConfig, seed: int) -> tuple[dict[str, Const
     else:
         notes.append("beta-zone check skipped: the kernels do not count decisions per beta zone")
     return active, notes
+
+
+def development_seeds() -> dict[str, str]:
+    """The seeds the objective and the checks run on, in a study's identity: a study made on other
+    seeds is not resumed."""
+    from baldwin.experiments.baselines import DESIGN_SEEDS
+    from baldwin.experiments.learnability import A_SEEDS, B_SEEDS
+
+    return {"behaviour": span(BEHAVIOUR_SEEDS), "task_design": span(DESIGN_SEEDS),
+            "learnability_a": span(A_SEEDS), "learnability_b": span(B_SEEDS)}
 
 
 def _optuna():
@@ -138,7 +153,8 @@ class CalibrationStudy:
         self.identity = json.loads(json.dumps({
             "format": FORMAT, "scenario": self.kind, "base_config": config_digest(shipped),
             "fixed": self.fixed, "space": {p.key: p.to_dict() for p in self.params}, "budget": budget.identity(),
-            "constraints": sorted(self.constraints), "targets": {t.name: t.to_dict() for t in self.targets}}))
+            "constraints": sorted(self.constraints), "targets": {t.name: t.to_dict() for t in self.targets},
+            "seeds": development_seeds()}))
 
     # --- the study ---------------------------------------------------------------------------
 
@@ -165,7 +181,7 @@ class CalibrationStudy:
         if stored is None:
             study.set_user_attr("identity", self.identity)
         elif differences := config_differences(stored, self.identity):
-            raise BaldwinError(f"{directory} holds a calibration study for another scenario, search space or budget: "
+            raise BaldwinError(f"{directory} holds a calibration study for another scenario, search space, budget or seeds: "
                                f"{'; '.join(differences)}; rerun with the same options or choose a new --out")
         for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
             storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)  # killed mid-trial

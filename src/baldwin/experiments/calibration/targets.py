@@ -23,14 +23,15 @@ from typing import Iterable
 import numpy as np
 
 from baldwin.config.thesis import BEHAVIOUR_A, BEHAVIOUR_FACTORS, STATISTICS, TOLERANCES, TRAINING_ROWS
+from baldwin.experiments.seeds import DEVELOPMENT
 
 GROUPS = ("gen1", "last", "behaviour")
 OBJECTIVE = ("sum over the training targets of ((got - aim) / tolerance)^2, aim = the thesis value "
              "(Scenario B generation-1 success: the centre 1.1 % of the accepted band [0.2 %, 2 %]); "
              "Scenario A adds, over Table 4.11's twelve medians, (log((got + 1) / (thesis + 1)) / log(factor))^2")
-BEHAVIOUR_SEEDS = tuple(range(5000, 5030))
+BEHAVIOUR_SEEDS = DEVELOPMENT[:30]
 """Simulation seeds on which the behaviour targets run each trial's last elite: as many as the test
-protocol's, and kept apart from them (1000-1029), so that calibrating does not tune to the test."""
+protocol's, from the development range (7000-7029), so that calibrating does not tune to the test."""
 
 
 @dataclass(frozen=True)
