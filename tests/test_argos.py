@@ -109,3 +109,27 @@ def test_argos_run_prints_the_simulate_record(argos, tmp_path):
                                str(genome), "--json"], capture_output=True, text=True, timeout=600)
     expected = json.loads(simulate.stdout)
     assert record["simulator"] == "argos3" and set(expected) - {"genome"} <= set(record)
+
+
+def test_compare_writes_its_tables_resumes_and_the_report_shows_them(argos, tmp_path):
+    def baldwin(*args):
+        done = subprocess.run([sys.executable, "-m", "baldwin", *args], capture_output=True, text=True, timeout=900)
+        assert done.returncode == 0, done.stderr
+        return done
+
+    run = tmp_path / "b"
+    baldwin("evolve", "b", "--trials", "2", "--generations", "2", "--population", "6", "--quiet", "--out", str(run))
+    baldwin("test", str(run), "--seeds", "1000-1001")
+    compare = ["argos", "compare", str(run), "--seeds", "1000-1001", "--argos", str(argos.prefix), "--json", "--quiet"]
+    outcome = json.loads(baldwin(*compare).stdout)
+    assert {"scenario", "cohort", "seeds", "baldwin", "argos", "fitness_mannwhitney_p", "fitness_wilcoxon_p",
+            "first_divergence_tick_median"} <= set(outcome)
+    assert outcome["seeds"] == [1000, 1001] and set(outcome["argos"]) == {"survival", "fitness", "mean_energy"}
+    kept = sorted((run / "argos" / "lifetimes").glob("*.json"))
+    assert len(kept) == 4  # 2 elites x 2 seeds
+    stamps = [p.stat().st_mtime_ns for p in kept]
+    assert json.loads(baldwin(*compare).stdout) == outcome  # the rerun reads the kept lifetimes
+    assert [p.stat().st_mtime_ns for p in kept] == stamps
+    baldwin("report", str(run))
+    assert (run / "report" / "tables" / "b_argos_last.csv").is_file()
+    assert "in ARGoS3: the last elites" in (run / "report" / "index.html").read_text()

@@ -43,6 +43,7 @@ void WorldLoopFunctions::Init(argos::TConfigurationNode& node) {
   capacity_units_ = attribute<double>(w, "capacity_units");
   body_.battery = attribute<double>(w, "initial_units");
   output_ = attribute<std::string>(w, "output");
+  pose_every_ticks_ = attribute<long>(w, "pose_every_ticks");
   if (a_) {
     capture_gain_units_ = attribute<double>(w, "capture_gain_units");
     movement_cost_per_m_ = list<double>(w, "movement_cost_per_m");
@@ -124,6 +125,11 @@ void WorldLoopFunctions::end_tick() {
     targets_moved_max_m_ = std::max(targets_moved_max_m_, std::hypot(p.GetX() - t.x, p.GetY() - t.y));
   }
   body_.tick += 1;
+  if (pose_every_ticks_ > 0 && body_.tick % pose_every_ticks_ == 0) {
+    argos::CRadians yaw, pitch, roll;
+    learner_->GetEmbodiedEntity().GetOriginAnchor().Orientation.ToEulerAngles(yaw, pitch, roll);
+    poses_.push_back({static_cast<double>(body_.tick), at.GetX(), at.GetY(), yaw.GetValue()});
+  }
   if (body_.battery <= 0.0) {
     body_.battery = 0.0;
     died_ = true;
@@ -198,6 +204,9 @@ void WorldLoopFunctions::PostExperiment() {
   const auto& decisions = controller_->decisions();
   for (size_t i = 0; i < decisions.size(); ++i)
     std::fprintf(out, "%s[%ld, %ld, %ld]", i ? ", " : "", decisions[i][0], decisions[i][1], decisions[i][2]);
+  std::fprintf(out, "], \"poses\": [");
+  for (size_t i = 0; i < poses_.size(); ++i)
+    std::fprintf(out, "%s[%.0f, %.17g, %.17g, %.17g]", i ? ", " : "", poses_[i][0], poses_[i][1], poses_[i][2], poses_[i][3]);
   std::fprintf(out, "], \"targets_moved_max_m\": %.17g}\n", targets_moved_max_m_);
   std::fclose(out);
 }

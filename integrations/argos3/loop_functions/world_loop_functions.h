@@ -7,6 +7,7 @@
 #include <argos3/core/simulator/loop_functions.h>
 #include <argos3/plugins/robots/foot-bot/simulator/footbot_entity.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,8 @@ class WorldLoopFunctions : public argos::CLoopFunctions, public World {
   int packs_phase_ = -1;
   double battery_sum_ = 0, last_x_ = 0, last_y_ = 0, targets_moved_max_m_ = 0;
   std::vector<double> phase_battery_;
+  long pose_every_ticks_ = 0;                  // the learner's pose is sampled every so many ticks
+  std::vector<std::array<double, 4>> poses_;   // (tick, x, y, yaw) after the tick
   std::string output_;
   Body body_;
 };

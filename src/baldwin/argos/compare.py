@@ -2,12 +2,13 @@
 and in ARGoS3, side by side (survival, fitness, mean energy, actions per phase), the fitness tests,
 and per lifetime the tick of the first decision where the two differ.
 
-ARGoS3 lifetimes are kept under RUN/argos/lifetimes/ as they finish (keyed by the integration's
-source digest and the occlusion setting), so an interrupted comparison resumes where it stopped."""
+ARGoS3 lifetimes are kept under RUN/argos/lifetimes/ as they finish (named by the integration's
+sources and the experiment file), so an interrupted comparison resumes where it stopped."""
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import os
@@ -18,6 +19,7 @@ from typing import Any, Callable
 import numpy as np
 from scipy import stats
 
+from baldwin.argos.experiment import check_supported, default_occlusions, experiment
 from baldwin.argos.install import Argos, source_digest
 from baldwin.argos.lifetime import as_population, raw_lifetime
 from baldwin.errors import BaldwinError
@@ -45,9 +47,12 @@ def first_divergence(ours: np.ndarray, theirs: np.ndarray) -> int | None:
     return int((ours if len(ours) > n else theirs)[n, 0])
 
 
-def _raw_path(directory: Path, cohort: str, trial: int, seed: int, occlusions: bool) -> Path:
-    tag = "" if occlusions else "-no-occlusions"
-    return directory / "argos" / "lifetimes" / f"{source_digest()}{tag}" / f"{cohort}-t{trial + 1}-s{seed}.json"
+def _raw_path(directory: Path, argos: Argos, cfg, genome, cohort: str, trial: int, seed: int, occlusions: bool) -> Path:
+    """Where one ARGoS3 lifetime is kept, named by what decides it: the integration's sources and the
+    experiment file (genome, seed, world, occlusions)."""
+    spec = experiment(cfg, genome, seed, argos.library, Path("result.json"), occlusions)
+    key = hashlib.sha256(f"{source_digest()}\0{spec}".encode()).hexdigest()[:16]
+    return directory / "argos" / "lifetimes" / f"{cohort}-t{trial + 1}-s{seed}-{key}.json"
 
 
 def _argos_lifetime(argos: Argos, cfg, genome, seed: int, path: Path, occlusions: bool) -> dict[str, Any]:
@@ -87,8 +92,7 @@ def compare(directory: Path, cohort: str, seeds: list[int], argos: Argos, occlus
             raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
         cfg = run.scenario
         elites = [elite(run, trial, cohort)[1] for trial in range(run.campaign.trials)]
-    from baldwin.argos.experiment import check_supported, default_occlusions
-
+    
     check_supported(cfg)
     occlusions = default_occlusions(cfg) if occlusions is None else occlusions
     pairs = [(trial, seed) for trial in range(len(elites)) for seed in seeds]
@@ -98,7 +102,8 @@ def compare(directory: Path, cohort: str, seeds: list[int], argos: Argos, occlus
 
     def one(pair):
         trial, seed = pair
-        raw = _argos_lifetime(argos, cfg, elites[trial], seed, _raw_path(directory, cohort, trial, seed, occlusions), occlusions)
+        path = _raw_path(directory, argos, cfg, elites[trial], cohort, trial, seed, occlusions)
+        raw = _argos_lifetime(argos, cfg, elites[trial], seed, path, occlusions)
         done[0] += 1
         if progress is not None:
             progress(done[0], len(pairs))
@@ -140,13 +145,16 @@ def output_stem(cfg, cohort: str, occlusions: bool) -> str:
 
 
 def side_by_side(cfg, ours: PopulationResult, theirs: PopulationResult) -> list[list]:
-    """Rows (metric, baldwin, argos, argos - baldwin): the summary, then each action's mean
-    selections per lifetime in each phase."""
+    """Rows (metric, baldwin, argos, argos - baldwin): the summary, then per lifetime and phase the
+    mean selections of each action and the mean captures (of each colour in B)."""
     rows = []
     for key, a in _summary(ours).items():
         b = _summary(theirs)[key]
         rows.append([key, a, b, b - a])
-    for column, name in enumerate(world(cfg).action_names):  # the first count columns are the actions'
+    names = list(world(cfg).count_names)
+    counted = [*world(cfg).action_names, *(n for n in names if n.startswith("CAPTURED"))]
+    for name in counted:
+        column = names.index(name)
         for phase, phase_name in enumerate(cfg.time.phases):
             a = float(ours.counts[:, phase, column].mean())
             b = float(theirs.counts[:, phase, column].mean())

@@ -20,6 +20,8 @@ WALL_HEIGHT_M = 0.5
 PARKING_GAP_M = 0.25
 """Spacing of A's packs where they wait, outside the walls, before the loop functions move them in."""
 PAYLOAD_BYTES = 4
+POSE_EVERY_TICKS = 100
+"""The loop functions sample the learner's pose this often (scripts/argos_divergence.py reads it)."""
 
 
 def default_occlusions(cfg: ScenarioConfig) -> bool:
@@ -93,6 +95,7 @@ def world_params(cfg: ScenarioConfig, output: Path) -> dict[str, object]:
         "lifetime_ticks": cfg.time.lifetime_ticks, "phase_starts": list(cfg.time.phase_starts),
         "phase_envs": [envs.index(p) for p in cfg.time.phases], "capacity_units": cfg.battery.capacity_units,
         "initial_units": cfg.battery.initial_fraction * cfg.battery.capacity_units,
+        "pose_every_ticks": POSE_EVERY_TICKS,
     }
     if cfg.scenario == "a":
         params.update(capture_gain_units=cfg.packs.capture_gain_units,
@@ -186,14 +189,14 @@ def experiment(cfg: ScenarioConfig, genome: np.ndarray, seed: int, library: Path
   </arena>
   <physics_engines>
     <!-- the learner, the walls and B's ColorBots; A's packs stand in an engine of their own, so the
-         learner drives over them as it does in the project's world -->
+         learner drives over them as it does in the project's world (they never move: one iteration) -->
     <dynamics2d id="bodies" iterations="{cfg.physics.substeps_per_tick}">
       <boundaries><top height="1"/><bottom height="0"/><sides>
         <vertex point="{_number(-hx)},{_number(-hy)}"/><vertex point="{_number(hx)},{_number(-hy)}"/>
         <vertex point="{_number(hx)},{_number(hy)}"/><vertex point="{_number(-hx)},{_number(hy)}"/>
       </sides></boundaries>
     </dynamics2d>
-    <dynamics2d id="packs" iterations="{cfg.physics.substeps_per_tick}"/>
+    <dynamics2d id="packs" iterations="1"/>
   </physics_engines>
   <media>
     <range_and_bearing id="rab" index="dummy" check_occlusions="{'true' if occlusions else 'false'}"/>

@@ -22,7 +22,8 @@ TIMEOUT_S = 3600
 
 def raw_lifetime(argos: Argos, cfg: ScenarioConfig, genome: np.ndarray, seed: int, occlusions: bool | None = None) -> dict[str, Any]:
     """The loop functions' result of one lifetime: ticks, died, non_finite, battery_sum, counts
-    (phase x column), phase_battery, decisions [(tick, action, target)], targets_moved_max_m."""
+    (phase x column), phase_battery, decisions [(tick, action, target)], the learner's poses
+    [(tick, x, y, yaw)] every POSE_EVERY_TICKS, and targets_moved_max_m."""
     with tempfile.TemporaryDirectory(prefix="baldwin-argos-") as tmp:
         out = Path(tmp) / "result.json"
         spec = Path(tmp) / "lifetime.argos"
