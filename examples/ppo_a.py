@@ -33,7 +33,7 @@ def main() -> None:
     env.reset(seed=1_000_000)
     print("one SEARCH:", {k: v for k, v in env.step(0)[4].items() if k in ("duration_s", "discount")})
 
-    trained = train_ppo(cfg, args.decisions, gamma_per_s=args.gamma_per_s)  # training seeds 1,000,000+
+    trained = train_ppo(cfg, args.decisions, gamma_per_s=args.gamma_per_s)  # training seeds 0-3, then 1,000,000+ (docs/rl.md)
     result = evaluate_policy(cfg, policy_of(trained["model"]), parse_seeds(args.seeds), batched=True)
     print(json.dumps({"decisions": trained["decisions"], "wall_s": round(trained["wall_s"], 1),
                       "survival": float(result.survived.mean()), "fitness": float(result.fitness.mean()),

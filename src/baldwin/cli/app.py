@@ -99,7 +99,7 @@ def simulate(
 def baselines(
     scenario: ScenarioArg,
     seeds: str = typer.Option(TEST_SEEDS, "--seeds", help="Simulation seeds: a range or a list."),
-    ppo_budget: Optional[int] = typer.Option(None, "--ppo-budget", min=1, help="Also train PPO (Stable-Baselines3, the [rl] extra) for this many decisions on training seeds 1,000,000+, then test it on the seeds."),
+    ppo_budget: Optional[int] = typer.Option(None, "--ppo-budget", min=1, help="Also train PPO (Stable-Baselines3, the [rl] extra) for this many decisions (training seeds 0-3 for its 4 envs' first lives, 1,000,000+ after), then test it on the seeds."),
     ppo_model: Optional[Path] = typer.Option(None, "--ppo-model", help="Also test this saved SB3 PPO model on the seeds."),
     ppo_gamma_per_s: Optional[float] = typer.Option(None, "--ppo-gamma-per-s", min=0.0, max=1.0, help="With --ppo-budget: discount by this gamma per second ** the decision's duration (eq. 1.4) instead of 0.99 per decision."),
     ppo_save: Optional[Path] = typer.Option(None, "--ppo-save", help="With --ppo-budget: save the trained model here."),

@@ -72,7 +72,7 @@ def ppo_baseline(cfg, seeds, budget: int | None, model_file: Path | None, gamma_
                  save: Path | None = None) -> tuple[str, dict, PopulationResult]:
     """PPO trained for `budget` decisions (or loaded from `model_file`), tested on `seeds`:
     (its name in the baselines, what it is: budget and wall time or the file, its results)."""
-    from baldwin.envs.ppo import TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
+    from baldwin.envs.ppo import N_ENVS, TRAIN_SEED_FIRST, check_model, load_model, policy_of, train_ppo
 
     if (gamma_per_s is not None or save is not None) and budget is None:
         raise BaldwinError("--ppo-gamma-per-s and --ppo-save go with --ppo-budget")
@@ -82,7 +82,7 @@ def ppo_baseline(cfg, seeds, budget: int | None, model_file: Path | None, gamma_
         trained = train_ppo(cfg, budget, gamma_per_s=gamma_per_s, out=save)
         model, name = trained["model"], f"ppo ({trained['decisions']:,} decisions)"
         info = {"decisions": trained["decisions"], "wall_s": trained["wall_s"], "discount": trained["variant"],
-                "training_seeds": f"{TRAIN_SEED_FIRST:,} on"}
+                "training_seeds": f"0-{N_ENVS - 1} (each env's first life), then {TRAIN_SEED_FIRST:,} on"}
     else:
         model, name, info = load_model(model_file), f"ppo ({Path(model_file).name})", {"model": str(model_file)}
         check_model(model, cfg)

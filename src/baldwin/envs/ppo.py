@@ -18,7 +18,9 @@ from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
 
 TRAIN_SEED_FIRST = 1_000_000
-"""Training lives use seeds 1,000,000 + env index + k * n_envs: never a test seed (1000-1029)."""
+"""Env i's first training life is on seed + i, which SB3 sets when the model is made (VecEnv.seed);
+its later ones on 1,000,000 + 10,000 * seed + i + k * n_envs (TrainingSeeds). For seed 0 that is
+0-3 first, and at 20,480 decisions over 4 envs no life ends before the budget does."""
 N_ENVS = 4
 
 

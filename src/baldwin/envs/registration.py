@@ -19,7 +19,8 @@ ENVS = {
                            "vector_entry_point": "baldwin.envs.vector:ColorsBVectorEnv"},
 }
 """No `max_episode_steps`: a life ends by itself (battery empty, or truncated at `time.lifetime_ticks`),
-and a limit on decisions would cut lives at different simulated times (a decision lasts 1 to 100 s)."""
+and a limit on decisions would cut lives at different simulated times (a decision lasts from one tick,
+0.5 s, to a CAPTURE's 120-tick timeout, 60 s)."""
 
 
 def register() -> None:
