@@ -130,6 +130,9 @@ def test_compare_writes_its_tables_resumes_and_the_report_shows_them(argos, tmp_
     stamps = [p.stat().st_mtime_ns for p in kept]
     assert json.loads(baldwin(*compare).stdout) == outcome  # the rerun reads the kept lifetimes
     assert [p.stat().st_mtime_ns for p in kept] == stamps
+    kept[0].write_text("{")  # a kept lifetime cut short is run again
+    assert json.loads(baldwin(*compare).stdout) == outcome
+    assert json.loads(kept[0].read_text())["ticks"] > 0
     baldwin("report", str(run))
     assert (run / "report" / "tables" / "b_argos_last.csv").is_file()
     assert "in ARGoS3: the last elites" in (run / "report" / "index.html").read_text()

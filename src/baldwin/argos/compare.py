@@ -55,16 +55,25 @@ def _raw_path(directory: Path, argos: Argos, cfg, genome, cohort: str, trial: in
     return directory / "argos" / "lifetimes" / f"{cohort}-t{trial + 1}-s{seed}-{key}.json"
 
 
-def _argos_lifetime(argos: Argos, cfg, genome, seed: int, path: Path, occlusions: bool) -> dict[str, Any]:
-    if path.is_file():
+def _kept(cfg, path: Path) -> dict[str, Any] | None:
+    """A kept ARGoS3 lifetime, or None where it is absent or not one (it is then run again)."""
+    try:
         raw = json.loads(path.read_text())
-    else:
+        raw["counts"] = np.asarray(raw["counts"], dtype=np.int64)
+        raw["decisions"] = np.asarray(raw["decisions"], dtype=np.int64).reshape(-1, 3)
+        fine = (raw["counts"].shape == (len(cfg.time.phases), len(world(cfg).count_names))
+                and 0 <= int(raw["ticks"]) <= cfg.time.lifetime_ticks and np.isfinite(float(raw["battery_sum"])))
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return raw if fine else None
+
+
+def _argos_lifetime(argos: Argos, cfg, genome, seed: int, path: Path, occlusions: bool) -> dict[str, Any]:
+    raw = _kept(cfg, path) if path.is_file() else None
+    if raw is None:
         raw = raw_lifetime(argos, cfg, genome, seed, occlusions)
-        raw = {**raw, "counts": raw["counts"].tolist(), "decisions": raw["decisions"].tolist()}
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_atomically(path, json.dumps(raw))
-    raw["counts"] = np.asarray(raw["counts"], dtype=np.int64)
-    raw["decisions"] = np.asarray(raw["decisions"], dtype=np.int64).reshape(-1, 3)
+        write_atomically(path, json.dumps({**raw, "counts": raw["counts"].tolist(), "decisions": raw["decisions"].tolist()}))
     return raw
 
 
@@ -92,25 +101,23 @@ def compare(directory: Path, cohort: str, seeds: list[int], argos: Argos, occlus
             raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
         cfg = run.scenario
         elites = [elite(run, trial, cohort)[1] for trial in range(run.campaign.trials)]
-    
     check_supported(cfg)
     occlusions = default_occlusions(cfg) if occlusions is None else occlusions
     pairs = [(trial, seed) for trial in range(len(elites)) for seed in seeds]
     genomes = np.array([elites[trial] for trial, _ in pairs])
     ours = run_population(cfg, genomes, np.array([seed for _, seed in pairs]))
-    done = [0]
 
     def one(pair):
         trial, seed = pair
         path = _raw_path(directory, argos, cfg, elites[trial], cohort, trial, seed, occlusions)
-        raw = _argos_lifetime(argos, cfg, elites[trial], seed, path, occlusions)
-        done[0] += 1
-        if progress is not None:
-            progress(done[0], len(pairs))
-        return raw
+        return _argos_lifetime(argos, cfg, elites[trial], seed, path, occlusions)
 
-    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-        raws = list(pool.map(one, pairs))
+    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:  # each thread waits on an argos3
+        raws = []
+        for raw in pool.map(one, pairs):
+            raws.append(raw)
+            if progress is not None:
+                progress(len(raws), len(pairs))
     theirs = as_population(cfg, raws)
     divergence = [first_divergence(decision_log(cfg, elites[trial], seed)["decisions"], raw["decisions"])
                   for (trial, seed), raw in zip(pairs, raws)]
