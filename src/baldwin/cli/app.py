@@ -63,12 +63,12 @@ def simulate(
     """Run one lifetime and report ticks survived, fitness, energy, actions and captures per phase."""
     from baldwin.config import load_scenario
     from baldwin.replay.source import chosen_genome
-    from baldwin.simulate import check_seed, layout_for, run_population
+    from baldwin.simulate import check_seed, layout_for, single_lifetime
 
     check_seed(seed, "--seed")
     cfg = load_scenario(scenario)
     genome_row = chosen_genome(layout_for(cfg), genome, genome_seed)
-    result = run_population(cfg, genome_row[None, :], seed, parallel=False).lifetime(0)
+    result = single_lifetime(cfg, genome_row, seed).lifetime(0)
     if trace is not None:
         from baldwin.simulate.trace import record
 

@@ -128,6 +128,33 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     return population_result(cfg, *outputs)
 
 
+
+def kernel_ready(kernel) -> bool:
+    """Whether a numba kernel runs without compiling first: compiled in this process already, or
+    held in numba's on-disk cache for the current sources (a compile takes tens of seconds)."""
+    if kernel.overloads:
+        return True
+    try:
+        return bool(kernel._cache._cache_file._load_index())  # {} when absent or stale
+    except Exception:  # numba's internals moved: compile as before
+        return True
+
+
+def single_lifetime(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> PopulationResult:
+    """One lone learner's lifetime, through the kernel where it is compiled or cached, else through
+    the plain-Python reference: the same result bit for bit (the equivalence tests hold the two
+    together) in about a second, where the kernel's first compile takes tens of seconds."""
+    kind = world(cfg)
+    if robot_count(cfg) > 1 or kernel_ready(kind.population_serial):
+        return run_population(cfg, genome[None, :], seed, parallel=False)
+    genome = layout_for(cfg).check(np.asarray(genome, dtype=np.float64))
+    ref = kind.reference_module().run_lifetime(cfg, genome, check_seed(seed))
+    counts = np.array([[ref.counts[name][phase] for name in kind.count_names] for phase in range(len(cfg.time.phases))],
+                      dtype=np.int64)
+    phase_battery = np.array([ref.phase_battery]) if kind.per_phase_battery else None
+    return population_result(cfg, np.array([ref.ticks], dtype=np.int64), np.array([ref.died]), np.array([ref.non_finite]),
+                             np.array([ref.battery_sum]), counts[None], phase_battery)
+
 def robot_count(cfg: ScenarioConfig) -> int:
     """Learners in one arena ([robots] count; 1 without the section)."""
     return 1 if cfg.robots is None else cfg.robots.count

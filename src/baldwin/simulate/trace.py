@@ -24,7 +24,7 @@ from baldwin.errors import BaldwinError
 from baldwin.store.files import write_atomically
 from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
-from baldwin.simulate import check_seed, decision_log, layout_for
+from baldwin.simulate import check_seed, decision_log, kernel_ready, layout_for
 
 TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
 DECISION_FIELDS = ("tick", "action", "target", "beta", "value", "delta", "reward")
@@ -209,11 +209,12 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
                    "record a shorter lifetime")
     recorder.snapshot(start)
     result = reference.run_lifetime(scenario, genome, seed, recorder=recorder)
-    kernel = decision_log(scenario, genome, seed)
-    same = (kernel["ticks"] == result.ticks and kernel["decisions"].tolist() == [list(d) for d in result.decisions]
-            and kernel["battery_sum"] == result.battery_sum)
-    if not same:  # pragma: no cover - the equivalence tests guard against it
-        raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
+    if kernel_ready(kind.lifetime):  # cross-checked where that costs no compile (the equivalence tests always do)
+        kernel = decision_log(scenario, genome, seed)
+        same = (kernel["ticks"] == result.ticks and kernel["decisions"].tolist() == [list(d) for d in result.decisions]
+                and kernel["battery_sum"] == result.battery_sum)
+        if not same:  # pragma: no cover - the equivalence tests guard against it
+            raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
     targets = start.target_marks()
     ticks = {name: np.array(values) for name, values in recorder.ticks.items()}
     for name in ("x", "y", "heading", "battery"):
