@@ -57,6 +57,9 @@ def test_the_experiment_starts_where_the_project_world_starts(scenario, tmp_path
 def test_worlds_argos_does_not_model_are_refused_in_one_line():
     with pytest.raises(BaldwinError, match=r"ARGoS3 runs the thesis's worlds only; this scenario adds \[noise\]"):
         check_supported(load_scenario("a_noise"))
+    wide = load_scenario("b").model_copy(update={"physics": load_scenario("b").physics.model_copy(update={"wheel_base_m": 0.2})})
+    with pytest.raises(BaldwinError, match=r"physics.wheel_base_m = 0.2, but ARGoS3's foot-bot has 0.14"):
+        check_supported(wide)
 
 
 def test_without_argos_the_command_says_what_is_missing_and_how_to_get_it(tmp_path):

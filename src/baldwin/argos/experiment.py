@@ -20,6 +20,8 @@ WALL_HEIGHT_M = 0.5
 PARKING_GAP_M = 0.25
 """Spacing of A's packs where they wait, outside the walls, before the loop functions move them in."""
 PAYLOAD_BYTES = 4
+FOOT_BOT = {"wheel_base_m": 0.14, "body_radius_m": 0.085}
+"""The foot-bot's geometry as the project's configs give it; ARGoS3's foot-bot has no other."""
 POSE_EVERY_TICKS = 100
 """The loop functions sample the learner's pose this often (scripts/argos_divergence.py reads it)."""
 
@@ -40,6 +42,10 @@ def check_supported(cfg: ScenarioConfig) -> None:
     if extras:
         raise BaldwinError(f"ARGoS3 runs the thesis's worlds only; this scenario adds [{', '.join(extras)}]: "
                            f"use a scenario without them (for example '{cfg.scenario}')")
+    for key, value in FOOT_BOT.items():
+        if getattr(cfg.physics, key) != value:
+            raise BaldwinError(f"physics.{key} = {getattr(cfg.physics, key)}, but ARGoS3's foot-bot has {value}: "
+                               "ARGoS3 runs foot-bots only")
 
 
 def _number(value: float) -> str:
