@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import html
 import io
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -253,7 +254,9 @@ def test_trial_level(d: RunData) -> Table:
 def two_tests(a: np.ndarray, b: np.ndarray) -> list[float]:
     """b against a: Student's independent t-test (statistic, p) and the two-sided Mann–Whitney U (U, p)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    ttest = stats.ttest_ind(b, a)
+    with warnings.catch_warnings():  # nearly identical samples (every lifetime survives): scipy warns, p stays defined
+        warnings.simplefilter("ignore", RuntimeWarning)
+        ttest = stats.ttest_ind(b, a)
     mwu = stats.mannwhitneyu(b, a, alternative="two-sided")
     return [float(ttest.statistic), float(ttest.pvalue), float(mwu.statistic), float(mwu.pvalue)]
 
