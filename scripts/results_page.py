@@ -3,6 +3,9 @@ from a run, never pasted:
 
     baldwin reproduce --out reproduction
     python scripts/results_page.py reproduction > docs/explanation/results.md
+
+Given a reproduction over several campaign seeds (`baldwin reproduce --campaign-seeds 0-2`), the page
+shows the first seed's run and adds the replication over all of them.
 """
 
 from __future__ import annotations
@@ -77,14 +80,57 @@ def behaviour(tables: Path, scenario: str) -> list[str]:
         "phase | environment | action | thesis median | this run's median | within factor | tick share", _behaviour_line)
 
 
+def campaign_seeds(root: Path) -> list[int]:
+    """The campaign seeds of a reproduction over several (OUT/seed-N), or [] for a single run."""
+    if not (root / "campaign_seeds.csv").exists():
+        return []
+    return sorted(int(p.name.removeprefix("seed-")) for p in root.glob("seed-*") if p.name.removeprefix("seed-").isdigit())
+
+
+def _interval(r: dict, metric: str) -> str:
+    row = next(x for x in r if x["metric"] == metric)
+    return (f"{float(row['difference']):+.3f} [{float(row['ci95_low']):+.3f}, {float(row['ci95_high']):+.3f}] "
+            f"| {float(row['paired_wilcoxon_p']):.3g}")
+
+
+def replication(root: Path, seeds: list[int]) -> list[str]:
+    """Every campaign seed's trial-level comparison and training agreement, then the spread over them."""
+    out = ["## Replication over campaign seeds", "",
+           f"The same reproduction at campaign seeds {', '.join(map(str, seeds))} (`baldwin reproduce --campaign-seeds "
+           f"{seeds[0]}-{seeds[-1]}`): last against first elites with the trial as the unit, and how many of the "
+           "last generation's training rows agree with the thesis's:", "",
+           "| scenario | campaign seed | success difference [95 % CI] | Wilcoxon p | fitness difference [95 % CI] "
+           "| Wilcoxon p | generation-50 rows that agree |", "|---|---|---|---|---|---|---|"]
+    for scenario in ("a", "b"):
+        for seed in seeds:
+            tables = root / f"seed-{seed}" / "report" / "tables"
+            if not (tables / f"{scenario}_test_trial_level.csv").exists():
+                continue
+            r = rows(tables / f"{scenario}_test_trial_level.csv")
+            late = [x for x in rows(tables / f"{scenario}_thesis_training.csv") if x["thesis generation"] != "1" and x["agrees"] in ("yes", "no")]
+            agree = ", ".join(x["statistic"] for x in late if x["agrees"] == "yes") or "none"
+            out.append(f"| {scenario.upper()} | {seed} | {_interval(r, 'success')} | {_interval(r, 'fitness')} "
+                       f"| {sum(x['agrees'] == 'yes' for x in late)} of {len(late)} ({agree}) |")
+    summary = rows(root / "campaign_seeds.csv")
+    out += ["", "Over the campaign seeds (mean, sample standard deviation, range):", "",
+            "| run | measure | seeds | mean | std | min | max |", "|---|---|---|---|---|---|---|"]
+    out += [f"| {r['run']} | {r['measure']} | {r['campaign seeds']} | {number(r['mean'])} | {number(r['std'])} "
+            f"| {number(r['min'])} | {number(r['max'])} |" for r in summary]
+    return out + [""]
+
+
 def page(root: Path) -> str:
+    seeds = campaign_seeds(root)
+    replicated, root = root, (root / f"seed-{seeds[0]}" if seeds else root)
     tables = root / "report" / "tables"
     out = ["# Results of a full reproduction", "",
            "A full `baldwin reproduce` (10 GA trials x 50 generations x 100 learners per scenario, campaign "
            "seed 0, test seeds 1000-1029) beside the training rows the thesis shares (Tables 4.1 / 4.3) and, for "
            "Scenario A, its behaviour (Table 4.11). "
            "This page is written by `scripts/results_page.py` from the run's report tables; the thesis's "
-           "results chapter is otherwise withheld, and the agreement bands are the project's. Why some "
+           "results chapter is otherwise withheld, and the agreement bands are the project's. The training "
+           "rows are also what `baldwin calibrate` fits the open constants to, so their agreement is "
+           "in-sample; the test protocol's seeds are not tuned on. Why some "
            "numbers miss their band is measured in [Assumptions](../assumptions.md) ([fit], [A-regime]).", ""]
     for scenario in ("a", "b"):
         if not (tables / f"{scenario}_thesis_training.csv").exists():
@@ -96,6 +142,8 @@ def page(root: Path) -> str:
                 "as independent samples — the report's `*_test_trial_level` table repeats the comparison with the "
                 "trial as the unit):", "", *tests(tables, scenario), "", *trial_level(tables, scenario),
                 *behaviour(tables, scenario)]
+    if seeds:
+        out += replication(replicated, seeds)
     return "\n".join(out)
 
 
