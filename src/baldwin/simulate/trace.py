@@ -189,8 +189,40 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
         raise bad("scene_discs holds neither one frame nor one per tick")
     if "scene_targets" in scene and scene["scene_targets"].shape[:2] != (frames, n_targets):
         raise bad(f"scene_targets must hold ({frames}, {n_targets}) positions")
+    _check_values(scenario, kind, ticks, decisions, arrays["probs"], summary, bad)
     genome = layout_for(scenario).check(arrays["genome"], f"{path}: genome")
     return Trace(scenario, seed, genome, ticks, decisions, arrays["probs"], targets, summary, scene)
+
+
+def _check_values(scenario: ScenarioConfig, kind, ticks, decisions, probs, summary, bad) -> None:
+    """Refuse a trace whose values no lifetime of its scenario can have: indices out of range, decision
+    ticks that do not rise within the recorded lifetime, a battery outside [0, capacity], probabilities
+    outside [0, 1], or an end that contradicts its summary."""
+    scenario.require_lone_learner("a trace")
+    integers = (decisions["tick"], decisions["action"], decisions["target"], ticks["phase"], ticks["action"], ticks["target"])
+    if not all(v.dtype.kind in "iu" for v in integers):
+        raise bad("its ticks, phases, actions and targets must be integers")
+    n_ticks, n_actions, n_heads = len(ticks["x"]) - 1, len(kind.action_names), len(kind.target_names)
+    tick, action, target = decisions["tick"], decisions["action"], decisions["target"]
+    if len(tick) and not (tick[0] >= 0 and np.all(np.diff(tick) > 0) and tick[-1] < max(n_ticks, 1)):
+        raise bad("its decision ticks do not rise within the lifetime it records")
+    targets_ok = (0 <= target) & (target < n_heads) if n_heads else target == -1
+    if not (np.all((0 <= action) & (action < n_actions)) and np.all(targets_ok)):
+        raise bad("a decision's action or target index is out of range")
+    if not (np.all((-1 <= ticks["action"]) & (ticks["action"] < n_actions))
+            and np.all((-1 <= ticks["target"]) & (ticks["target"] < max(n_heads, 0)))):
+        raise bad("a tick's action or target index is out of range")
+    capacity = scenario.battery.capacity_units
+    if not np.all((0 <= ticks["battery"]) & (ticks["battery"] <= capacity * (1 + 1e-6))):
+        raise bad(f"a battery level lies outside [0, {capacity}]")
+    if not (np.isfinite(probs).all() and np.all((0 <= probs) & (probs <= 1))):
+        raise bad("a probability is not a number in [0, 1]")
+    if summary["ticks"] != n_ticks:
+        raise bad(f"its summary says {summary['ticks']} ticks, but it records {n_ticks}")
+    if summary["died"] and ticks["battery"][-1] != 0:
+        raise bad("its summary says the learner died, but its last battery level is not 0")
+    if not (summary["died"] or summary["non_finite"]) and n_ticks != scenario.time.lifetime_ticks:
+        raise bad(f"it ends at tick {n_ticks} without a death, before the lifetime's {scenario.time.lifetime_ticks}")
 
 
 def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:

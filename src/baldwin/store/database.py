@@ -290,7 +290,8 @@ class Store:
                                "ORDER BY idx", (trial, generation)).fetchall()
         if not rows:
             raise BaldwinError(f"{self.path}: trial {trial + 1} has no generation {generation + 1}")
-        return _unpack(rows, n_genes, counts_shape, n_extra)
+        return _unpack(rows, n_genes, counts_shape, n_extra, self.path, "individuals",
+                       [f"trial {trial + 1}, generation {generation + 1}, individual {i + 1}" for i in range(len(rows))])
 
     @_guarded
     def completed_generations(self, trial: int) -> int:
@@ -333,7 +334,8 @@ class Store:
         rows = self.db.execute(f"SELECT trial, cohort, seed, generation, genome, {RESULT_COLUMNS} FROM tests "
                                "ORDER BY trial, cohort, seed").fetchall()
         keys = [tuple(r[:4]) for r in rows]
-        genomes, result = _unpack([r[4:] for r in rows], n_genes, counts_shape, n_extra)
+        genomes, result = _unpack([r[4:] for r in rows], n_genes, counts_shape, n_extra, self.path, "tests",
+                                  [f"trial {t + 1}, {cohort} elite, seed {seed}" for t, cohort, seed, _ in keys])
         return keys, genomes, result
 
     @_guarded
@@ -357,20 +359,41 @@ def _result_row(result: Evaluated, i: int) -> tuple:
             float(result.mean_energy[i]), result.counts[i].astype("<i8").tobytes(), result.extra[i].astype("<f8").tobytes())
 
 
-def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[np.ndarray, Evaluated]:
-    """(genome, fitness, survived, non_finite, ticks, mean_energy, counts, extra) rows -> arrays."""
+def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: int, path: Path, table: str,
+            where: list[str]) -> tuple[np.ndarray, Evaluated]:
+    """(genome, fitness, survived, non_finite, ticks, mean_energy, counts, extra) rows -> arrays, each value
+    checked on read (a store without its seal may have been edited by another tool): a bad one is refused
+    with its table, row and value named, before anything is derived from it."""
     n = len(rows)
-    genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(n, n_genes)
-    return genomes, Evaluated(
-        fitness=np.array([r[1] for r in rows], dtype=float),
-        survived=np.array([r[2] for r in rows], dtype=float),
-        non_finite=np.array([bool(r[3]) for r in rows], dtype=bool),
-        ticks=np.array([r[4] for r in rows], dtype=float),
-        mean_energy=np.array([r[5] for r in rows], dtype=float),
-        counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(n, *counts_shape),
-        extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(n, n_extra),
-        robot_ticks=0,
-    )
+    try:
+        genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(n, n_genes)
+        result = Evaluated(
+            fitness=np.array([r[1] for r in rows], dtype=float),
+            survived=np.array([r[2] for r in rows], dtype=float),
+            non_finite=np.array([bool(r[3]) for r in rows], dtype=bool),
+            ticks=np.array([r[4] for r in rows], dtype=float),
+            mean_energy=np.array([r[5] for r in rows], dtype=float),
+            counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(n, *counts_shape),
+            extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(n, n_extra),
+            robot_ticks=0,
+        )
+    except (TypeError, ValueError):
+        raise BaldwinError(f"{path}: table {table} holds a row of the wrong shape or type (a corrupt store?)") from None
+    checks = {"fitness": (result.fitness, -1e300, 1e300), "survived": (result.survived, 0.0, 1.0),
+              "ticks": (result.ticks, 0.0, 1e300), "mean_energy": (result.mean_energy, 0.0, 1.0 + 1e-9)}
+    for name, (values, low, high) in checks.items():
+        bad = ~np.isfinite(values) | (values < low) | (values > high)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} = {float(values[i])!r} is impossible "
+                               "(a store edited by another tool?); evolve or test into a new --out")
+    for name, values in (("a genome", genomes.reshape(n, -1)), ("a count", result.counts.reshape(n, -1))):
+        bad = ~np.isfinite(values).all(axis=1) if name == "a genome" else (values < 0).any(axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} is impossible (a store edited by another "
+                               "tool?); evolve or test into a new --out")
+    return genomes, result
 
 
 def _span(seeds: list[int]) -> str:

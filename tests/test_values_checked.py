@@ -1,0 +1,73 @@
+"""Files read back are checked by value, not only by shape: a trace whose values no lifetime of its
+scenario can have, and a store value that is not a number, are refused in one line naming what is
+wrong, before anything is drawn or derived from them."""
+
+from __future__ import annotations
+
+import sqlite3
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from baldwin.config import load_scenario
+from baldwin.config.genome import LAYOUTS
+from baldwin.errors import BaldwinError
+from baldwin.simulate.trace import Trace, record
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    path = tmp_path_factory.mktemp("trace") / "t.npz"
+    cfg = load_scenario("b")
+    record(cfg, LAYOUTS["b"].random(3, 1)[0], 1003).save(path)
+    return dict(np.load(path))
+
+
+def mutated(saved, tmp_path, **changes):
+    arrays = {**saved}
+    for name, change in changes.items():
+        arrays[name] = change(arrays[name].copy())
+    np.savez(tmp_path / "bad.npz", **arrays)
+    return tmp_path / "bad.npz"
+
+
+def set_at(i, value):
+    def change(a):
+        a[i] = value
+        return a
+    return change
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"decision_action": set_at(5, 7)}, "action or target index is out of range"),
+    ({"decision_target": set_at(0, 3)}, "action or target index is out of range"),
+    ({"decision_tick": lambda a: a[::-1].copy()}, "decision ticks do not rise"),
+    ({"decision_tick": set_at(-1, 10**6)}, "decision ticks do not rise"),
+    ({"tick_battery": set_at(3, -5.0)}, "battery level lies outside"),
+    ({"probs": set_at(0, 2.0)}, "probability is not a number in"),
+    ({"tick_action": set_at(2, 9)}, "tick's action or target index"),
+])
+def test_a_trace_with_impossible_values_is_refused(saved, tmp_path, changes, message):
+    assert Trace.load(mutated(saved, tmp_path)).n_ticks > 0  # the unchanged trace loads
+    with pytest.raises(BaldwinError, match=message):
+        Trace.load(mutated(saved, tmp_path, **changes))
+
+
+def test_a_store_value_that_is_not_a_number_reaches_no_table(tmp_path):
+    def baldwin(*args):
+        return subprocess.run([sys.executable, "-m", "baldwin", *args], capture_output=True, text=True, timeout=600)
+
+    run = tmp_path / "run"
+    assert baldwin("evolve", "b", "--out", str(run), "--trials", "1", "--generations", "2", "--population", "8",
+                   "--quiet").returncode == 0
+    assert baldwin("test", str(run), "--seeds", "1000-1002").returncode == 0
+    for seal in run.glob("*.sha256"):
+        seal.unlink()
+    with sqlite3.connect(run / "store.sqlite") as db:
+        db.execute("UPDATE tests SET fitness = ? WHERE rowid = (SELECT min(rowid) FROM tests)", (float("inf"),))
+    done = baldwin("report", str(run))
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
+    assert "table tests, trial 1, first elite, seed 1000: fitness = inf is impossible" in done.stderr
+    assert not (run / "report" / "index.html").exists()
