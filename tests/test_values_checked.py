@@ -1,6 +1,7 @@
-"""Files read back are checked by value, not only by shape: a trace whose values no lifetime of its
-scenario can have, and a store value that is not a number, are refused in one line naming what is
-wrong, before anything is drawn or derived from them."""
+"""Inputs checked by value, not only by shape: a trace whose values no lifetime of its scenario can
+have, a store value that is not a number, lengths that are each in range but impossible together,
+and calibrate budgets past their bounds are refused in one line naming what is wrong, before
+anything is drawn, derived or written."""
 
 from __future__ import annotations
 
@@ -71,3 +72,25 @@ def test_a_store_value_that_is_not_a_number_reaches_no_table(tmp_path):
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
     assert "table tests, trial 1, first elite, seed 1000: fitness = inf is impossible" in done.stderr
     assert not (run / "report" / "index.html").exists()
+
+
+@pytest.mark.parametrize("toml, message", [
+    ('extends = "b"\n[wander]\nspeed_cm_s = 2.0\nturn_deg_s = 30.0\nwall_margin_m = 40.0\n',
+     r"wander.wall_margin_m = 40.0 leaves the targets no room .*arena.width_m = 4.0"),
+    ('extends = "a"\n[start]\nwall_margin_m = 1.2\n', r"start.wall_margin_m = 1.2 with physics.body_radius_m"),
+    ('extends = "b"\n[start]\nhalf_extent_m = 1.95\n', r"start.half_extent_m = 1.95 .* reaches past the walls"),
+])
+def test_lengths_each_valid_but_impossible_together_are_refused(tmp_path, toml, message):
+    path = tmp_path / "task.toml"
+    path.write_text(toml)
+    with pytest.raises(BaldwinError, match=message):
+        load_scenario(str(path))
+
+
+@pytest.mark.parametrize("flags, named", [(["--population", "1000000000"], "--population"),
+                                          (["--campaign-trials", "100000"], "--campaign-trials")])
+def test_calibrate_checks_its_budget_before_opening_a_study(tmp_path, flags, named):
+    done = subprocess.run([sys.executable, "-m", "baldwin", "calibrate", "a", "--out", str(tmp_path / "cal"),
+                           "--trials", "1", *flags], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and named in done.stderr
+    assert not (tmp_path / "cal").exists()

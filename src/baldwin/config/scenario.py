@@ -231,6 +231,25 @@ class ScenarioBase(OptionalFeatures):
             targets.random_positions.check_feasible(self.arena.width_m, self.arena.length_m, len(targets.layout), what)
 
     @model_validator(mode="after")
+    def _lengths_fit_the_arena(self) -> ScenarioBase:
+        """Lengths that are each in range but impossible together: a margin or an extent that leaves a
+        moving thing no room in the arena (a wandering target would collapse onto one line)."""
+        half = min(self.arena.width_m, self.arena.length_m) / 2
+        sizes = f"arena.width_m = {self.arena.width_m}, arena.length_m = {self.arena.length_m}"
+        if self.wander is not None and self.wander.wall_margin_m >= half:
+            raise ValueError(f"wander.wall_margin_m = {self.wander.wall_margin_m} leaves the targets no room to "
+                             f"wander ({sizes}): make it less than {half}")
+        start = getattr(self.start, "wall_margin_m", None)
+        if start is not None and start + self.physics.body_radius_m >= half:
+            raise ValueError(f"start.wall_margin_m = {start} with physics.body_radius_m = {self.physics.body_radius_m} "
+                             f"leaves no start position ({sizes}): their sum must be less than {half}")
+        extent = getattr(self.start, "half_extent_m", None)
+        if extent is not None and extent + self.physics.body_radius_m > half:
+            raise ValueError(f"start.half_extent_m = {extent} with physics.body_radius_m = {self.physics.body_radius_m} "
+                             f"reaches past the walls ({sizes}): their sum must be at most {half}")
+        return self
+
+    @model_validator(mode="after")
     def _robots_fit(self) -> ScenarioBase:
         if self.robots is not None and self.robots.on:
             body = 2 * self.physics.body_radius_m

@@ -134,6 +134,26 @@ def _exclusive(directory: Path) -> Iterator[None]:
 class CalibrationStudy:
     """One study directory: the resolved scenario, search space, constraints and the Optuna study."""
 
+    def campaign_of(self, repeat: int):
+        """(CampaignConfig, GAConfig) of an evaluation's campaign (`repeat`: its campaign seed's index)."""
+        from baldwin.evolve.campaign import CampaignConfig
+        from baldwin.evolve.ga import GAConfig
+
+        b = self.budget
+        return (CampaignConfig(trials=b.campaign_trials, generations=b.generations, seed=self.campaign_seed(repeat)),
+                GAConfig(population=b.population))
+
+    def check_campaigns(self, scenario) -> None:
+        """Refuse, before the study is opened, campaigns that `evolve` would refuse (counts past their
+        bounds, a generation too large for memory), naming the calibrate flag."""
+        from baldwin.evolve.campaign import check_request
+
+        campaign, ga = self.campaign_of(0)
+        try:
+            check_request(scenario, campaign, ga)
+        except BaldwinError as refused:
+            raise BaldwinError(str(refused).replace("--trials", "--campaign-trials")) from None
+
     def __init__(self, scenario: str, directory: Path, budget: Budget, space_file: Path | None = None,
                  fixes: list[str] = (), constraints: dict[str, Constraint] | None = None,
                  on_event: Callable[[str], None] | None = None):
@@ -142,6 +162,7 @@ class CalibrationStudy:
         shipped = load_scenario(scenario)
         self.base = with_defaults(shipped.model_dump(mode="json"), shipped, SPACES[shipped.scenario])
         self.kind = self.base["scenario"]
+        self.check_campaigns(shipped)
         self.targets = TARGETS[self.kind]
         self.fixed = parse_fixes(list(fixes), self.base)
         self.params, self.notes = resolve_space(self.kind, self.base, self.fixed, space_file)
@@ -285,17 +306,14 @@ class CalibrationStudy:
 
         The campaign runs in STUDY_DIR/campaigns/<digest> (resumable if killed) and is deleted
         once its statistics are taken."""
-        from baldwin.evolve.campaign import CampaignConfig, load_run, run_campaign, run_config
-        from baldwin.evolve.ga import GAConfig
+        from baldwin.evolve.campaign import load_run, run_campaign, run_config
 
-        b = self.budget
-        campaign = CampaignConfig(trials=b.campaign_trials, generations=b.generations, seed=self.campaign_seed(repeat))
-        ga = GAConfig(population=b.population)
+        campaign, ga = self.campaign_of(repeat)
         directory = self.directory / "campaigns" / _digest(run_config(cfg, campaign, ga))
         run_campaign(cfg, campaign, ga, directory, self.backend).close()
         run = load_run(directory)
         try:
-            stats = generation_stats(run.store.generation_rows(), b.generations - 1)
+            stats = generation_stats(run.store.generation_rows(), campaign.generations - 1)
             if any(t.group == "behaviour" for t in self.targets):
                 stats.update(self.behaviour(run))
         finally:
