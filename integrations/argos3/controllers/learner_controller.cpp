@@ -1,12 +1,11 @@
 #include "controllers/learner_controller.h"
 
+#include "params.h"
+
 #include <cmath>
-#include <sstream>
 
 namespace baldwin {
 
-using argos::GetNode;
-using argos::GetNodeAttribute;
 
 namespace {
 enum ActionA { SEARCH_A, WAIT_A, CAPTURE_A };
@@ -14,13 +13,6 @@ enum ActionB { SEARCH_B, CAPTURE_B };
 // count columns (baldwin/sim/scenario_a.py, scenario_b.py COUNT_NAMES)
 constexpr int A_CAPTURED = 3, A_PENALTY = 4, A_TICKS = 5, A_BETA = 8;
 constexpr int B_TARGET = 2, B_CAPTURED = 5, B_PENALTY = 8, B_TICKS = 9, B_BETA = 11;
-
-template <class T>
-T attribute(argos::TConfigurationNode& node, const char* name) {
-  T value{};
-  GetNodeAttribute(node, name, value);
-  return value;
-}
 }  // namespace
 
 void LearnerController::Init(argos::TConfigurationNode& node) {
@@ -28,10 +20,7 @@ void LearnerController::Init(argos::TConfigurationNode& node) {
   rab_ = GetSensor<argos::CCI_RangeAndBearingSensor>("range_and_bearing");
   argos::TConfigurationNode& p = node;  // ARGoS hands the controller its <params>
   a_ = attribute<std::string>(p, "scenario") == "a";
-  std::vector<double> genome;
-  std::istringstream genes(attribute<std::string>(p, "genome"));
-  for (double g; genes >> g;) genome.push_back(g);
-  agent_ = std::make_unique<ActorCritic>(a_ ? LAYOUT_A : LAYOUT_B, genome);
+  agent_ = std::make_unique<ActorCritic>(a_ ? LAYOUT_A : LAYOUT_B, list<double>(p, "genome"));
   stream_ = std::make_unique<SplitMix64>(stream_key(attribute<std::uint64_t>(p, "seed"), STREAM_POLICY));
   n_phases_ = attribute<int>(p, "phases");
   counts_.assign(n_phases_ * n_counts(), 0);
@@ -126,8 +115,7 @@ void LearnerController::ControlStep() {
   if (running_ && !ended_ && !a_ && action_ == SEARCH_B && search_ends_after_turn_ && nearest_of_[target_].seen())
     ended_ = true;  // B's SEARCH "after_turn": the turn left the prioritised colour in the cone
   if (running_ && ended_) {
-    counts_[action_phase_ * n_counts() + (a_ ? A_TICKS : B_TICKS) + action_] += action_ticks_;
-    running_ = false;
+    close();
     if (!learn()) return world_->stop_non_finite();
   }
   if (!running_ && !decide()) return world_->stop_non_finite();

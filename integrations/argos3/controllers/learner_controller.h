@@ -32,7 +32,7 @@ class LearnerController : public argos::CCI_Controller {
   void Destroy() override {}
 
   void attach(World* world);  // by the loop functions, before the first step
-  void close();               // the lifetime ended: count the running action's ticks
+  void close();               // ends the running decision, counting its ticks (the world calls it when the lifetime ends)
   const std::vector<long>& counts() const { return counts_; }  // (phase, column) row-major
   int n_counts() const { return a_ ? 11 : 14; }
   const std::vector<std::array<long, 3>>& decisions() const { return decisions_; }

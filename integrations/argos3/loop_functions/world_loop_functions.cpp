@@ -1,5 +1,7 @@
 #include "loop_functions/world_loop_functions.h"
 
+#include "params.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,26 +15,6 @@ namespace baldwin {
 
 using argos::CARGoSException;  // THROW_ARGOSEXCEPTION names it unqualified
 using argos::CVector3;
-using argos::GetNodeAttribute;
-
-namespace {
-template <class T>
-std::vector<T> list(argos::TConfigurationNode& node, const char* name) {
-  std::string text;
-  GetNodeAttribute(node, name, text);
-  std::istringstream in(text);
-  std::vector<T> values;
-  for (T v; in >> v;) values.push_back(v);
-  return values;
-}
-
-template <class T>
-T attribute(argos::TConfigurationNode& node, const char* name) {
-  T value{};
-  GetNodeAttribute(node, name, value);
-  return value;
-}
-}  // namespace
 
 void WorldLoopFunctions::Init(argos::TConfigurationNode& node) {
   argos::TConfigurationNode& w = argos::GetNode(node, "world");
