@@ -21,7 +21,7 @@ from scipy import stats
 
 from baldwin.argos.experiment import check_supported, default_occlusions, experiment
 from baldwin.argos.install import Argos, source_digest
-from baldwin.argos.lifetime import as_population, raw_lifetime
+from baldwin.argos.lifetime import as_population, parsed, raw_lifetime
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.experiments.protocol import elite
@@ -58,14 +58,9 @@ def _raw_path(directory: Path, argos: Argos, cfg, genome, cohort: str, trial: in
 def _kept(cfg, path: Path) -> dict[str, Any] | None:
     """A kept ARGoS3 lifetime, or None where it is absent or not one (it is then run again)."""
     try:
-        raw = json.loads(path.read_text())
-        raw["counts"] = np.asarray(raw["counts"], dtype=np.int64)
-        raw["decisions"] = np.asarray(raw["decisions"], dtype=np.int64).reshape(-1, 3)
-        fine = (raw["counts"].shape == (len(cfg.time.phases), len(world(cfg).count_names))
-                and 0 <= int(raw["ticks"]) <= cfg.time.lifetime_ticks and np.isfinite(float(raw["battery_sum"])))
-    except (OSError, ValueError, KeyError, TypeError):
+        return parsed(cfg, path.read_text(), str(path))
+    except (OSError, BaldwinError):
         return None
-    return raw if fine else None
 
 
 def _argos_lifetime(argos: Argos, cfg, genome, seed: int, path: Path, occlusions: bool) -> dict[str, Any]:

@@ -37,13 +37,24 @@ def raw_lifetime(argos: Argos, cfg: ScenarioConfig, genome: np.ndarray, seed: in
             lines = [line for line in (done.stderr + done.stdout).splitlines() if line.strip()]
             fatal = [line.replace("[FATAL]", "").strip() for line in lines if "[FATAL]" in line]
             raise BaldwinError(f"argos3 failed on seed {seed}: {(fatal or lines or ['no output'])[-1].strip()[:300]}")
-        raw = json.loads(out.read_text())
-    n = len(count_names(cfg))
-    counts = np.asarray(raw["counts"], dtype=np.int64)
-    if counts.shape != (len(cfg.time.phases), n):
-        raise BaldwinError(f"argos3's result has counts of shape {counts.shape}, expected {(len(cfg.time.phases), n)}")
-    raw["counts"] = counts
-    raw["decisions"] = np.asarray(raw["decisions"], dtype=np.int64).reshape(-1, 3)
+        return parsed(cfg, out.read_text(), "argos3's result")
+
+
+def parsed(cfg: ScenarioConfig, text: str, what: str) -> dict[str, Any]:
+    """A lifetime result as the loop functions write it, its arrays as numpy arrays, checked against
+    the scenario (counts' shape, ticks within the lifetime, a finite battery sum)."""
+    try:
+        raw = json.loads(text)
+        raw["counts"] = np.asarray(raw["counts"], dtype=np.int64)
+        raw["decisions"] = np.asarray(raw["decisions"], dtype=np.int64).reshape(-1, 3)
+        ticks, battery_sum = int(raw["ticks"]), float(raw["battery_sum"])
+    except (ValueError, KeyError, TypeError):
+        raise BaldwinError(f"{what} is not a lifetime result") from None
+    shape = (len(cfg.time.phases), len(count_names(cfg)))
+    if raw["counts"].shape != shape:
+        raise BaldwinError(f"{what} has counts of shape {raw['counts'].shape}, expected {shape}")
+    if not (0 <= ticks <= cfg.time.lifetime_ticks and np.isfinite(battery_sum)):
+        raise BaldwinError(f"{what} holds impossible ticks {ticks} or battery sum {battery_sum}")
     return raw
 
 

@@ -46,6 +46,11 @@ screen = Console()
 """Standard output; notes and progress go to standard error."""
 
 
+def _verdict(result: dict) -> str:
+    """How a lifetime ended, in words."""
+    return "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
+
+
 def _note(message: str) -> None:
     """A one-line note on stderr, printed literally (a path is not rich markup) and never wrapped."""
     Console(stderr=True, highlight=False, soft_wrap=True).print(message, markup=False)
@@ -80,7 +85,7 @@ def simulate(
     if as_json:
         print(json.dumps(summary, allow_nan=False))
         return
-    verdict = "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
+    verdict = _verdict(result)
     screen.print(f"Scenario {cfg.scenario}, seed {seed}: {verdict} after {result['ticks']:,} ticks; "
                  f"fitness {result['fitness']:.4f}, mean energy {result['mean_energy']:.3f} of capacity")
     captures = result["captures"]
@@ -508,7 +513,7 @@ def argos_run(
     if as_json:
         print(json.dumps(summary, allow_nan=False))
         return
-    verdict = "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
+    verdict = _verdict(result)
     screen.print(f"ARGoS3, Scenario {cfg.scenario}, seed {seed}: {verdict} after {result['ticks']:,} ticks; "
                  f"fitness {result['fitness']:.4f}, mean energy {result['mean_energy']:.3f} of capacity")
 
