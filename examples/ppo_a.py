@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 
-import gymnasium as gym  # no `import baldwin` needed for gym.make: the ids register themselves
+import gymnasium as gym
 
 from baldwin.config import load_scenario
 from baldwin.envs.wrappers import DurationDiscount

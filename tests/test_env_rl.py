@@ -1,4 +1,4 @@
-"""The envs as an RL researcher uses them: registration without `import baldwin`, rgb_array frames,
+"""The envs as an RL researcher uses them: registration by Gymnasium's convention, rgb_array frames,
 the scenario as a `gym.make` kwarg, the end-of-episode info scored by the world's own rules."""
 
 from __future__ import annotations
@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -21,25 +22,34 @@ SHORT = {"a": {"extends": "a", "time": {"lifetime_ticks": 400, "phase_ticks": 10
 IDS = {"a": "baldwin/ForagingA-v0", "b": "baldwin/ColorsB-v0"}
 
 
-def test_a_fresh_interpreter_makes_the_envs_without_importing_baldwin():
+def _fresh(code: str) -> list[str]:
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+
+
+def test_gymnasium_s_convention_registers_the_envs_in_a_fresh_interpreter():
     code = ("import sys, warnings; warnings.simplefilter('error'); import gymnasium as gym\n"
-            "env = gym.make('baldwin/ColorsB-v0'); env.reset(seed=3)\n"
-            "loaded = 'baldwin' in sys.modules\n"
-            "import baldwin, baldwin.envs; baldwin.envs.register_envs()  # no re-registration warning\n"
-            "print(loaded, gym.spec('baldwin/ForagingA-v0').vector_entry_point)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["True", "baldwin.envs.vector:ForagingAVectorEnv"]  # baldwin loads at the first make
+            "before = 'baldwin/ColorsB-v0' in gym.registry  # nothing runs at start-up\n"
+            "gym.make('baldwin:baldwin/ColorsB-v0').reset(seed=3)  # the id names its module\n"
+            "import baldwin; gym.register_envs(baldwin); baldwin.envs.register_envs()  # no re-registration warning\n"
+            "print(before, gym.spec('baldwin/ForagingA-v0').vector_entry_point)")
+    assert _fresh(code) == ["False", "baldwin.envs.vector:ForagingAVectorEnv"]
+
+
+def test_no_installed_start_up_file_runs_code():
+    """The only .pth files of the install are path lines (an editable install's); none imports code."""
+    import site
+
+    files = [f for d in site.getsitepackages() for f in Path(d).glob("*.pth") if "baldwin" in f.name]
+    assert all(not line.startswith("import") for f in files for line in f.read_text().splitlines()), files
 
 
 def test_importing_baldwin_leaves_gymnasium_unloaded_and_registers_once_it_loads():
-    code = ("import sys, importlib.util as u\n"
-            "sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != '_AfterImport']  # as without the .pth\n"
+    code = ("import sys\n"
             "import baldwin\n"
             "loaded = 'gymnasium' in sys.modules\n"
             "import gymnasium as gym\n"
             "print(loaded, 'baldwin/ColorsB-v0' in gym.registry)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["False", "True"]
+    assert _fresh(code) == ["False", "True"]
 
 
 def test_importing_baldwin_twice_registers_once():

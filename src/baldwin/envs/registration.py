@@ -1,11 +1,13 @@
-"""The Gymnasium ids of baldwin, said once, and the hook that registers them in a fresh interpreter.
+"""The Gymnasium ids of baldwin, said once, and their registration.
 
-This file imports nothing of baldwin: it is executed as it stands by the `baldwin_erl-gymnasium.pth`
-startup file that the wheel installs (_build/backend.py), so that `gym.make("baldwin/ForagingA-v0")`
-works without `import baldwin` (also in SubprocVecEnv workers). Gymnasium < 1.0 reads the
-`gymnasium.envs` entry-point group of pyproject.toml, which calls `register`; Gymnasium 1.x no longer
-reads that group, so the startup file registers the ids right after `gymnasium.envs` is imported.
-The registration needs only strings: the env modules load at the first `gym.make`.
+Gymnasium 1.x registers a package's envs when the package is imported, by its own convention:
+`gym.register_envs(baldwin)` (which names the module, so linters keep the import), or an id with
+its module, `gym.make("baldwin:baldwin/ForagingA-v0")`, which imports baldwin first. `import baldwin`
+calls `install_hook`: it registers at once if Gymnasium is loaded, else right after `gymnasium.envs`
+is imported in this interpreter, so that a command that never uses Gymnasium does not pay for
+importing it. Gymnasium < 1.0 also reads the `gymnasium.envs` entry-point group of pyproject.toml,
+which calls `register`. The registration needs only strings: the env modules load at the first
+`gym.make`.
 """
 
 from __future__ import annotations
@@ -66,7 +68,7 @@ class _AfterImport:
 
 
 def install_hook() -> None:
-    """Called by the .pth startup file: register after gymnasium's own envs, or now if it is loaded."""
+    """Called by `import baldwin`: register now if Gymnasium is loaded, else once `gymnasium.envs` is."""
     if "gymnasium.envs" in sys.modules:
         register()
     elif not any(isinstance(f, _AfterImport) for f in sys.meta_path):
