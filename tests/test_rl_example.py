@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 import baldwin  # noqa: F401
@@ -77,3 +78,60 @@ def test_baselines_refuse_ppo_options_that_do_not_fit(tmp_path):
         out = subprocess.run([sys.executable, "-m", "baldwin", "baselines", "a", "--seeds", "1000", *args],
                              capture_output=True, text=True, timeout=300)
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+
+
+def test_ppo_trains_and_acts_on_one_torch_thread_whatever_ran_before(monkeypatch):
+    """numba's OpenMP layer resets torch's thread count when a parallel kernel runs; PPO's training and
+    its evaluation set it to one at each entry, and give it back after."""
+    pytest.importorskip("stable_baselines3")
+    import torch
+    from stable_baselines3 import PPO
+
+    from baldwin import rng
+    from baldwin.config import scenario_from_dict
+    from baldwin.envs.ppo import policy_of, train_ppo
+    from baldwin.evolve.genome import LAYOUT_A
+    from baldwin.simulate import run_population
+
+    cfg = scenario_from_dict({"extends": "a", "time": {"lifetime_ticks": 400, "phase_ticks": 100}})
+    seen = []
+    monkeypatch.setattr(PPO, "train", lambda self: seen.append(torch.get_num_threads()))
+    torch.set_num_threads(2)
+    run_population(cfg, LAYOUT_A.random(rng.derive_key("threads"), 2), [1, 2], parallel=True)  # a parallel kernel first
+    model = train_ppo(cfg, 64, n_envs=2)["model"]
+    real_predict = model.predict
+    monkeypatch.setattr(model, "predict", lambda obs, deterministic: (seen.append(torch.get_num_threads()),
+                                                                       real_predict(obs, deterministic=deterministic))[1])
+    policy_of(model)(np.ones((2, 3)))
+    assert seen and set(seen) == {1} and torch.get_num_threads() == 2
+
+
+def test_duration_ppo_bootstraps_a_truncated_life_by_gamma_to_its_duration(monkeypatch):
+    """The last step of a truncated life gets g V(s_end), g = gamma_per_s ** duration (eq. 1.4), not
+    SB3's constant gamma V(s_end): with V fixed at 1000 its reward in the buffer is 1000 g plus the
+    step's own (|r| < 5)."""
+    pytest.importorskip("stable_baselines3")
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from baldwin.config import scenario_from_dict
+    from baldwin.envs.ppo import _duration_classes, training_env
+
+    cfg = scenario_from_dict({"extends": "a", "time": {"lifetime_ticks": 400, "phase_ticks": 100}})
+    model = _duration_classes()("MlpPolicy", training_env(cfg, 1, gamma_per_s=0.5), n_steps=256, batch_size=64,
+                                gamma=0.99, seed=0, device="cpu")
+    monkeypatch.setattr(model.policy, "predict_values", lambda obs: torch.full((len(obs), 1), 1000.0))
+    monkeypatch.setattr(type(model), "train", lambda self: None)
+    ends = []
+
+    class Ends(BaseCallback):
+        def _on_step(self):
+            info = self.locals["infos"][0]
+            if self.locals["dones"][0] and info.get("TimeLimit.truncated"):
+                ends.append((self.model.rollout_buffer.pos, info["discount"]))
+            return True
+
+    model.learn(total_timesteps=256, callback=Ends())
+    assert ends, "no life was truncated within the rollout"
+    for row, g in ends:
+        assert g != 0.99 and abs(model.rollout_buffer.rewards[row, 0] - 1000 * g) < 5

@@ -10,6 +10,7 @@ constant gamma per step: delta_t = r_t + g_t V(s_t+1) - V(s_t), A_t = delta_t + 
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -76,11 +77,20 @@ def _duration_classes():
             self.returns = self.advantages + self.values
 
     class RecordDiscounts(BaseCallback):
-        """Copies each step's info["discount"] into the buffer row the step is about to fill."""
+        """Copies each step's info["discount"] into the buffer row the step is about to fill, and makes
+        the bootstrap of a truncated life discount by it: SB3 then adds gamma V(s_end) to that step's
+        reward (a constant gamma per step), so this adds (g - gamma) V(s_end) first, g V(s_end) in all."""
 
         def _on_step(self) -> bool:
-            buffer = self.model.rollout_buffer
-            buffer.discounts[buffer.pos] = [info["discount"] for info in self.locals["infos"]]
+            buffer, infos = self.model.rollout_buffer, self.locals["infos"]
+            discounts = [info["discount"] for info in infos]
+            buffer.discounts[buffer.pos] = discounts
+            for i, info in enumerate(infos):
+                if self.locals["dones"][i] and info.get("TimeLimit.truncated") and "terminal_observation" in info:
+                    end = self.model.policy.obs_to_tensor(info["terminal_observation"])[0]
+                    with torch.no_grad():
+                        value = self.model.policy.predict_values(end)[0]
+                    self.locals["rewards"][i] += (discounts[i] - self.model.gamma) * float(value)  # eq. 1.4
             return True
 
     class DurationPPO(PPO):
@@ -92,6 +102,22 @@ def _duration_classes():
             return super().learn(*args, callback=callbacks, **kwargs)
 
     return DurationPPO
+
+
+@contextmanager
+def one_torch_thread():
+    """Torch on one thread while PPO trains or acts, restored after. Its small MLP is slower on more
+    threads (3.5-5.5 ms a `predict` on 2 busy cores against 0.2-0.5 ms on one), its results change
+    in the 4th decimal with the thread count, and numba's OpenMP threading layer resets torch's count
+    whenever a parallel kernel runs (it shares the OpenMP runtime), so the count is set at each entry."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: float = 0.99, seed: int = 0,
@@ -110,7 +136,8 @@ def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: floa
     model = kind("MlpPolicy", env, n_steps=n_steps, batch_size=min(64, n_steps * n_envs), gamma=gamma, seed=seed,
                  device="cpu", verbose=0)
     start = time.perf_counter()
-    model.learn(total_timesteps=decisions)
+    with one_torch_thread():
+        model.learn(total_timesteps=decisions)
     wall = time.perf_counter() - start
     if out is not None:
         model.save(str(out))
@@ -119,8 +146,11 @@ def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: floa
 
 
 def policy_of(model):
-    """A batched deterministic policy: observations (N, d) -> actions."""
-    return lambda obs: model.predict(obs, deterministic=True)[0]
+    """A batched deterministic policy: observations (N, d) -> actions, on one torch thread."""
+    def act(obs):
+        with one_torch_thread():
+            return model.predict(obs, deterministic=True)[0]
+    return act
 
 
 def check_model(model, cfg) -> None:
