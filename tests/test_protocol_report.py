@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import re
+import shutil
+import sqlite3
 import subprocess
 import sys
 
@@ -81,6 +83,26 @@ def test_incomplete_or_missing_runs_are_refused(tmp_path):
     assert run.returncode == 2 and "no test results" in run.stderr
     run = baldwin("test", str(tmp_path / "nothing"))
     assert run.returncode == 2 and "holds no baldwin run" in run.stderr
+
+
+@pytest.mark.parametrize("lost", ["trial = 1 AND cohort = 'last'",  # what a `baldwin test` killed part-way leaves
+                                  "trial = 0 AND cohort = 'first' AND seed > 1002",  # rows deleted by hand
+                                  "1"])  # seeds recorded, no lifetime committed yet
+def test_a_partly_tested_run_is_refused_naming_the_command_that_finishes_it(runs, tmp_path, lost):
+    out = tmp_path / "b"
+    shutil.copytree(runs / "b", out, ignore=shutil.ignore_patterns("report", "*.sha256"))
+    with sqlite3.connect(out / "store.sqlite") as db:
+        kept = db.execute(f"SELECT COUNT(*) FROM tests WHERE NOT ({lost})").fetchone()[0]
+        db.execute(f"DELETE FROM tests WHERE {lost}")
+    db.close()
+    run = baldwin("report", str(out))
+    assert run.returncode == 2 and run.stderr.count("\n") == 1 and "Traceback" not in run.stderr, run.stderr
+    assert run.stderr == (f"error: {out}: the test protocol is incomplete ({kept} of 20 lifetimes): run "
+                          f"`baldwin test {out} --seeds 1000-1004` to finish it\n")
+    assert not (out / "report").exists()
+    assert baldwin("test", str(out), "--seeds", "1000-1004").returncode == 0  # the command named finishes it
+    assert (out / "tests.csv").read_bytes() == (runs / "b" / "tests.csv").read_bytes()
+    assert baldwin("report", str(out)).returncode == 0
 
 
 def test_comparison_statistics_are_scipy_on_the_test_lifetimes(runs):

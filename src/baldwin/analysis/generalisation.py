@@ -28,6 +28,7 @@ from baldwin.analysis.trials import holm, unpaired_difference  # noqa: E402
 from baldwin.errors import BaldwinError  # noqa: E402
 from baldwin.evolve.campaign import Run, load_run  # noqa: E402
 from baldwin.store.files import write_atomically  # noqa: E402
+from baldwin.experiments.protocol import is_tested  # noqa: E402
 from baldwin.experiments.study import Cell, Study, cells, read_study, wall_times  # noqa: E402
 
 OVERFIT_SUCCESS = 0.2
@@ -77,7 +78,7 @@ def finished_run(directory: Path) -> Run | None:
     if not directory.is_dir():
         return None
     run = load_run(directory)
-    if run.complete() and run.store.tested():
+    if run.complete() and is_tested(run):
         return run
     run.store.close()
     return None

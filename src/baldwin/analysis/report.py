@@ -24,6 +24,7 @@ from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.store.files import make_directory, read_bounded, write_atomically
 from baldwin.store import STORE_NAME
+from baldwin.experiments.protocol import require_tested
 from baldwin.experiments.study import is_study
 
 STYLE = """
@@ -106,13 +107,12 @@ def argos_tables(directory: Path, scenario: str, tables: Path) -> list[table_mod
 
 
 def _ready_run(directory: Path):
-    """The run, reopened read-only, if it is evolved and tested."""
+    """The run, reopened read-only, if it is evolved and tested to the protocol's end."""
     run = load_run(directory)
     try:
         if not run.complete():
             raise BaldwinError(f"{directory}: evolution is not complete; finish `baldwin evolve` first")
-        if not run.store.tested():
-            raise BaldwinError(f"{directory}: no test results; run `baldwin test {directory}` first")
+        require_tested(run)
     except BaseException:
         run.store.close()
         raise

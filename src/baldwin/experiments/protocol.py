@@ -19,6 +19,7 @@ from baldwin.errors import BaldwinError, brief
 from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
 from baldwin.evolve.ga import ranking
 from baldwin.experiments.seeds import PROTOCOL, span
+from baldwin.store.database import seed_text
 from baldwin.store.files import write_atomically
 from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
@@ -71,19 +72,62 @@ def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
             raise BaldwinError(f"{directory}: evolution is not complete; finish it with the same `baldwin evolve` command first")
         require_lifetimes(run.scenario, len(seeds), f"testing on {len(seeds):,} seeds", "test on fewer seeds")
         seeds = run.store.test_seeds(seeds)
-        done = run.store.tested()
-        for trial in range(run.campaign.trials):
-            for cohort in COHORTS:
-                if (trial, cohort) not in done:
-                    generation, genome = elite(run, trial, cohort)
-                    rows = np.repeat(genome[None, :], len(seeds), axis=0)
-                    result = evaluate_pairs(run.scenario, rows, np.array(seeds), backend)
-                    run.store.commit_tests(trial, cohort, generation, genome, seeds, result)
+        for (trial, cohort), todo in untested(run, seeds).items():
+            generation, genome = elite(run, trial, cohort)
+            rows = np.repeat(genome[None, :], len(todo), axis=0)
+            result = evaluate_pairs(run.scenario, rows, np.array(todo), backend)
+            run.store.commit_tests(trial, cohort, generation, genome, todo, result)
         write_tests_csv(run)
     except BaseException:
         run.store.close()
         raise
     return run
+
+
+def untested(run: Run, seeds: list[int]) -> dict[tuple[int, str], list[int]]:
+    """Per trial and cohort, the seeds the store holds no test lifetime of (all of them for a trial
+    and cohort not begun; a lifetime is a pure function of its genome and seed, so testing only
+    these completes the protocol as an uninterrupted run would). Refuses stored lifetimes the
+    protocol never runs."""
+    stored = run.store.tested()
+    wanted = {(trial, cohort, seed) for trial in range(run.campaign.trials) for cohort in COHORTS for seed in seeds}
+    if extra := len(stored - wanted):
+        raise BaldwinError(f"{run.store.path}: table tests holds {extra} test lifetime{'s' * (extra > 1)} outside the "
+                           f"protocol ({run.campaign.trials} trials, cohorts first and last, seeds {seed_text(seeds)}; "
+                           "a store edited by another tool?): evolve and test into a new --out")
+    missing = {}
+    for trial in range(run.campaign.trials):
+        for cohort in COHORTS:
+            todo = [seed for seed in seeds if (trial, cohort, seed) not in stored]
+            if todo:
+                missing[trial, cohort] = todo
+    return missing
+
+
+def require_tested(run: Run) -> None:
+    """Refuse a run whose test protocol has not run to its end (`baldwin test` not run, or killed
+    part-way), naming the command that completes it."""
+    command = f"baldwin test {run.directory}"
+    try:
+        seeds = run.store.test_seeds(None)
+    except BaldwinError:
+        raise BaldwinError(f"{run.directory}: no test results; run `{command}` first") from None
+    if seeds != list(PROTOCOL):
+        command += f" --seeds {seed_text(seeds)}"
+    missing = sum(len(todo) for todo in untested(run, seeds).values())
+    if missing:
+        needed = 2 * run.campaign.trials * len(seeds)
+        raise BaldwinError(f"{run.directory}: the test protocol is incomplete ({needed - missing} of {needed} "
+                           f"lifetimes): run `{command}` to finish it")
+
+
+def is_tested(run: Run) -> bool:
+    """Whether the run's test protocol has run to its end."""
+    try:
+        require_tested(run)
+    except BaldwinError:
+        return False
+    return True
 
 
 def csv_columns(cfg) -> list[str]:

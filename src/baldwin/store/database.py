@@ -312,13 +312,14 @@ class Store:
             return wanted
         recorded = json.loads(row[0])
         if wanted is not None and recorded != wanted:
-            raise BaldwinError(f"{self.path.parent} was tested on seeds {_span(recorded)}, not {_span(wanted)}: "
+            raise BaldwinError(f"{self.path.parent} was tested on seeds {seed_text(recorded)}, not {seed_text(wanted)}: "
                                "rerun with the same --seeds or evolve into a new --out")
         return recorded
 
     @_guarded
-    def tested(self) -> set[tuple[int, str]]:
-        return set(self.db.execute("SELECT DISTINCT trial, cohort FROM tests"))
+    def tested(self) -> set[tuple[int, str, int]]:
+        """The (trial, cohort, seed) of every stored test lifetime."""
+        return set(self.db.execute("SELECT trial, cohort, seed FROM tests"))
 
     @_guarded
     def commit_tests(self, trial: int, cohort: str, generation: int, genome: np.ndarray, seeds: list[int],
@@ -396,7 +397,8 @@ def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: in
     return genomes, result
 
 
-def _span(seeds: list[int]) -> str:
+def seed_text(seeds: list[int]) -> str:
+    """A sorted list of seeds as `--seeds` reads it: '1000-1029', or '1000,1005' where it is no range."""
     if seeds == list(range(seeds[0], seeds[-1] + 1)):
         return f"{seeds[0]}-{seeds[-1]}"
     return ",".join(map(str, seeds))
