@@ -119,6 +119,19 @@ def test_ppo_trains_the_same_model_on_both(kind, gamma_per_s):
     assert all(torch.equal(a, b) for a, b in zip(*params))
 
 
+def test_training_env_is_the_native_vec_env():
+    pytest.importorskip("stable_baselines3")
+    from baldwin.envs.ppo import training_env
+    from baldwin.envs.sb3 import NativeVecEnv
+    from baldwin.envs.vector import ForagingAVectorEnv
+
+    cfg = scenario_from_dict(SHORT["a"])
+    env = training_env(cfg, 2, 0.99, seed=1)
+    assert isinstance(env, NativeVecEnv) and env.gamma_per_s == 0.99
+    env.reset()  # unseeded: the first of the later lives, 1,000,000 + 10,000 * seed + i
+    np.testing.assert_array_equal(env.reset(), ForagingAVectorEnv(2, cfg).reset(seed=1_010_002)[0])
+
+
 def test_without_sb3_it_refuses_as_ppo_does(monkeypatch):
     """The module's import fails with require_sb3()'s message when Stable-Baselines3 is absent."""
     from baldwin.envs.ppo import require_sb3

@@ -34,20 +34,12 @@ def require_sb3():
 
 
 def training_env(cfg, n_envs: int = N_ENVS, gamma_per_s: float | None = None, seed: int = 0):
-    """SB3's DummyVecEnv of n_envs single envs on training seeds, each with DurationDiscount if
-    `gamma_per_s` is given."""
-    import gymnasium as gym
-    from stable_baselines3.common.vec_env import DummyVecEnv
+    """An SB3 VecEnv of n_envs worlds on training seeds (envs.sb3.NativeVecEnv: one compiled step for
+    all of them), with DurationDiscount's info["discount"] if `gamma_per_s` is given. It steps as a
+    DummyVecEnv of TrainingSeeds single envs would, bit for bit (tests/test_sb3_vec_env.py)."""
+    from baldwin.envs.sb3 import NativeVecEnv
 
-    from baldwin.envs.wrappers import DurationDiscount, TrainingSeeds
-
-    def make(i):
-        def thunk():
-            env = TrainingSeeds(gym.make(world(cfg).env_id, scenario=cfg), TRAIN_SEED_FIRST + seed * 10_000 + i, n_envs)
-            return DurationDiscount(env, gamma_per_s) if gamma_per_s is not None else env
-        return thunk
-
-    return DummyVecEnv([make(i) for i in range(n_envs)])
+    return NativeVecEnv(cfg, n_envs, gamma_per_s, later_seeds=TRAIN_SEED_FIRST + seed * 10_000)
 
 
 def _duration_classes():
