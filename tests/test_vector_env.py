@@ -59,6 +59,9 @@ def test_vector_env_refuses_bad_arguments():
         venv.step(np.array([0, 5]))
     with pytest.raises(ValueError, match="seed"):
         venv.reset(seed=[1, 2, 3])
+    for bad in (1.5, "7", True):
+        with pytest.raises(ValueError, match="seed"):
+            venv.reset(seed=bad)
 
 
 def test_vector_env_is_deterministic_and_renders():
@@ -68,5 +71,7 @@ def test_vector_env_is_deterministic_and_renders():
         venv.reset(seed=9)
         actions = np.array([[1, 0], [0, 1], [1, 2]])
         runs.append([venv.step(actions)[0] for _ in range(20)])
-        assert venv.render().dtype == np.uint8
+        frames = venv.render()
+        assert len(frames) == 3 and all(f.dtype == np.uint8 and f.shape == frames[0].shape for f in frames)
+        assert not np.array_equal(frames[0], frames[1])  # each world its own frame (other arenas, poses)
     np.testing.assert_array_equal(runs[0], runs[1])

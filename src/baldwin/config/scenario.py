@@ -508,7 +508,10 @@ def load_scenario(spec: str) -> ScenarioConfig:
         text, source = _builtin_text(spec), f"scenario {spec}"
     else:
         path = Path(spec)
-        if not path.suffix == ".toml" or not path.is_file():
+        if path.suffix == ".toml" and not path.is_file():
+            raise ConfigError(f"{path}: {'is a directory' if path.is_dir() else 'no such file'}: give the path of a "
+                              f"scenario .toml file, or a shipped scenario ({', '.join(packaged_scenarios())})")
+        if not path.suffix == ".toml":
             raise ConfigError(
                 f"unknown scenario {str(spec)!r}: use one of {', '.join(packaged_scenarios())} or a path to a "
                 f"scenario .toml file"

@@ -54,14 +54,16 @@ class ColorsBEnv(ArenaRendering, gym.Env):
 
     ## Arguments
     `scenario`: a built-in id or a TOML path (default "b"), or a `ScenarioBConfig`;
-    `render_mode`: None or "rgb_array".
+    `render_mode`: None or "rgb_array"; `phases` (e.g. `["TYPE2", "TYPE1"]`) and `phase_ticks`:
+    another schedule, as in ForagingAEnv.
     """
 
     frame_targets = staticmethod(targets_b)
 
-    def __init__(self, scenario: str | ScenarioBConfig = "b", render_mode: str | None = None):
+    def __init__(self, scenario: str | ScenarioBConfig = "b", render_mode: str | None = None,
+                 phases: list[str] | None = None, phase_ticks: int | None = None):
         self._set_render_mode(render_mode)
-        self.cfg = env_scenario(scenario, "b", ScenarioBConfig)
+        self.cfg = env_scenario(scenario, "b", ScenarioBConfig, phases, phase_ticks)
         self._params = scenario_b.params_b(self.cfg)
         self.action_space = spaces.MultiDiscrete([len(scenario_b.ACTION_NAMES), len(COLOURS)])
         bound = self._reward_bound()

@@ -51,14 +51,18 @@ class ForagingAEnv(ArenaRendering, gym.Env):
 
     ## Arguments
     `scenario`: a built-in id or a TOML path (default "a"), or a `ScenarioAConfig`
-    (`gym.make("baldwin/ForagingA-v0", scenario="my.toml")`); `render_mode`: None or "rgb_array".
+    (`gym.make("baldwin/ForagingA-v0", scenario="my.toml")`); `render_mode`: None or "rgb_array";
+    `phases` (e.g. `["ENV2", "ENV1"]`) and `phase_ticks`: another schedule of the same world, these
+    phases of `phase_ticks` each (the lifetime their sum), or, without `phase_ticks`, splitting the
+    lifetime; `phase_ticks` alone keeps the phases at that length.
     """
 
     frame_targets = staticmethod(targets_a)
 
-    def __init__(self, scenario: str | ScenarioAConfig = "a", render_mode: str | None = None):
+    def __init__(self, scenario: str | ScenarioAConfig = "a", render_mode: str | None = None,
+                 phases: list[str] | None = None, phase_ticks: int | None = None):
         self._set_render_mode(render_mode)
-        self.cfg = env_scenario(scenario, "a", ScenarioAConfig)
+        self.cfg = env_scenario(scenario, "a", ScenarioAConfig, phases, phase_ticks)
         self._params = scenario_a.params_a(self.cfg)
         self.action_space = spaces.Discrete(scenario_a.N_ACTIONS)
         self.observation_space = spaces.Box(

@@ -19,6 +19,7 @@ from gymnasium.vector.utils import batch_space
 
 from baldwin import rng
 from baldwin.envs import check_reset
+from baldwin.errors import brief
 from baldwin.envs.colors_b import ColorsBEnv
 from baldwin.envs.episode import result_of
 from baldwin.envs.foraging_a import ForagingAEnv
@@ -34,10 +35,12 @@ class _WorldsVectorEnv(VectorEnv):
     new_world: Any
     world_dtype: np.dtype
 
-    def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None):
+    def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None,
+                 phases: list[str] | None = None, phase_ticks: int | None = None):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_NUM_ENVS:
             raise ValueError(f"num_envs must be an integer in [1, {MAX_NUM_ENVS}], got {num_envs!r:.60}")
-        single = self.single_env_class(*(() if scenario is None else (scenario,)), render_mode=render_mode)
+        single = self.single_env_class(*(() if scenario is None else (scenario,)), render_mode=render_mode,
+                                       phases=phases, phase_ticks=phase_ticks)
         self.cfg, self._params, self._single = single.cfg, single._params, single
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
@@ -75,7 +78,13 @@ class _WorldsVectorEnv(VectorEnv):
     def _seeds(self, seed) -> list[int] | None:
         if seed is None:
             return None
-        seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [seed + i for i in range(self.num_envs)]
+        elif isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = list(seed)
+        else:
+            raise ValueError(f"reset(seed=...) takes None, an integer or a list of {self.num_envs} integers, "
+                             f"got {brief(repr(seed))}")
         if len(seeds) != self.num_envs:
             raise ValueError(f"reset(seed=...) takes one seed or {self.num_envs} of them, got {len(seeds)}")
         return [check_reset(s, None) for s in seeds]
@@ -116,9 +125,14 @@ class _WorldsVectorEnv(VectorEnv):
             info[key], info["_" + key] = values[key], self._needs_reset.copy()
 
     def render(self):
-        """The frame of world 0 (`render_mode="rgb_array"`)."""
-        self._single._worlds = self._worlds[:1]
-        return self._single.render()
+        """One frame per world (`render_mode="rgb_array"`), a tuple as Gymnasium's SyncVectorEnv gives."""
+        if self.render_mode is None:
+            return None
+        frames = []
+        for i in range(self.num_envs):
+            self._single._worlds = self._worlds[i:i + 1]
+            frames.append(self._single.render())
+        return tuple(frames)
 
 
 class ForagingAVectorEnv(_WorldsVectorEnv):
@@ -142,8 +156,9 @@ class ColorsBVectorEnv(_WorldsVectorEnv):
     new_world = staticmethod(scenario_b.new_world_b)
     world_dtype = scenario_b.WORLD_B
 
-    def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None):
-        super().__init__(num_envs, scenario, render_mode)
+    def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None,
+                 phases: list[str] | None = None, phase_ticks: int | None = None):
+        super().__init__(num_envs, scenario, render_mode, phases, phase_ticks)
         self._average = np.zeros(self.num_envs)
 
     def _reset_world(self, i, seed):
