@@ -125,7 +125,7 @@ def main() -> None:
     for scenario in args.scenarios:
         (_, _, raw_d, ppo_d, roll_d, _), (_, _, raw_n, ppo_n, roll_n, _) = [r for r in rows if r[0] == scenario]
         print(f"{scenario}: native / dummy = {raw_n / raw_d:.1f}x raw, {ppo_n / ppo_d:.2f}x PPO "
-              f"({roll_n / roll_d:.1f}x in the rollouts; the updates take the same time both ways)")
+              f"({roll_n / roll_d:.1f}x in the rollouts; the updates are the same work both ways)")
 
 
 if __name__ == "__main__":
