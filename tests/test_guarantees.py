@@ -198,6 +198,31 @@ def test_a_full_disk_stops_test_and_replay_with_nothing_half_written(pristine, t
         assert len((sandbox / "fresh" / "tests.csv").read_text().splitlines()) == 1 + 2 * 31
 
 
+def test_a_command_refused_on_a_full_disk_leaves_no_directory_it_made(pristine, tmp_path):
+    calibrate = ["calibrate", "tiny.toml", "--out", "cal", "--trials", "1", "--campaign-trials", "1", "--generations",
+                 "2", "--population", "5", "--noise-repeats", "0"]
+    (tmp_path / "disk").mkdir()
+    with mount("-t", "tmpfs", "-o", "size=4m", "tmpfs", str(tmp_path / "disk")) as disk:
+        shutil.copytree(pristine / "run", disk / "run")
+        (disk / "tiny.toml").write_text(TINY_A)
+        with (disk / "filler").open("wb", buffering=0) as handle, contextlib.suppress(OSError):
+            while True:
+                handle.write(b"\0" * 4096)
+        before = snapshot(disk)
+        for args in (["evolve", "tiny.toml", "--out", "new/run", "--population", "5", "--generations", "2", "--quiet"],
+                     calibrate, ["report", "run"]):
+            outcome = run_cli(args, disk)
+            check_one_line_failure(outcome, snapshot(disk))
+            assert "No space left on device" in outcome.stderr or "disk is full" in outcome.stderr, outcome.stderr
+            assert snapshot(disk) == before, f"{args} left {sorted(set(snapshot(disk)) - set(before))}"
+        os.truncate(disk / "filler", (disk / "filler").stat().st_size - 48 * 1024)  # room for a study's first pages
+        outcome = run_cli(calibrate, disk)  # Optuna's SQLite error is one line too, and the study resumes
+        check_one_line_failure(outcome, snapshot(disk))
+        assert "disk is full" in outcome.stderr or "No space left on device" in outcome.stderr, outcome.stderr
+        (disk / "filler").unlink()
+        assert run_cli(calibrate, disk).code == 0
+
+
 def dump(directory: Path) -> dict:
     db = sqlite3.connect(directory / STORE_NAME)
     try:

@@ -105,8 +105,11 @@ def test_a_foreign_sqlite_file_is_refused_and_not_switched_to_wal(sandbox):
     (["replay", "tiny.toml", "--out", "no/such/dir/o.html"], "directory no/such/dir does not exist"),
     (["simulate", "tiny.toml", "--trace", "nodir/t.npz"], "cannot write nodir/t.npz"),
     (["export-genome", "run", "--out", "nodir/x/e.json"], "cannot write nodir/x/e.json"),
-    (["export-genome", "run", "--out", "adir"], "adir is a directory"),
-    (["plot-lifetime", "t.npz", "--out", "adir"], "adir is a directory"),
+    (["export-genome", "run", "--out", "adir"], "adir is a directory; give a file path"),
+    (["plot-lifetime", "t.npz", "--out", "adir"], "adir is a directory; give a file path"),
+    (["simulate", "tiny.toml", "--trace", "adir"], "adir is a directory; give a file path"),
+    (["simulate", "tiny.toml", "--genome", "adir"], "adir is a directory; give a file path"),
+    (["replay", "adir/t.npz", "--out", "r.html"], "does not exist"),
     (["report", "afile"], "afile is a file"),
     (["report", "no_such_dir"], "no_such_dir does not exist"),
     (["evolve", "a", "--out", ""], "--out is empty"),
@@ -116,6 +119,27 @@ def test_a_foreign_sqlite_file_is_refused_and_not_switched_to_wal(sandbox):
 ])
 def test_os_errors_and_misreadings_are_one_line(sandbox, args, expect):
     refused(sandbox, args, expect)
+
+
+def test_a_directory_where_sqlite_needs_a_file_is_named_not_taken_for_a_failing_disk(sandbox):
+    (sandbox / "dirstore" / "store.sqlite").mkdir(parents=True)
+    (sandbox / "cal" / "study.sqlite").mkdir(parents=True)
+    (sandbox / "run" / "store.sqlite-journal").mkdir()
+    for args, expect in [
+        (["evolve", "tiny.toml", "--out", "dirstore", "--population", "5", "--quiet"],
+         "dirstore/store.sqlite is a directory; give a file path"),
+        (["calibrate", "tiny.toml", "--out", "cal", "--trials", "1", "--population", "5"], "cal/study.sqlite is a directory"),
+        (["export-genome", "run", "--out", "e.json"], "run/store.sqlite-journal is a directory, where SQLite needs a file"),
+    ]:
+        outcome = refused(sandbox, args, expect)
+        assert "disk" not in outcome.stderr, outcome.stderr
+
+
+def test_extends_and_a_scenario_of_another_kind_are_refused_as_a_conflict(sandbox):
+    (sandbox / "mixed.toml").write_text('extends = "a"\nscenario = "b"\n')
+    refused(sandbox, ["simulate", "mixed.toml"], "mixed.toml: extends = 'a' conflicts with scenario = 'b'")
+    (sandbox / "same.toml").write_text('extends = "b"\nscenario = "b"\n[time]\nlifetime_ticks = 300\nphase_ticks = 100\n')
+    assert run_cli(["simulate", "same.toml", "--json"], sandbox).code == 0
 
 
 def test_a_non_utf8_scenario_is_one_line(sandbox):
@@ -166,7 +190,25 @@ def test_malformed_traces_are_refused(sandbox, edit, expect):
 def test_a_trace_states_its_format(sandbox):
     assert json.loads(str(trace_arrays(sandbox / "t.npz")["meta"]))["format"] == "baldwin-trace-1"
     (sandbox / "junk.npz").write_bytes(b"PK\x03\x04 not really a zip")
-    refused(sandbox, ["replay", "junk.npz", "--out", "r.html"], "is not a baldwin trace")
+    refused(sandbox, ["replay", "junk.npz", "--out", "r.html"], "is damaged or not a baldwin trace")
+
+
+@pytest.mark.parametrize("damage, expect", [
+    ("probs", "array probs holds Python objects"),  # NumPy would suggest loading it with pickle
+    ("bytes", "not an npz archive"),  # so would NumPy of a file that is no npy or npz at all
+    ("npy", "a single array, not an npz archive"),
+])
+def test_a_damaged_trace_is_said_to_be_damaged_never_to_need_pickle(sandbox, damage, expect):
+    if damage == "bytes":
+        (sandbox / "bad.npz").write_bytes(b"\x80\x04 not a trace" * 20)
+    elif damage == "npy":
+        np.save(sandbox / "bad.npz", np.arange(3))
+        (sandbox / "bad.npz.npy").rename(sandbox / "bad.npz")
+    else:
+        save_arrays(sandbox / "bad.npz", {**trace_arrays(sandbox / "t.npz"), damage: np.array([{"x": 1}], dtype=object)})
+    for args in (["replay", "bad.npz", "--out", "r.html"], ["plot-lifetime", "bad.npz", "--out", "p.png"]):
+        outcome = refused(sandbox, args, f"bad.npz is damaged or not a baldwin trace ({expect}")
+        assert "pickle" not in outcome.stderr, outcome.stderr
 
 
 def test_population_0_prints_nothing_but_its_error_even_with_progress(sandbox):

@@ -19,7 +19,15 @@ def brief(text: str, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def is_a_directory(path: os.PathLike | str) -> BaldwinError:
+    """A directory where a file is expected: said as such, not as the OS fault it causes."""
+    return BaldwinError(f"{os.fspath(path)} is a directory; give a file path")
+
+
 def os_problem(action: str, path: os.PathLike | str, err: OSError) -> BaldwinError:
-    """`cannot <action> <path>: <the OS reason>` as one user-facing error."""
+    """`cannot <action> <path>: <the OS reason>` as one user-facing error (a directory where a file
+    is expected, `is_a_directory`)."""
+    if isinstance(err, IsADirectoryError):
+        return is_a_directory(path)
     reason = err.strerror or str(err) or type(err).__name__
     return BaldwinError(f"cannot {action} {os.fspath(path)}: {reason}")

@@ -467,7 +467,12 @@ def _refuse_empty_values(args: list[str]) -> None:
 
 
 def _fail(message: str) -> None:
-    """The one place a user-facing error leaves the program: one line on stderr, exit code 2."""
+    """The one place a user-facing error leaves the program: one line on stderr, exit code 2, and
+    no directory the refused command made left behind empty."""
+    from baldwin.store.database import discard_unbegun
+    from baldwin.store.files import remove_made_directories
+
+    remove_made_directories(discard_unbegun)
     print(f"error: {' '.join(str(message).split())}", file=sys.stderr)
     sys.exit(2)
 
@@ -560,7 +565,10 @@ def argos_compare(
 def main(args: Optional[list[str]] = None) -> None:
     """Entry point: user errors, OS faults and store faults print one line on stderr and exit with
     code 2, without a traceback."""
+    from baldwin.store.files import forget_made_directories
+
     args = sys.argv[1:] if args is None else list(args)
+    forget_made_directories()
     try:
         _refuse_empty_values(args)
         app(args=args, prog_name="baldwin", standalone_mode=False)

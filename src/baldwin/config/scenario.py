@@ -481,6 +481,9 @@ def scenario_from_dict(data: dict[str, Any], source: str = "config") -> Scenario
         if not isinstance(base_id, str) or base_id not in BUILTIN_SCENARIOS:
             raise ConfigError(f"{source}: extends = {brief(repr(base_id))}: must be one of {', '.join(BUILTIN_SCENARIOS)}")
         override = {k: v for k, v in data.items() if k != "extends"}
+        if "scenario" in override and override["scenario"] != base_id:
+            raise ConfigError(f"{source}: extends = {base_id!r} conflicts with scenario = {brief(repr(override['scenario']))}: "
+                              f"a file extending {base_id!r} is Scenario {base_id.upper()}; drop one of the two keys")
         data = _deep_merge(tomllib.loads(_builtin_text(base_id)), override)
     kind = data.get("scenario")
     models = {"a": ScenarioAConfig, "b": ScenarioBConfig}

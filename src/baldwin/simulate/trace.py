@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from baldwin.config import ScenarioConfig, scenario_from_dict
-from baldwin.errors import BaldwinError
+from baldwin.errors import BaldwinError, os_problem
 from baldwin.store.files import write_atomically
 from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
@@ -111,23 +111,40 @@ class Trace:
 
     @classmethod
     def load(cls, path: Path) -> "Trace":
-        """Read and check a saved trace; anything malformed is one line naming the file and the problem."""
+        """Read and check a saved trace; anything malformed is one line naming the file and the problem
+        (in baldwin's words: NumPy's hint to load pickled data is no fix for a trace, which holds none)."""
+        def damaged(problem: str) -> BaldwinError:
+            return BaldwinError(f"{path} is damaged or not a baldwin trace ({problem}); record it again with "
+                                "`baldwin simulate --trace`")
+
         try:
             with open(path, "rb") as handle:
-                data = np.load(handle, allow_pickle=False)
+                try:
+                    data = np.load(handle, allow_pickle=False)
+                except ValueError:  # neither an .npy nor an .npz file
+                    raise damaged("not an npz archive") from None
                 if not isinstance(data, np.lib.npyio.NpzFile):
-                    raise ValueError("a single array, not an npz archive")
+                    raise damaged("a single array, not an npz archive")
                 require_memory(f"trace {path}", sum(i.file_size for i in data.zip.infolist()), "is it a baldwin trace?")
                 missing = sorted(set(_ARRAYS) - set(data.files))
                 if missing:
-                    raise ValueError(f"it lacks the arrays {', '.join(missing[:4])}")
-                arrays = {name: data[name] for name in (*_ARRAYS, *SCENE_ARRAYS) if name in data.files}
+                    raise damaged(f"it lacks the arrays {', '.join(missing[:4])}")
+                arrays = {}
+                for name in (*_ARRAYS, *SCENE_ARRAYS):
+                    if name in data.files:
+                        try:
+                            arrays[name] = data[name]
+                        except ValueError as err:
+                            raise damaged(f"array {name} holds Python objects, which no trace holds" if "pickle" in str(err)
+                                          else f"array {name} is cut short or malformed") from None
         except BaldwinError:
             raise
         except FileNotFoundError:
             raise BaldwinError(f"trace {path} does not exist") from None
-        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as err:
-            raise BaldwinError(f"{path} is not a baldwin trace ({err})") from None
+        except OSError as err:
+            raise os_problem("read", path, err) from None
+        except (EOFError, KeyError, zipfile.BadZipFile, zlib.error) as err:
+            raise damaged(f"not a whole npz archive: {err}") from None
         return _checked_trace(path, arrays)
 
     def ticks_frame(self):

@@ -29,8 +29,8 @@ import numpy as np
 from baldwin.errors import BaldwinError
 from baldwin.store.files import make_directory, write_atomically
 from baldwin.store.lock import FILES as LOCK_FILES
-from baldwin.store.lock import LOCK_NAME, RunLock
-from baldwin.store.sqlite import (SEAL_SUFFIX, begin_writing, checked_reader, close_writer, is_empty,
+from baldwin.store.lock import LOCK_NAME, RunLock, discard_unheld
+from baldwin.store.sqlite import (JOURNALS, SEAL_SUFFIX, begin_writing, checked_reader, close_writer, is_empty,
                                  sqlite_problem, writer)
 
 STORE_NAME = "store.sqlite"
@@ -395,6 +395,19 @@ def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: in
             raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} is impossible (a store edited by another "
                                "tool?); evolve or test into a new --out")
     return genomes, result
+
+
+def discard_unbegun(directory: Path) -> None:
+    """Clear a directory a refused command made of what it left there without results: SQLite
+    files that hold no table (with SQLite's journals of them), then the lock file no process holds."""
+    try:
+        empty = [path for path in Path(directory).glob("*.sqlite") if is_empty(path)]
+        for path in empty:
+            for file in (path, *(path.with_name(path.name + suffix) for suffix in JOURNALS)):
+                file.unlink(missing_ok=True)
+    except OSError:
+        return
+    discard_unheld(directory)
 
 
 def seed_text(seeds: list[int]) -> str:

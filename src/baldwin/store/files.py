@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable, Union
 
-from baldwin.errors import BaldwinError, os_problem
+from baldwin.errors import BaldwinError, is_a_directory, os_problem
 
 Content = Union[str, bytes, Callable[[BinaryIO], None]]
 """Text (written as UTF-8), bytes, or a function that writes into a binary file object."""
@@ -28,7 +28,7 @@ def write_atomically(target: Path | str, content: Content) -> Path:
     """Write `content` to `target` via a temporary file in its directory and a rename."""
     target = Path(target)
     if target.is_dir():
-        raise BaldwinError(f"{target} is a directory: give a file name inside it, e.g. {target / 'out'}")
+        raise is_a_directory(target)
     parent = target.parent
     if not parent.is_dir():
         reason = "is not a directory" if parent.exists() else "does not exist"
@@ -66,6 +66,8 @@ def read_bounded(path: Path | str, limit: int, what: str, error: type[BaldwinErr
             raw = handle.read(limit + 1)
     except FileNotFoundError:
         raise error(f"{what} {path} does not exist") from None
+    except IsADirectoryError:
+        raise error(str(is_a_directory(path))) from None
     except OSError as err:
         raise error(f"cannot read {what} {path}: {err.strerror}") from None
     if len(raw) > limit:
@@ -73,11 +75,36 @@ def read_bounded(path: Path | str, limit: int, what: str, error: type[BaldwinErr
     return raw
 
 
+_made: list[Path] = []
+"""The directories `make_directory` created in this process, in the order it created them."""
+
+
 def make_directory(path: Path | str) -> Path:
     """Create a directory (and its parents) or raise one line naming it and the OS reason."""
     path = Path(path)
+    missing = [p for p in (path, *path.parents) if not p.exists()]
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise os_problem("create directory", path, err) from None
+    finally:
+        _made.extend(p for p in reversed(missing) if p.is_dir())
     return path
+
+
+def forget_made_directories() -> None:
+    """Start a command: the directories made so far are not its own."""
+    _made.clear()
+
+
+def remove_made_directories(clear: Callable[[Path], None]) -> None:
+    """After a refusal: remove, deepest first, the directories `make_directory` created that hold
+    nothing once `clear(directory)` has removed what a refused command leaves without results (a
+    run directory's lock file); a directory that holds anything else (a store a run began) stays."""
+    while _made:
+        directory = _made.pop()
+        try:
+            clear(directory)
+            directory.rmdir()
+        except OSError:
+            pass

@@ -34,6 +34,25 @@ def _holder(directory: Path) -> str:
         return "another process (it has not recorded itself yet)"
 
 
+def discard_unheld(directory: Path) -> None:
+    """Remove the lock file of a directory that holds nothing else and whose lock no process holds
+    (what a command refused at its start leaves); taken first, so that no owner loses its lock."""
+    path = Path(directory) / LOCK_NAME
+    try:
+        if [entry.name for entry in Path(directory).iterdir()] != [LOCK_NAME]:
+            return
+        lock = FileLock(str(path), timeout=0)
+        lock.acquire()
+    except (OSError, Timeout):
+        return
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:
+        pass
+    finally:
+        lock.release()
+
+
 class RunLock:
     """The owner lock of one run directory; `command` names what the holder does, for messages."""
 

@@ -21,14 +21,24 @@ import sqlite3
 from pathlib import Path
 from urllib.parse import quote
 
-from baldwin.errors import BaldwinError
+from baldwin.errors import BaldwinError, is_a_directory
 from baldwin.store.files import write_atomically
 
 SEAL_SUFFIX = ".sha256"
+JOURNALS = ("-journal", "-wal", "-shm")
+"""The files SQLite keeps beside a database while it writes."""
 
 
 def sqlite_problem(path: Path, err: sqlite3.DatabaseError) -> BaldwinError:
-    """One line for a SQLite failure, saying what to do about it."""
+    """One line for a SQLite failure, saying what to do about it (a directory where SQLite needs a
+    file is said as such, not as the disk fault SQLite reports)."""
+    path = Path(path)
+    if path.is_dir():
+        return is_a_directory(path)
+    for journal in (path.with_name(path.name + suffix) for suffix in JOURNALS):
+        if journal.is_dir():
+            return BaldwinError(f"{journal} is a directory, where SQLite needs a file (the journal of {path.name}): "
+                                "move it out of the way and rerun")
     text = str(err)
     if "full" in text or "disk I/O error" in text:
         cause = "" if "full" in text else " (a full or failing disk?)"

@@ -11,6 +11,7 @@ import contextlib
 import hashlib
 import json
 import shutil
+import sqlite3
 import warnings
 from dataclasses import asdict, dataclass
 from functools import partial
@@ -27,7 +28,9 @@ from baldwin.experiments.calibration.targets import (BEHAVIOUR_SEEDS, TARGETS, b
                                                      generation_stats)
 from baldwin.config import ScenarioConfig, config_digest, load_scenario
 from baldwin.config.thesis import ACTIONS_A
-from baldwin.errors import BaldwinError, ConfigError
+from baldwin.errors import BaldwinError, ConfigError, is_a_directory
+from baldwin.store.files import make_directory
+from baldwin.store.sqlite import sqlite_problem
 from baldwin.store.lock import FILES as LOCK_FILES
 from baldwin.store.lock import RunLock
 from baldwin.simulate import MAX_SEED, count_names, layout_for, run_population
@@ -123,10 +126,18 @@ def _optuna():
 
 @contextlib.contextmanager
 def _exclusive(directory: Path) -> Iterator[None]:
-    """The study directory's owner lock (the same as a run directory's, baldwin.store.lock)."""
+    """The study directory's owner lock (the same as a run directory's, baldwin.store.lock); a
+    fault of the study's SQLite file under Optuna (a full disk, a directory in its place) is one line."""
+    from sqlalchemy.exc import SQLAlchemyError
+
     lock = RunLock(directory, "calibrate").acquire()
     try:
         yield
+    except (SQLAlchemyError, _optuna().exceptions.StorageInternalError) as err:
+        cause = err  # Optuna's StorageInternalError wraps SQLAlchemy's error, which wraps SQLite's
+        while cause is not None and not isinstance(cause, sqlite3.DatabaseError):
+            cause = getattr(cause, "orig", None) or cause.__cause__
+        raise sqlite_problem(directory / STUDY_FILE, cause or sqlite3.DatabaseError(str(err))) from None
     finally:
         lock.release()
 
@@ -183,12 +194,13 @@ class CalibrationStudy:
         directory = self.directory
         if directory.exists() and not directory.is_dir():
             raise BaldwinError(f"{directory} is a file, not a study directory: choose another --out")
+        if (directory / STUDY_FILE).is_dir():  # (before the lock file is made)
+            raise is_a_directory(directory / STUDY_FILE)
         if directory.is_dir() and not (directory / STUDY_FILE).exists() and any(
                 p.name not in LOCK_FILES for p in directory.iterdir()):
             raise BaldwinError(f"{directory} is not empty and holds no calibration study ({STUDY_FILE}): "
                                "choose a new or empty --out")
-        directory.mkdir(parents=True, exist_ok=True)
-        return directory
+        return make_directory(directory)
 
     def _open(self):
         """Create or reopen the study; refuse one made with other options; fail trials a kill left running."""
