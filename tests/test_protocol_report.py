@@ -8,6 +8,7 @@ import shutil
 import sqlite3
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -113,6 +114,32 @@ def test_comparison_statistics_are_scipy_on_the_test_lifetimes(runs):
     assert fitness_row[1] == first.mean() and fitness_row[3] == last.mean()
     assert fitness_row[6] == stats.ttest_ind(last, first).statistic
     assert fitness_row[9] == stats.mannwhitneyu(last, first, alternative="two-sided").pvalue
+
+
+def test_a_t_test_without_variance_is_undefined_and_no_statistic_warns():
+    constant, varying = np.ones(5), np.array([0.0, 1.0, 1.0, 1.0, 1.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # scipy's precision notice, numpy's degrees of freedom: none reaches a user
+        for a, b in [(constant, constant), (np.zeros(5), constant), (np.array([1.0]), np.array([0.5]))]:
+            t, p, u, u_p = tables.two_tests(a, b)
+            assert np.isnan(t) and np.isnan(p) and 0 <= u_p <= 1
+        t, p, _, _ = tables.two_tests(constant, varying)  # one constant sample beside a varying one: tested
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            expected = stats.ttest_ind(varying, constant)
+        assert (t, p) == (expected.statistic, expected.pvalue)
+        assert tables.sample_std(np.array([0.7])) == 0.0 and tables.sample_std(varying) == varying.std(ddof=1)
+
+
+def test_a_report_on_one_test_seed_shows_no_warning(pristine, tmp_path):
+    from contract import fresh_copy, run_cli
+
+    sandbox = fresh_copy(pristine, tmp_path / "sandbox")
+    assert run_cli(["test", "fresh", "--seeds", "1000"], sandbox).code == 0  # one lifetime per elite: no spread
+    done = run_cli(["report", "fresh"], sandbox)
+    assert done.code == 0 and not done.warned, done.warned
+    rows = list(csv.reader((sandbox / "fresh" / "report" / "tables" / "a_test_comparison.csv").open()))
+    assert rows[2][:1] == ["fitness"] and rows[2][6:8] == ["nan", "nan"]  # two lifetimes: the t-test is undefined
 
 
 @pytest.mark.parametrize("scenario", ["a", "b"])

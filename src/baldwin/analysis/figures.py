@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from baldwin.analysis.calibration import baseline_cohorts, has_zones, zone_shares  # noqa: E402
-from baldwin.analysis.tables import RunData  # noqa: E402
+from baldwin.analysis.tables import RunData, sample_std  # noqa: E402
 from baldwin.config import COLOURS  # noqa: E402
 from baldwin.store.files import make_directory, write_atomically  # noqa: E402
 from baldwin.experiments.protocol import COHORTS  # noqa: E402
@@ -105,7 +105,7 @@ def test_success_per_elite(d: RunData, directory: Path) -> Figure:
     fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(trials) + 2), 4))
     for offset, cohort in ((-0.2, "first"), (0.2, "last")):
         means = [100 * v.mean() for v in data[cohort]]
-        errors = [100 * v.std(ddof=1) for v in data[cohort]]
+        errors = [100 * sample_std(v) for v in data[cohort]]
         ax.bar(trials + offset, means, width=0.4, yerr=errors, capsize=3, color=COHORT_COLOURS[cohort],
                label=f"{cohort}-generation elite")
     ax.set_xticks(trials)
@@ -127,7 +127,7 @@ def cohort_comparison(d: RunData, directory: Path) -> Figure:
     left.set(ylabel="test fitness", title="fitness over all test lifetimes")
     left.grid(axis="y", alpha=0.3)
     rates = [100 * d.tests[c].survived.mean() for c in COHORTS]
-    errors = [100 * d.tests[c].survived.std(ddof=1) for c in COHORTS]
+    errors = [100 * sample_std(d.tests[c].survived) for c in COHORTS]
     right.bar([1, 2], rates, yerr=errors, capsize=4, color=[COHORT_COLOURS[c] for c in COHORTS])
     right.set_xticks([1, 2], ["first generation", "last generation"])
     right.set(ylabel="test lifetimes survived (%)", ylim=(0, 105), title="success rate (± std)")

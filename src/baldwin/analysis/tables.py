@@ -173,7 +173,7 @@ def parameter_evolution(d: RunData) -> Table:
     for j, name in enumerate(names):
         a, b = first[:, j].mean(), last[:, j].mean()
         change = 100.0 * (b - a) / abs(a) if a != 0 else float("nan")
-        t.rows.append([META_LABELS[name], a, b, last[:, j].std(ddof=1) if len(last) > 1 else 0.0, change])
+        t.rows.append([META_LABELS[name], a, b, sample_std(last[:, j]), change])
     return t
 
 
@@ -204,7 +204,7 @@ def test_per_trial(d: RunData) -> Table:
         for cohort in COHORTS:
             mask = d.test_trials[cohort] == trial
             f, s = d.tests[cohort].fitness[mask], d.tests[cohort].survived[mask]
-            t.rows.append([trial + 1, cohort, f.mean(), f.std(ddof=1), s.mean(), s.std(ddof=1), int(mask.sum())])
+            t.rows.append([trial + 1, cohort, f.mean(), sample_std(f), s.mean(), sample_std(s), int(mask.sum())])
     return t
 
 
@@ -219,7 +219,7 @@ def test_comparison(d: RunData) -> Table:
                "t statistic", "t-test p", "Mann–Whitney U", "Mann–Whitney p"])
     for label, a, b in (("success rate", first.survived, last.survived), ("fitness", first.fitness, last.fitness)):
         change = 100.0 * (b.mean() - a.mean()) / abs(a.mean()) if a.mean() != 0 else float("nan")
-        t.rows.append([label, a.mean(), a.std(ddof=1), b.mean(), b.std(ddof=1), change, *two_tests(a, b)])
+        t.rows.append([label, a.mean(), sample_std(a), b.mean(), sample_std(b), change, *two_tests(a, b)])
     return t
 
 
@@ -252,20 +252,35 @@ def test_trial_level(d: RunData) -> Table:
 
 
 def two_tests(a: np.ndarray, b: np.ndarray) -> list[float]:
-    """b against a: Student's independent t-test (statistic, p) and the two-sided Mann–Whitney U (U, p)."""
+    """b against a: Student's independent t-test (statistic, p) and the two-sided Mann–Whitney U (U, p).
+
+    The t-test is undefined, both numbers NaN, where no variance scales the difference: both samples
+    constant (every lifetime survives, say) or fewer than three lifetimes in all. A constant sample
+    beside a varying one is tested as usual (its variance is exactly 0, and scipy's notice that it
+    lost precision computing it is not shown)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    with warnings.catch_warnings():  # nearly identical samples (every lifetime survives): scipy warns, p stays defined
-        warnings.simplefilter("ignore", RuntimeWarning)
-        ttest = stats.ttest_ind(b, a)
+    if len(a) + len(b) < 3 or (np.ptp(a) == 0 and np.ptp(b) == 0):
+        statistic = p = float("nan")
+    else:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", "Precision loss occurred in moment calculation", RuntimeWarning)
+            ttest = stats.ttest_ind(b, a)
+        statistic, p = float(ttest.statistic), float(ttest.pvalue)
     mwu = stats.mannwhitneyu(b, a, alternative="two-sided")
-    return [float(ttest.statistic), float(ttest.pvalue), float(mwu.statistic), float(mwu.pvalue)]
+    return [statistic, p, float(mwu.statistic), float(mwu.pvalue)]
+
+
+def sample_std(values: np.ndarray) -> float:
+    """The sample standard deviation (ddof 1); 0.0 for a single value, which has no spread."""
+    values = np.asarray(values, dtype=float)
+    return float(values.std(ddof=1)) if len(values) > 1 else 0.0
 
 
 # --- behaviour (Table 4.11, Figures 4.17-4.19) -----------------------------------------------
 
 
 def _summary(values: np.ndarray) -> list[float]:
-    return [values.mean(), values.std(ddof=1) if len(values) > 1 else 0.0, float(np.median(values)), values.max()]
+    return [values.mean(), sample_std(values), float(np.median(values)), values.max()]
 
 
 def behaviour(d: RunData) -> Table:
