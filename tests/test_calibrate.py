@@ -184,7 +184,7 @@ def test_summary_and_files(uninterrupted):
 
 
 def test_killed_trial_is_rerun_as_an_uninterrupted_study_would(uninterrupted, tmp_path):
-    whole, _ = uninterrupted
+    whole, expected = uninterrupted
     directory = tmp_path / "killed"
     calibrate("a", directory, Budget(**{**vars(TINY), "trials": 2}), constraints={})
     study = optuna.load_study(study_name=STUDY_NAME, storage=f"sqlite:///{directory / STUDY_FILE}")
@@ -193,6 +193,9 @@ def test_killed_trial_is_rerun_as_an_uninterrupted_study_would(uninterrupted, tm
     states = [t.state.name for t in optuna.load_study(study_name=STUDY_NAME, storage=f"sqlite:///{directory / STUDY_FILE}").trials]
     assert states == ["COMPLETE", "COMPLETE", "FAIL", "COMPLETE"] and summary["budget"]["finished_trials"] == 3
     assert [(t.params, t.value) for t in completed(directory)] == [(t.params, t.value) for t in completed(whole)]
+    files = lambda s: {k: v for k, v in json.loads(json.dumps(s)).items() if k != "files"}  # noqa: E731
+    assert files(summary) == files(expected)  # trial numbers included: the killed trial takes none
+    assert summary["best"]["trial"] == expected["best"]["trial"] and summary["shipped"]["trial"] == 1
 
 
 def test_infeasible_setting_is_not_chosen_as_best(uninterrupted, tmp_path):

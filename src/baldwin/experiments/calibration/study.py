@@ -228,6 +228,12 @@ class CalibrationStudy:
         states = self.study.get_trials(deepcopy=False)
         return [t for t in states if t.state.name in ("COMPLETE", "PRUNED")]
 
+    def label(self, trial) -> int:
+        """A trial's number in the log and the summary, from 1: its place among the finished trials.
+        Optuna keeps a trial a kill interrupted (as FAIL) and numbers the rerun after it; here it takes
+        no number, so a resumed study numbers its settings as an uninterrupted one does."""
+        return 1 + sum(t.number < trial.number for t in self.finished())
+
     def run(self) -> dict:
         """Search to the trial budget, measure the noise, write calibration.json; the summary."""
         from baldwin.backends import get_backend
@@ -297,7 +303,7 @@ class CalibrationStudy:
         return distance["total"]
 
     def _line(self, trial) -> str:
-        head = f"calibrate {self.kind}: trial {trial.number + 1} ({len(self.finished())}/{self.budget.trials})"
+        head = f"calibrate {self.kind}: trial {self.label(trial)} ({len(self.finished())}/{self.budget.trials})"
         if trial.state.name != "COMPLETE":
             return f"{head} {trial.state.name.lower()}: {trial.user_attrs.get('error', 'not evaluated')}"
         d = trial.user_attrs["distance"]
@@ -356,7 +362,7 @@ class CalibrationStudy:
                 stats = self.evaluate(cfg, repeat)
                 self.study.set_user_attr(key, stats)
                 d = distances(stats, self.targets)
-                self.on_event(f"calibrate {self.kind}: noise, trial {trial.number + 1} on campaign seed "
+                self.on_event(f"calibrate {self.kind}: noise, trial {self.label(trial)} on campaign seed "
                               f"{repeat + 1}/{self.budget.noise_repeats + 1}: distance {d['total']:.2f}")
             runs.append(stats)
         return runs

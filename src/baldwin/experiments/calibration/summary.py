@@ -65,7 +65,7 @@ def _setting_entry(study, trial, runs) -> dict:
     rows = residuals(trial.user_attrs["stats"], study.targets)
     for row in rows:
         row["noise_sd"] = None if noise is None else noise["targets"][row["name"]]["sd"]
-    return {"trial": trial.number + 1, "setting": {**study.fixed, **trial.params}, "distance": trial.user_attrs["distance"],
+    return {"trial": study.label(trial), "setting": {**study.fixed, **trial.params}, "distance": trial.user_attrs["distance"],
             "feasible": feasible(trial), "violations": trial.user_attrs.get("violations", []), "targets": rows, "noise": noise}
 
 
@@ -119,15 +119,15 @@ def unreached(study, trials: list, best) -> list[dict]:
             closest = min(pool, key=lambda t: abs(target.tolerances(t.user_attrs["stats"][target.name])))
             side = ("every setting falls short of" if max(values) < target.centre else
                     "every setting overshoots" if min(values) > target.centre else "settings straddle, none lands in")
-            found.append({"target": target.name, "reached_by_any": False, "closest_trial": closest.number + 1,
+            found.append({"target": target.name, "reached_by_any": False, "closest_trial": study.label(closest),
                           "closest_value": closest.user_attrs["stats"][target.name],
                           "why": f"{side} the aim {target.centre:g} {'×÷' if target.log else '±'} {target.tolerance:g} (values "
                                  f"{min(values):.4g} to {max(values):.4g} over {len(pool)} settings)"})
         elif not target.within(best.user_attrs["stats"][target.name]):
             other = min(reached, key=lambda t: t.value)
-            found.append({"target": target.name, "reached_by_any": True, "closest_trial": other.number + 1,
+            found.append({"target": target.name, "reached_by_any": True, "closest_trial": study.label(other),
                           "closest_value": other.user_attrs["stats"][target.name],
-                          "why": f"trial {other.number + 1} reaches it at a summed distance of {other.value:.2f} "
+                          "why": f"trial {study.label(other)} reaches it at a summed distance of {other.value:.2f} "
                                  f"(best {best.value:.2f}): it conflicts with other targets"})
     return found
 
@@ -152,7 +152,7 @@ def summarize(study, trials: list, noise: dict[int, list]) -> dict:
         "constraints": sorted(study.constraints),
         "shipped": None if shipped is None else _setting_entry(study, shipped, noise.get(shipped.number)),
         "best": _setting_entry(study, best, noise.get(best.number)),
-        "pareto_front": [{"trial": t.number + 1, "gen1_distance": t.user_attrs["distance"]["gen1"],
+        "pareto_front": [{"trial": study.label(t), "gen1_distance": t.user_attrs["distance"]["gen1"],
                           "last_distance": t.user_attrs["distance"]["last"], "distance": t.value,
                           "setting": t.params} for t in front],
         "sensitivity": sensitivity(study, trials),
