@@ -71,6 +71,8 @@ def test_two_seeds_reproduce_into_their_own_directories_and_are_summarised(tmp_p
     assert float(fitness["mean"]) == pytest.approx(np.mean(last)) and float(fitness["std"]) == pytest.approx(np.std(last, ddof=1))
     assert float(fitness["min"]) == min(last) and float(fitness["max"]) == max(last)
     assert "| short | last-elite test success | 2 |" in (tmp_path / "two" / "campaign_seeds.md").read_text()
+    pooled = {r["measure"]: r for r in csv.DictReader((tmp_path / "two" / "campaign_seeds_pooled.csv").open())}
+    assert pooled["fitness"]["trials"] == str(2 * 5) and float(pooled["fitness"]["last"]) == pytest.approx(np.mean(last))
 
 
 def test_two_seeds_of_a_tiny_study_are_two_studies_and_a_summary(tmp_path):
@@ -83,3 +85,5 @@ def test_two_seeds_of_a_tiny_study_are_two_studies_and_a_summary(tmp_path):
         assert (tmp_path / "gen" / f"seed-{seed}" / "b_generalisation.csv").is_file()
     rows = list(csv.DictReader((tmp_path / "gen" / "campaign_seeds.csv").open()))
     assert {r["run"] for r in rows} == {"jitter-fixed", "random-fixed"} and {r["campaign seeds"] for r in rows} == {"2"}
+    pooled = list(csv.DictReader((tmp_path / "gen" / "campaign_seeds_pooled.csv").open()))
+    assert {r["run"] for r in pooled} == {"jitter-fixed", "random-fixed"} and {r["base"] for r in pooled} == {""}

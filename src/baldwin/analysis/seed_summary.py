@@ -9,11 +9,13 @@ differences last − first.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from baldwin.analysis import tables as table_module
 from baldwin.analysis.generalisation import finished_run
+from baldwin.analysis.replication import collect, pooled_table
 from baldwin.analysis.tables import Table
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import Run
@@ -62,8 +64,14 @@ def summary_table(seed_directories: dict[int, Path]) -> Table:
     return table
 
 
-def write_summary(out: Path, seed_directories: dict[int, Path]) -> list[Path]:
-    """OUT/campaign_seeds.csv and .md."""
-    table = summary_table(seed_directories)
-    text = f"# {table.title}\n\n{table.sentence}\n\n{table.to_markdown()}\n"
-    return [table.write_csv(out), write_atomically(Path(out) / f"{SUMMARY}.md", text)]
+def write_summary(out: Path, seed_directories: dict[int, Path], base_of: Callable[[str], str | None] | None = None) -> list[Path]:
+    """OUT/campaign_seeds.csv and .md, and the trials pooled over the seeds (analysis/replication.py)
+    in OUT/campaign_seeds_pooled.csv and .md; `base_of(run name)` names the run each is compared with."""
+    written = []
+    runs = collect(seed_directories)
+    bases = None if base_of is None else {name: (base_of(name), runs[base_of(name)]) for name in runs
+                                           if base_of(name) in runs and base_of(name) != name}
+    for table in (summary_table(seed_directories), pooled_table(runs, bases)):
+        text = f"# {table.title}\n\n{table.sentence}\n\n{table.to_markdown()}\n"
+        written += [table.write_csv(out), write_atomically(Path(out) / f"{table.key}.md", text)]
+    return written

@@ -105,3 +105,12 @@ def holm(pvalues) -> np.ndarray:
         running = max(running, min(1.0, (len(order) - rank) * p[i]))
         adjusted[i] = running
     return adjusted
+
+
+def mann_whitney_p(baseline: np.ndarray, other: np.ndarray) -> float:
+    """Two-sided Mann–Whitney U p of two independent sets of per-trial values; 1.0 when every value
+    of both is the same (nothing to rank)."""
+    baseline, other = np.asarray(baseline, dtype=float), np.asarray(other, dtype=float)
+    if np.unique(np.concatenate([baseline, other])).size == 1:
+        return 1.0
+    return float(stats.mannwhitneyu(other, baseline, alternative="two-sided").pvalue)

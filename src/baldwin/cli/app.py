@@ -291,8 +291,10 @@ def _check_out(out: Path, seeds: list[int]) -> None:
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
 
 
-def _over_seeds(out: Path, seeds: list[int], command: str, run_one: Callable[[Path, int], list[Path]]) -> list[Path]:
-    """`run_one(OUT/seed-N, N)` for every campaign seed, then the summary over them in OUT."""
+def _over_seeds(out: Path, seeds: list[int], command: str, run_one: Callable[[Path, int], list[Path]],
+                base_of: Callable[[str], str | None] | None = None) -> list[Path]:
+    """`run_one(OUT/seed-N, N)` for every campaign seed, then the summary over them in OUT (each run
+    against the run `base_of` names, if given)."""
     from baldwin.analysis.seed_summary import write_summary
     from baldwin.experiments.campaign_seeds import seed_directory
     from baldwin.store.files import make_directory
@@ -302,7 +304,7 @@ def _over_seeds(out: Path, seeds: list[int], command: str, run_one: Callable[[Pa
         for seed in seeds:
             written = run_one(seed_directory(out, seed), seed)
             _note(f"campaign seed {seed}: {', '.join(map(str, written))}")
-        return write_summary(out, {seed: seed_directory(out, seed) for seed in seeds})
+        return write_summary(out, {seed: seed_directory(out, seed) for seed in seeds}, base_of)
 
 
 def _reproduce_into(out: Path, chosen, names, seed: int, runner, quiet: bool) -> list[Path]:
@@ -379,7 +381,7 @@ def study_generalisation(
 ):
     """Training regimes x {jitter, random} layouts, evolved and tested: one table (CSV, markdown) and one figure."""
     from baldwin.analysis.generalisation import write_outputs
-    from baldwin.experiments.study import Study, chosen_regimes, run_study
+    from baldwin.experiments.study import Study, base_cell, chosen_regimes, run_study
 
     seeds, names = _campaign_seeds(ctx, seed, campaign_seeds), chosen_regimes(regimes)
     for each in seeds:
@@ -394,7 +396,8 @@ def study_generalisation(
             return run_study(directory, Study(scenario, scale, each), runner, names, display=display, write=write_outputs,
                              on_cell=lambda cell, s: _note(f"{cell.name}: evolved and tested ({s:.0f} s)"))
 
-        written = run_one(out, seeds[0]) if len(seeds) == 1 else _over_seeds(out, seeds, "study generalisation", run_one)
+        written = (run_one(out, seeds[0]) if len(seeds) == 1 else
+                   _over_seeds(out, seeds, "study generalisation", run_one, base_cell))
     _note(f"{'study' if len(seeds) == 1 else 'over campaign seeds'}: {', '.join(str(p) for p in written)}")
 
 

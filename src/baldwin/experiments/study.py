@@ -76,6 +76,11 @@ class Cell:
         return f"{self.layout}-{self.regime.name}"
 
 
+def base_cell(name: str) -> str:
+    """The cell a cell is compared with: the thesis's `fixed` regime on the same layout."""
+    return f"{name.split('-', 1)[0]}-fixed"
+
+
 def cells(regimes: tuple[str, ...] = REGIME_NAMES) -> list[Cell]:
     """The grid in running order: the regimes (cheapest first), each on both layouts."""
     return [Cell(layout, r) for r in REGIMES if r.name in regimes for layout in LAYOUTS]

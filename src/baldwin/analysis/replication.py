@@ -1,0 +1,120 @@
+"""Claims over campaign seeds, the trial as the unit: every run's trials pooled over its campaign seeds
+(`--campaign-seeds`: OUT/seed-N/<run>/), first against last elites, and runs against a base run.
+
+A campaign seed's trials are independent evolutions like those of another seed, so pooling 3 seeds of
+10 trials gives 30 paired trials: the paired difference last − first with its cluster-bootstrap
+interval and the paired Wilcoxon p over them (analysis/trials.py), beside each seed's own difference
+(how far one seed's answer moves). A run against its base (an option against the plain task, a
+regime against `fixed`) compares the two runs' pooled last elites: the difference of the trial means
+with a bootstrap interval and the two-sided Mann–Whitney U p over trials. Every p is Holm-adjusted
+across its table's family: one family per measure and kind of test.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.analysis import tables as table_module
+from baldwin.analysis.generalisation import finished_run
+from baldwin.analysis.tables import TRIAL_MEASURES, Table
+from baldwin.analysis.trials import holm, mann_whitney_p, paired, unpaired_difference
+from baldwin.experiments.campaign_seeds import POOLED
+from baldwin.store import STORE_NAME
+
+
+@dataclass
+class SeedTrials:
+    """One run at one campaign seed: per measure, the first and the last elites' per-trial values."""
+
+    first: dict[str, np.ndarray]
+    last: dict[str, np.ndarray]
+
+
+def trials_of(directory: Path) -> SeedTrials | None:
+    """The per-trial values of the run in `directory`, or None if it is not evolved and tested."""
+    run = finished_run(Path(directory))
+    if run is None:
+        return None
+    try:
+        d = table_module.load(run)
+        return SeedTrials({m: table_module.per_elite_means(d, "first", m) for m in TRIAL_MEASURES},
+                          {m: table_module.per_elite_means(d, "last", m) for m in TRIAL_MEASURES})
+    finally:
+        run.store.close()
+
+
+def collect(seed_directories: dict[int, Path]) -> dict[str, dict[int, SeedTrials]]:
+    """Run name (its directory's name inside seed-N) -> campaign seed -> its trials, for the runs that
+    are evolved and tested."""
+    runs: dict[str, dict[int, SeedTrials]] = {}
+    for seed, directory in seed_directories.items():
+        for store in sorted(Path(directory).glob(f"*/{STORE_NAME}")):
+            found = trials_of(store.parent)
+            if found is not None:
+                runs.setdefault(store.parent.name, {})[seed] = found
+    return runs
+
+
+def _pooled(by_seed: dict[int, SeedTrials], cohort: str, measure: str) -> np.ndarray:
+    return np.concatenate([getattr(t, cohort)[measure] for _, t in sorted(by_seed.items())])
+
+
+COLUMNS = ["run", "measure", "campaign seeds", "trials", "first", "last", "difference", "ci95_low", "ci95_high",
+           "paired_wilcoxon_p", "holm_p", "seed difference min", "seed difference max", "seeds with last > first"]
+BASE_COLUMNS = ["base", "last − base", "vs base ci95_low", "vs base ci95_high", "vs base mwu_p", "vs base holm_p"]
+
+
+def pooled_table(runs: dict[str, dict[int, SeedTrials]], bases: dict[str, tuple[str, dict[int, SeedTrials]]] | None = None,
+                 key: str = POOLED, title: str = "Pooled over campaign seeds") -> Table:
+    """One row per run and measure (TRIAL_MEASURES): its trials pooled over its seeds, last against
+    first; with `bases` (run name -> (base name, the base's trials)) also its last elites against the
+    base's. Holm families: per measure, the first-vs-last p-values of every row; and the vs-base ones."""
+    with_base = bases is not None
+    table = Table(key, title,
+                  "Per run and measure, the trials of every campaign seed pooled (each trial's first and last elite "
+                  "summarised by its success rate or mean fitness over the test seeds): the means over the trials, "
+                  "the paired difference last − first with its 95 % cluster-bootstrap interval and the paired Wilcoxon "
+                  "p, Holm-adjusted per measure over the table's rows; the smallest and largest difference of a "
+                  "single campaign seed, and in how many seeds the last elites beat the first"
+                  + ("; and the last elites against the base run's, the difference of the trial means with a 95 % "
+                     "bootstrap interval and the Mann–Whitney U p over trials, Holm-adjusted per measure." if with_base else "."),
+                  COLUMNS + (BASE_COLUMNS if with_base else []))
+    rows, p_first_last, p_base = [], [], []
+    for name, by_seed in runs.items():
+        for measure in TRIAL_MEASURES:
+            r = paired(_pooled(by_seed, "first", measure), _pooled(by_seed, "last", measure), f"{name} {measure}")
+            per_seed = [float(t.last[measure].mean() - t.first[measure].mean()) for t in by_seed.values()]
+            row = [name, measure, ", ".join(map(str, sorted(by_seed))), r.n, r.first, r.last, r.difference, r.ci_low,
+                   r.ci_high, r.wilcoxon_p, None, min(per_seed), max(per_seed), f"{sum(d > 0 for d in per_seed)} of {len(per_seed)}"]
+            p_first_last.append((len(rows), measure, r.wilcoxon_p))
+            if with_base:
+                base = bases.get(name)
+                if base is None:
+                    row += ["", float("nan"), float("nan"), float("nan"), float("nan"), None]
+                else:
+                    base_name, base_seeds = base
+                    ours, theirs = _pooled(by_seed, "last", measure), _pooled(base_seeds, "last", measure)
+                    difference, low, high = unpaired_difference(theirs, ours, f"{name} vs {base_name} {measure}")
+                    p = mann_whitney_p(theirs, ours)
+                    row += [base_name, difference, low, high, p, None]
+                    p_base.append((len(rows), measure, p))
+            rows.append(row)
+    _adjust(rows, p_first_last, COLUMNS.index("holm_p"))
+    if with_base:
+        _adjust(rows, p_base, len(COLUMNS) + BASE_COLUMNS.index("vs base holm_p"))
+    table.rows = rows
+    return table
+
+
+def _adjust(rows: list[list], tested: list[tuple[int, str, float]], column: int) -> None:
+    """Holm over each measure's p-values in `tested` (row index, measure, p), written to `column`."""
+    for measure in TRIAL_MEASURES:
+        family = [(i, p) for i, m, p in tested if m == measure]
+        for (i, _), adjusted in zip(family, holm([p for _, p in family])):
+            rows[i][column] = float(adjusted)
+    for row in rows:
+        if row[column] is None:
+            row[column] = float("nan")
