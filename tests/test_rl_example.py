@@ -20,6 +20,7 @@ from baldwin.envs.policies import evaluate_policy
 from baldwin.experiments.baselines import play
 
 ROOT = Path(__file__).resolve().parents[1]
+IDS = {"a": "baldwin/ForagingA-v0", "b": "baldwin/ColorsB-v0"}
 SHORT = 'extends = "a"\n[time]\nlifetime_ticks = 1200\nphase_ticks = 300\n'
 
 
@@ -135,3 +136,22 @@ def test_duration_ppo_bootstraps_a_truncated_life_by_gamma_to_its_duration(monke
     assert ends, "no life was truncated within the rollout"
     for row, g in ends:
         assert g != 0.99 and abs(model.rollout_buffer.rewards[row, 0] - 1000 * g) < 5
+
+
+@pytest.mark.parametrize("scenario, algorithm, oracle", [("a", "a2c", False), ("a", "dqn", True), ("b", "dqn", False),
+                                                         ("b", "ppo", True)])
+def test_standard_agents_train_and_play_the_protocol(scenario, algorithm, oracle):
+    """Each agent trains on its budget and plays the test lives in the vector env: DQN on B through the
+    flattened action, the oracle with the phase appended, as it was trained."""
+    pytest.importorskip("stable_baselines3")
+    from baldwin.config import scenario_from_dict
+    from baldwin.envs.agents import agent_policy, train_agent
+
+    phases = {"a": ["ENV1", "ENV2", "ENV1", "ENV2"], "b": ["TYPE1", "TYPE2", "TYPE3", "TYPE1"]}[scenario]
+    cfg = scenario_from_dict({"extends": scenario, "time": {"lifetime_ticks": 400, "phase_ticks": 100, "phases": phases}})
+    trained = train_agent(cfg, algorithm, 64, n_envs=2, phase_oracle=oracle)
+    assert trained.decisions >= 64 and (trained.flat_actions == (2, 3)) == (scenario == "b" and algorithm == "dqn")
+    expected = gym.make(IDS[scenario], scenario=cfg).observation_space.shape[0] + (len(cfg.envs) if oracle else 0)
+    assert trained.model.observation_space.shape == (expected,)
+    result = evaluate_policy(cfg, agent_policy(trained, cfg), [1000, 1001], with_phases=True)
+    assert len(result.fitness) == 2 and np.isfinite(result.fitness).all()

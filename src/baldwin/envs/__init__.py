@@ -7,6 +7,9 @@ from typing import Any
 
 from baldwin.errors import brief
 
+SB3_MISSING = ('this needs Stable-Baselines3 and PyTorch: pip install "baldwin-erl[rl]" (a CPU-only torch first '
+               'keeps it small: docs/rl.md, "Installing the extra")')
+
 
 def register_envs() -> None:
     """Register `baldwin/ForagingA-v0` and `baldwin/ColorsB-v0` (envs/registration.py) unless they are."""

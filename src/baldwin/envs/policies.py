@@ -34,16 +34,19 @@ def as_batched(policy, batched: bool = False) -> Callable[[np.ndarray], np.ndarr
     return policy if batched else (lambda obs: np.array([policy(o) for o in obs]))
 
 
-def evaluate_policy(cfg, policy, seeds, batched: bool = False) -> PopulationResult:
+def evaluate_policy(cfg, policy, seeds, batched: bool = False, with_phases: bool = False) -> PopulationResult:
+    """`with_phases`: a batched policy of (observations, each world's phase index) -> actions, for an
+    oracle that is told the phase (envs.agents)."""
     import gymnasium as gym
 
     seeds = [check_seed(int(s)) for s in seeds]
-    act = as_batched(policy, batched)
+    act = policy if with_phases else as_batched(policy, batched)
     venv = gym.make_vec(world(cfg).env_id, num_envs=len(seeds), vectorization_mode="vector_entry_point", scenario=cfg)
     obs, _ = venv.reset(seed=seeds)
     outputs: list = [None] * len(seeds)
     while any(o is None for o in outputs):
-        actions = np.asarray(act(obs)).astype(np.int64).reshape(venv.action_space.shape)
+        chosen = act(obs, venv.unwrapped._worlds["phase"]) if with_phases else act(obs)
+        actions = np.asarray(chosen).astype(np.int64).reshape(venv.action_space.shape)
         obs, _, terminated, truncated, _ = venv.step(actions)
         for i in np.flatnonzero(terminated | truncated):
             if outputs[i] is None:  # its first life, before the next step resets the world

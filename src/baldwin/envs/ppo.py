@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from baldwin.envs import SB3_MISSING
 from baldwin.errors import BaldwinError
-from baldwin.sim.registry import world
 
 TRAIN_SEED_FIRST = 1_000_000
 """Env i's first training life is on seed + i, which SB3 sets when the model is made (VecEnv.seed);
@@ -29,7 +29,7 @@ def require_sb3():
     try:
         import stable_baselines3
     except ImportError:
-        raise BaldwinError('PPO needs Stable-Baselines3 and PyTorch: pip install "baldwin-erl[rl]"') from None
+        raise BaldwinError(SB3_MISSING) from None
     return stable_baselines3
 
 
@@ -43,6 +43,7 @@ def training_env(cfg, n_envs: int = N_ENVS, gamma_per_s: float | None = None, se
 
 
 def _duration_classes():
+    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.buffers import RolloutBuffer
     from stable_baselines3.common.callbacks import BaseCallback
@@ -112,6 +113,12 @@ def one_torch_thread():
         torch.set_num_threads(before)
 
 
+def ppo_settings(decisions: int, n_envs: int) -> dict:
+    """PPO's rollout: up to 256 steps per env and update (fewer for a small budget), batches of 64."""
+    n_steps = max(8, min(256, decisions // n_envs))
+    return {"n_steps": n_steps, "batch_size": min(64, n_steps * n_envs)}
+
+
 def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: float = 0.99, seed: int = 0,
               n_envs: int = N_ENVS, out: Path | None = None) -> dict:
     """Train PPO for `decisions` env steps (summed over the n_envs envs). With `gamma_per_s`, DurationPPO
@@ -123,10 +130,8 @@ def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: floa
     if decisions < 1:
         raise BaldwinError(f"the PPO budget must be at least 1 decision, got {decisions}")
     env = training_env(cfg, n_envs, gamma_per_s, seed)
-    n_steps = max(8, min(256, decisions // n_envs))
     kind = _duration_classes() if gamma_per_s is not None else PPO
-    model = kind("MlpPolicy", env, n_steps=n_steps, batch_size=min(64, n_steps * n_envs), gamma=gamma, seed=seed,
-                 device="cpu", verbose=0)
+    model = kind("MlpPolicy", env, gamma=gamma, seed=seed, device="cpu", verbose=0, **ppo_settings(decisions, n_envs))
     start = time.perf_counter()
     with one_torch_thread():
         model.learn(total_timesteps=decisions)

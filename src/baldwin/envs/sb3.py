@@ -18,13 +18,13 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import seeding
 
+from baldwin.envs import SB3_MISSING
 from baldwin.errors import BaldwinError
 
 try:
     from stable_baselines3.common.vec_env import VecEnv
 except ImportError:
-    # the text of envs.ppo.require_sb3, which cannot be imported here: ppo imports this module
-    raise BaldwinError('PPO needs Stable-Baselines3 and PyTorch: pip install "baldwin-erl[rl]"') from None
+    raise BaldwinError(SB3_MISSING) from None
 
 from baldwin.envs import check_reset
 from baldwin.envs.vector import FINAL_KEYS, VECTOR_ENVS
@@ -171,11 +171,13 @@ class NativeVecEnv(VecEnv):
         return method(*args, **kwargs)
 
 
-def dummy_vec_env(scenario: Any, n_envs: int = 4, gamma_per_s: float | None = None, later_seeds: int | None = None):
+def dummy_vec_env(scenario: Any, n_envs: int = 4, gamma_per_s: float | None = None, later_seeds: int | None = None,
+                  wrappers: Sequence[Any] = ()):
     """SB3's DummyVecEnv of `n_envs` single envs that `NativeVecEnv` with the same arguments
     reproduces: each `gym.make` of the world's id, in TrainingSeeds(env, later_seeds + i, n_envs)
     if `later_seeds` is given, in DurationDiscount(env, gamma_per_s) if `gamma_per_s` is given.
-    Slower, but its infos are the single env's in full."""
+    Slower, but its infos are the single env's in full, and `wrappers` (env -> env, applied in
+    order, e.g. envs.wrappers.FlattenAction) can change its spaces."""
     import gymnasium as gym
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -188,7 +190,10 @@ def dummy_vec_env(scenario: Any, n_envs: int = 4, gamma_per_s: float | None = No
         def thunk():
             env = gym.make(world(cfg).env_id, scenario=cfg)
             env = TrainingSeeds(env, later_seeds + i, n_envs) if later_seeds is not None else env
-            return DurationDiscount(env, gamma_per_s) if gamma_per_s is not None else env
+            env = DurationDiscount(env, gamma_per_s) if gamma_per_s is not None else env
+            for wrap in wrappers:
+                env = wrap(env)
+            return env
         return thunk
 
     return DummyVecEnv([make(i) for i in range(n_envs)])

@@ -76,16 +76,13 @@ class PhaseObservation(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def __init__(self, env: gym.Env):
         gym.utils.RecordConstructorArgs.__init__(self)
         gym.Wrapper.__init__(self, env)
-        self._names = list(env.unwrapped.cfg.envs)
-        box = env.observation_space
-        n = len(self._names)
+        self._cfg = env.unwrapped.cfg
+        box, n = env.observation_space, len(self._cfg.envs)
         self.observation_space = spaces.Box(np.concatenate([box.low, np.zeros(n)]), np.concatenate([box.high, np.ones(n)]),
                                             dtype=box.dtype)
 
     def _with_phase(self, obs, info):
-        one_hot = np.zeros(len(self._names), dtype=obs.dtype)
-        one_hot[self._names.index(info["env"])] = 1
-        return np.concatenate([obs, one_hot])
+        return np.concatenate([obs, phase_one_hot(self._cfg, [info["phase"]])[0].astype(obs.dtype)])
 
     def reset(self, *, seed=None, options=None):
         obs, info = self.env.reset(seed=seed, options=options)
@@ -94,3 +91,13 @@ class PhaseObservation(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         return self._with_phase(obs, info), reward, terminated, truncated, info
+
+
+def phase_one_hot(cfg, phases) -> np.ndarray:
+    """Per world, its phase (an index into `time.phases`) as a one-hot over the scenario's environments
+    in declared order (`cfg.envs`): PhaseObservation's addition, (N, environments)."""
+    names = list(cfg.envs)
+    columns = [names.index(cfg.time.phases[int(p)]) for p in phases]
+    one_hot = np.zeros((len(columns), len(names)))
+    one_hot[np.arange(len(columns)), columns] = 1.0
+    return one_hot
