@@ -31,6 +31,8 @@ class SeedTrials:
 
     first: dict[str, np.ndarray]
     last: dict[str, np.ndarray]
+    scenario: str = ""
+    """The run's world kind ("a", "b")."""
 
 
 def trials_of(directory: Path) -> SeedTrials | None:
@@ -41,7 +43,7 @@ def trials_of(directory: Path) -> SeedTrials | None:
     try:
         d = table_module.load(run)
         return SeedTrials({m: table_module.per_elite_means(d, "first", m) for m in TRIAL_MEASURES},
-                          {m: table_module.per_elite_means(d, "last", m) for m in TRIAL_MEASURES})
+                          {m: table_module.per_elite_means(d, "last", m) for m in TRIAL_MEASURES}, d.scenario)
     finally:
         run.store.close()
 
