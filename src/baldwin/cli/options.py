@@ -69,7 +69,8 @@ def shown(values) -> str:
 ScenarioArg = Annotated[str, typer.Argument(help="Scenario: a, b, or a path to a scenario TOML file.")]
 RunArg = Annotated[Path, typer.Argument(help="An evolved run directory.")]
 SourceArg = Annotated[Path, typer.Argument(
-    help="A trace (.npz), a genome (.json), a scenario (a, b, .toml: a random genome) or an evolved run directory.")]
+    help="A trace (.npz), a genome (.json), a scenario (a, b, a shipped task such as a_irregular, or a .toml path: "
+         "a random genome) or an evolved run directory (a run directory named like a task is the run).")]
 BackendOpt = Annotated[choice(BACKENDS), typer.Option(
     "--backend", metavar=shown(BACKENDS), help="Where lifetimes run: all cores, one thread, or a Ray cluster.")]
 WorkersOpt = Annotated[Optional[int], typer.Option("--workers", help="Threads for the threads backend (default: all cores).")]

@@ -45,9 +45,38 @@ def stored_individual(directory: Path, trial: int, generation: int | None, rank:
     return run.layout, genome, float(result.fitness[index]), generation
 
 
+def is_scenario(source: Path) -> bool:
+    """Whether `replay` / `plot-lifetime` read `source` as a scenario: a scenario TOML path, or the
+    name of a shipped scenario (`a`, `b`, `a_irregular`, `b_return`, ...; see
+    `baldwin.config.packaged_scenarios`) unless a run directory of that name is at hand."""
+    from baldwin.config import packaged_scenarios
+    from baldwin.store.database import STORE_NAME
+
+    text = str(source)
+    if text.endswith(".toml"):
+        return True
+    return text in packaged_scenarios() and not (source / STORE_NAME).is_file()
+
+
 def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: int) -> Trace:
-    """A trace from a .npz trace, a genome .json, a scenario id or TOML (a random genome), or a run
-    directory's elite of the `cohort` (first or last) generation in `trial` (from 1)."""
+    """The lifetime `replay` and `plot-lifetime` show, as a trace.
+
+    Args:
+        source: a trace (`.npz`, shown as recorded), a genome `.json`, a scenario (a shipped name
+            such as `a`, `b`, `a_irregular`, `b_return`, or a scenario TOML path: a random genome),
+            or an evolved run directory (the elite of `cohort` in `trial`). A run directory named
+            like a shipped scenario is the run.
+        seed: the simulation seed of the lifetime (ignored for a trace).
+        trial: with a run directory, the trial (from 1).
+        cohort: with a run directory, `first` or `last`: the elite of that generation.
+        genome_seed: with a scenario, the seed of its random genome (drawn as `simulate` draws it).
+
+    Returns:
+        The recorded lifetime.
+
+    Raises:
+        BaldwinError: the source is none of these, or names a trial or cohort the run does not have.
+    """
     from baldwin.config import load_scenario
     from baldwin.config.genome import LAYOUTS
     from baldwin.simulate.trace import record
@@ -57,7 +86,7 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
         source, text = Path(text + ".npz"), text + ".npz"
     if text.endswith(".npz") or (source.is_file() and source.suffix not in (".json", ".toml")):
         return Trace.load(source)
-    if text in ("a", "b") or text.endswith(".toml"):
+    if is_scenario(source):
         cfg = load_scenario(text)
         return record(cfg, chosen_genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
     return record(*chosen_source_genome(source, trial, cohort), seed)
