@@ -12,7 +12,7 @@ import pytest
 from baldwin.config import load_scenario, scenario_from_dict
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
-"""Recorded ARGoS3 traces (a copy of shared/golden/argos, see its README)."""
+"""Recorded ARGoS3 traces (tests/golden; its README says how they were recorded)."""
 
 # Fuzzing profiles (docs/guarantees.md): "ci", the default, keeps the whole fuzz suite to a couple of
 # minutes; HYPOTHESIS_PROFILE=long runs 20 times as many cases. Found cases are kept in

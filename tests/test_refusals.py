@@ -1,4 +1,4 @@
-"""Issue 11's reproductions, each held to the contract (tests/contract.py): refused with one clear
+"""Reproduced faults, each held to the contract (tests/contract.py): refused with one clear
 line and exit 2, nothing created or changed; the Gymnasium envs raise clear errors."""
 
 from __future__ import annotations

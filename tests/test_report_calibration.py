@@ -1,4 +1,4 @@
-"""The report's calibration pieces (issue 10, points 5 and 7) against the store they come from:
+"""The report's calibration pieces against the store they come from:
 β-zone shares, the thesis's training rows beside the run's, scripted strategies, and the time spent
 in each action per phase."""
 

@@ -24,7 +24,7 @@ TOLERANCES = {  # scenario -> generation -> statistic -> (low, high) of an agree
     "b": {1: {"max": (2.1150, 2.9150), "mean": (0.3864, 0.9864), "success": (0.2, 2.0)},
           50: {"max": (4.0154, 4.8154), "mean": (1.5735, 2.1735), "success": (19.5, 39.5)}},
 }
-"""The issue's agreement bands; min fitness has none."""
+"""The project's agreement bands around the thesis's values; min fitness has none."""
 
 
 def agrees(scenario: str, generation: int, statistic: str, value: float) -> bool | None:
