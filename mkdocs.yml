@@ -16,18 +16,28 @@ plugins:
           paths: [src]
           options:
             docstring_style: google
+            docstring_section_style: table
+            merge_init_into_class: true
             show_source: false
             show_root_heading: true
+            show_root_full_path: true
+            show_symbol_type_heading: true
             heading_level: 3
             members_order: source
             show_signature_annotations: true
             separate_signature: true
+            line_length: 100
+            signature_crossrefs: true
 markdown_extensions:
   - admonition
   - tables
   - toc:
       permalink: true
-  - pymdownx.superfences
+  - pymdownx.superfences:
+      custom_fences:
+        - name: mermaid
+          class: mermaid
+          format: !!python/name:pymdownx.superfences.fence_code_format
   - pymdownx.highlight
 exclude_docs: |
   hooks.py

@@ -201,7 +201,18 @@ def _study_section(root: Path, out: Path) -> str:
 
 
 def write_report(root: Path) -> Path:
-    """root/report/index.html of a run, a directory of runs, or a generalisation study."""
+    """Write the HTML report (`baldwin report`): tables, figures and replay pages.
+
+    Args:
+        root: a run directory, a directory of runs (`reproduce --out`), or a generalisation study.
+
+    Returns:
+        The page written, `root/report/index.html` (its tables as CSV in `root/report/tables`).
+
+    Raises:
+        BaldwinError: no run under `root`, or a run whose evolution or test protocol is not
+            finished, named with the command that finishes it; nothing is written then.
+    """
     root = Path(root)
     out = root / "report"
     runs = []

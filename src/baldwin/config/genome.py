@@ -110,7 +110,16 @@ class GenomeLayout:
     # --- creation -------------------------------------------------------------------------
 
     def random(self, key: int, n: int) -> np.ndarray:
-        """n genomes drawn uniformly within bounds from the stream `key` (integers uniform over values)."""
+        """Random genomes, as the GA's first generation and `--genome random` draw them.
+
+        Args:
+            key: the random stream (`baldwin.rng.derive_key(...)`), so a draw is reproducible.
+            n: how many genomes.
+
+        Returns:
+            An (n, size) float64 array, each gene uniform within its bounds (an integer gene
+            uniform over its values).
+        """
         u = rng.uniforms(key, n * self.size).reshape(n, self.size)
         span = np.where(self.integer, self.high - self.low + 1.0, self.high - self.low)
         pop = self.low + u * span
@@ -120,7 +129,19 @@ class GenomeLayout:
     # --- validation and JSON --------------------------------------------------------------
 
     def check(self, genome: np.ndarray, source: str = "genome") -> np.ndarray:
-        """Return `genome` as a float64 row, or raise BaldwinError naming the first bad gene."""
+        """Check a genome against this layout.
+
+        Args:
+            genome: one genome, any array-like of `size` numbers.
+            source: what it came from, named in a refusal.
+
+        Returns:
+            The genome as a float64 row.
+
+        Raises:
+            BaldwinError: a wrong shape, or the first gene out of its bounds, not finite, or not an
+                integer where one is required.
+        """
         genome = np.asarray(genome, dtype=np.float64)
         if genome.shape != (self.size,):
             raise BaldwinError(f"{source}: expected {self.size} genes for scenario {self.scenario}, got shape {genome.shape}")
@@ -137,6 +158,14 @@ class GenomeLayout:
         return genome
 
     def to_dict(self, genome: np.ndarray) -> dict[str, Any]:
+        """A genome as its JSON object, genes by block name (the file `export-genome` writes).
+
+        Args:
+            genome: one genome of this layout.
+
+        Returns:
+            `{"scenario": ..., "genes": {block name: number or nested lists}}`.
+        """
         genes: dict[str, Any] = {}
         for block in self.blocks:
             values = genome[self.slices[block.name]]
@@ -152,6 +181,19 @@ class GenomeLayout:
         return json.dumps(self.to_dict(genome), indent=2)
 
     def from_dict(self, data: Any, source: str = "genome") -> np.ndarray:
+        """The inverse of `to_dict`, checked.
+
+        Args:
+            data: a genome's JSON object.
+            source: what it came from, named in a refusal.
+
+        Returns:
+            The genome as a float64 row.
+
+        Raises:
+            BaldwinError: another scenario's genome, unknown or missing genes, a gene of the wrong
+                shape or type, or one out of its bounds.
+        """
         if not isinstance(data, dict) or not isinstance(data.get("genes"), dict):
             raise BaldwinError(f'{source}: expected a JSON object {{"scenario": ..., "genes": {{...}}}}')
         if data.get("scenario", self.scenario) != self.scenario:
@@ -204,7 +246,18 @@ def read_genome_json(path: str | Path) -> dict:
 
 
 def load_genome(path: str | Path) -> tuple[str, np.ndarray]:
-    """A genome file of either scenario (its "scenario" key, "a" when absent): (scenario id, genome)."""
+    """Read a genome file of either world kind.
+
+    Args:
+        path: a genome JSON file (as `baldwin export-genome` writes it).
+
+    Returns:
+        (world kind, genome): the file's "scenario" key (`a` when absent) and its genes as a
+        float64 row of that kind's layout.
+
+    Raises:
+        BaldwinError: a missing, oversized or malformed file, or genes its layout refuses.
+    """
     data = read_genome_json(path)
     scenario = data.get("scenario", "a")
     if not isinstance(scenario, str) or scenario not in LAYOUTS:

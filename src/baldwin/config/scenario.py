@@ -473,7 +473,19 @@ def _format_validation_error(source: str, err: ValidationError) -> str:
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "config") -> ScenarioConfig:
-    """Validate a scenario mapping; raises ConfigError with one line naming the field."""
+    """Validate a scenario mapping, as a parsed TOML file holds it.
+
+    Args:
+        data: the scenario's tables (`{"scenario": "a", "time": {...}, ...}`), or, with an
+            `extends = "a"` (or `"b"`) key, only the keys that differ from that shipped scenario.
+        source: what the mapping came from, named in a refusal (a path, "config").
+
+    Returns:
+        The validated record: a `ScenarioAConfig` or a `ScenarioBConfig`, by its `scenario` key.
+
+    Raises:
+        ConfigError: one line naming the first wrong field, its value and what it must be.
+    """
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: a scenario must be a table of sections, got {brief(repr(data))}")
     if "extends" in data:
@@ -496,14 +508,31 @@ def scenario_from_dict(data: dict[str, Any], source: str = "config") -> Scenario
 
 
 def packaged_scenarios() -> list[str]:
-    """Names of the scenario files shipped in baldwin/scenarios (`a`, `b` and tasks built on them)."""
+    """The names `load_scenario` takes for the shipped scenario files.
+
+    Returns:
+        `a` and `b` first, then the tasks built on them (`a_irregular`, `b_return`, ...) sorted;
+        read from the installed package, so they hold outside a checkout.
+    """
     files = resources.files("baldwin.scenarios").iterdir()
     names = sorted(f.name.removesuffix(".toml") for f in files if f.name.endswith(".toml"))
     return [*BUILTIN_SCENARIOS, *(n for n in names if n not in BUILTIN_SCENARIOS)]
 
 
 def load_scenario(spec: str) -> ScenarioConfig:
-    """A shipped scenario's name (`a`, `b`, `a_irregular`, ...) or a path to a scenario TOML file."""
+    """Read and validate a scenario: a shipped one by name, or a TOML file.
+
+    Args:
+        spec: a shipped scenario's name (`a`, `b`, `a_irregular`, `b_return`, ...; see
+            `packaged_scenarios`) or the path of a scenario `.toml` file.
+
+    Returns:
+        The validated record: a `ScenarioAConfig` or a `ScenarioBConfig`.
+
+    Raises:
+        ConfigError: an unknown name, a missing or unreadable file, malformed TOML, or a value out
+            of its range (one line naming the field).
+    """
     if not isinstance(spec, (str, Path)):
         raise ConfigError(f"scenario must be an id ({', '.join(BUILTIN_SCENARIOS)}) or a path to a .toml file, "
                           f"got {brief(repr(spec))}")
@@ -538,8 +567,20 @@ def _read_toml_text(path: Path) -> str:
 
 
 def with_schedule(cfg: ScenarioConfig, phases: list[str], phase_ticks: int | None = None) -> ScenarioConfig:
-    """The same world with other phases: the same lifetime and phase length, or, with `phase_ticks`,
-    phases of that length filling the lifetime. Validated like any scenario."""
+    """The same world with another schedule.
+
+    Args:
+        cfg: the scenario whose world is kept.
+        phases: the environment of each phase, in order (names of `cfg.envs`).
+        phase_ticks: with a value, phases of this many ticks and a lifetime of their sum; without,
+            the lifetime and phase length of `cfg`.
+
+    Returns:
+        The new record, validated like any scenario.
+
+    Raises:
+        ConfigError: an unknown environment, or a schedule the lifetime cannot hold.
+    """
     data = cfg.model_dump(mode="json")
     data["time"]["phases"] = list(phases)
     if phase_ticks is not None:

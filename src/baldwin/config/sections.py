@@ -76,6 +76,8 @@ def _check_tick_count(value):
 
 
 class TimeConfig(Section):
+    """`[time]`: the clock, the lifetime and the non-stationary schedule."""
+
     ticks_per_second: number(1, 100, integer=True)
     """Simulation ticks per simulated second."""
     lifetime_ticks: PositiveInt

@@ -35,6 +35,9 @@ CSV_EVERY_S = 2.0
 
 @dataclass(frozen=True)
 class CampaignConfig:
+    """What a campaign runs: its trials, their length, its seed and its training regime (the GA's
+    population is `GAConfig`)."""
+
     trials: int = 10
     """Independent GA runs (thesis: 10)."""
     generations: int = 50
@@ -202,7 +205,26 @@ class GenerationReport:
 
 def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig, directory: Path,
                  backend: Backend, on_generation: Callable[[GenerationReport], None] | None = None) -> Store:
-    """Run (or resume) every trial to its last generation; returns the open store (the caller closes it)."""
+    """Run (or resume) every trial of a campaign to its last generation (`baldwin evolve`).
+
+    A stopped campaign resumes from its last completed generation, bit-identical to an
+    uninterrupted one; a finished one does nothing.
+
+    Args:
+        scenario: the scenario evolved on.
+        campaign: trials, generations, seed and training regime.
+        ga: the population structure.
+        directory: the run directory (new, empty, or one made with the same configuration).
+        backend: where lifetimes run (`baldwin.evolve.runners.open_backend`: threads, serial, ray).
+        on_generation: called after every stored generation (the progress display).
+
+    Returns:
+        The run's store, still open: the caller closes it.
+
+    Raises:
+        BaldwinError: a directory holding another configuration or owned by another process, or a
+            request out of range.
+    """
     check_request(scenario, campaign, ga)
     store = Store.open(directory, run_config(scenario, campaign, ga), baldwin.__version__)
     try:
@@ -265,10 +287,15 @@ class Run:
     """An evolved run directory, reopened: its store and the configuration it was made with."""
 
     directory: Path
+    """The run directory."""
     store: Store
+    """Its open store (close it, or use `with run.store:`)."""
     scenario: ScenarioConfig
+    """The scenario it was evolved on, as stored."""
     campaign: CampaignConfig
+    """Its campaign configuration."""
     ga: GAConfig
+    """Its population structure."""
 
     @property
     def layout(self):
@@ -283,6 +310,16 @@ class Run:
         return extra_width(self.scenario)
 
     def generation(self, trial: int, generation: int) -> tuple[np.ndarray, Evaluated]:
+        """One stored generation.
+
+        Args:
+            trial: the trial, from 0.
+            generation: the generation, from 0.
+
+        Returns:
+            (genomes, results): the population as an (n, size) array and its evaluation, in
+            individual order.
+        """
         return self.store.generation(trial, generation, self.layout.size, self.counts_shape, self.extra_width)
 
     def complete(self) -> bool:
@@ -290,7 +327,20 @@ class Run:
 
 
 def load_run(directory: Path, command: str | None = None) -> Run:
-    """Reopen an evolved run directory, read-only unless `command` names the command that writes it."""
+    """Reopen an evolved run directory.
+
+    Args:
+        directory: a directory `baldwin evolve` (or `reproduce`) wrote.
+        command: None to read it (read-only, also on read-only media), or the name of the command
+            that will write it (e.g. "test"), which then holds the directory's lock.
+
+    Returns:
+        The run: its open store (the caller closes it) and its stored configuration.
+
+    Raises:
+        BaldwinError: no store in the directory, a damaged or foreign one, or (with `command`) a
+            directory another process owns.
+    """
     from baldwin.config import scenario_from_dict
 
     store = Store.read(directory, command)

@@ -25,7 +25,8 @@ from baldwin.config.genome import GenomeLayout
 
 @dataclass(frozen=True)
 class GAConfig:
-    """Population structure of 2.3.1."""
+    """Population structure of 2.3.1: each generation keeps its elites, breeds children of the
+    best parents and takes in random immigrants."""
 
     population: int = 100
     """Individuals per generation."""

@@ -95,10 +95,19 @@ def baseline_results(cfg: ScenarioConfig, seeds) -> tuple[dict, dict[str, Popula
 
 
 def run_baselines(cfg: ScenarioConfig, seeds=None, learned: dict[str, PopulationResult] | None = None) -> dict:
-    """{"scenario", "seeds", "policies": {name: {survival, fitness, mean_energy}}}: the scripted
-    strategies, no-evolution and the `learned` results given. For A also "environments": each fixed
-    strategy's fitness in one-environment worlds, and "oracle": the one with the higher fitness
-    there, which phase-oracle plays in that environment."""
+    """The scripted strategies and the no-evolution learner on the protocol's seeds
+    (`baldwin baselines`).
+
+    Args:
+        cfg: the scenario.
+        seeds: the seeds (default: the test protocol's, 1000-1029).
+        learned: other results to table beside them, by name (e.g. the evolved elites, PPO).
+
+    Returns:
+        `{"scenario", "seeds", "policies": {name: {survival, fitness, mean_energy}}}`; for A also
+        `"environments"` (each fixed strategy's fitness in one-environment worlds) and `"oracle"`
+        (the better one there, which phase-oracle plays in that environment).
+    """
     seeds = parse_seeds(TEST_SEEDS) if seeds is None else list(seeds)
     extras, results = baseline_results(cfg, seeds)
     results.update(learned or {})
@@ -106,8 +115,15 @@ def run_baselines(cfg: ScenarioConfig, seeds=None, learned: dict[str, Population
 
 
 def task_design_violations(cfg: ScenarioConfig, seeds=None) -> list[str]:
-    """What of the task design (module docstring) does not hold in `cfg` on `seeds` (DESIGN_SEEDS);
-    empty when all does."""
+    """Check the task design of 2.1.1 / 2.1.2 (the module docstring) on a scenario.
+
+    Args:
+        cfg: the scenario.
+        seeds: the seeds (default: `DESIGN_SEEDS`).
+
+    Returns:
+        One sentence per part of the design that does not hold; empty when all does.
+    """
     seeds = list(DESIGN_SEEDS if seeds is None else seeds)
     return DESIGN.get(cfg.scenario, lambda report: [])(run_baselines(cfg, seeds))
 

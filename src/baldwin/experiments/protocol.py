@@ -36,10 +36,21 @@ _SEED_PART = re.compile(r"\s*([0-9]{1,40})\s*(?:-\s*([0-9]{1,40})\s*)?")
 
 
 def parse_seeds(text: str, option: str = "--seeds", examples: tuple[str, str] = ("1000-1029", "1000,1005")) -> list[int]:
-    """'1000-1029' or '1000,1003,1010' (or both: '1000-1009,2000') -> a sorted list of distinct seeds.
+    """Parse a seed list as the command line writes it.
 
-    Every part is a seed or a closed range of them; the size is bounded before a seed is listed.
-    `option` names the option in a refusal, `examples` are a range and a list it suggests."""
+    Args:
+        text: comma-separated parts, each a seed or a closed range: '1000-1029',
+            '1000,1003,1010', or both ('1000-1009,2000').
+        option: the option named in a refusal.
+        examples: a range and a list the refusal suggests.
+
+    Returns:
+        The distinct seeds, sorted.
+
+    Raises:
+        BaldwinError: a malformed part, a downward range, a seed out of range, or more seeds than
+            memory allows (checked before a seed is listed).
+    """
     ranges, shown = [], brief(repr(text), 40)
     for part in text.split(","):
         match = _SEED_PART.fullmatch(part)
@@ -64,8 +75,23 @@ def elite(run: Run, trial: int, cohort: str) -> tuple[int, np.ndarray]:
 
 
 def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
-    """Test every trial's first and last elite on `seeds`; skips what the store already holds.
-    Returns the run with its store open (the caller closes it)."""
+    """The test protocol of 4.2.1 (`baldwin test`): every trial's first- and last-generation elite,
+    one lifetime on each of `seeds`; writes tests.csv.
+
+    Lifetimes the store already holds are not run again, so a killed test resumes.
+
+    Args:
+        directory: a run directory whose evolution is complete.
+        seeds: the test seeds (the protocol's are 1000-1029; `parse_seeds`).
+        backend: where lifetimes run.
+
+    Returns:
+        The run with its store open (the caller closes it).
+
+    Raises:
+        BaldwinError: an unfinished evolution, other seeds than the run was first tested on, or a
+            directory another process owns.
+    """
     run = load_run(directory, command="test")
     try:
         if not run.complete():

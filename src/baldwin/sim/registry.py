@@ -27,7 +27,9 @@ class ExtraColumns:
     entry a name, whether it holds one value per phase or one per lifetime, and whether it counts."""
 
     entries: tuple[tuple[str, bool, bool], ...] = ()
-    shown: tuple[tuple[str, str], ...] = ()  # (tests.csv column, entry) after the counts, in order
+    """(name, one value per phase, a count) of each column, in storage order."""
+    shown: tuple[tuple[str, str], ...] = ()
+    """(tests.csv column, entry name) of the entries tests.csv shows after the counts, in order."""
 
     def width(self, n_phases: int) -> int:
         return sum(n_phases if per_phase else 1 for _, per_phase, _ in self.entries)
@@ -68,29 +70,53 @@ class WorldKind:
     """One world kind: its genome, kernels, names and the rules that finish a lifetime's outputs."""
 
     id: str
+    """The kind's id, the `scenario` key of its TOML files (`a`, `b`)."""
     title: str
+    """Its name in reports."""
     layout: GenomeLayout
+    """The genome layout of its learner."""
     params: Callable[[ScenarioConfig], np.ndarray]
+    """The scenario record as the flat float array the kernels read."""
     population_parallel: Callable
+    """The population kernel on all cores (one lifetime per genome)."""
     population_serial: Callable
-    arena_parallel: Callable  # the same with companions in each arena ([robots], sim/arena_*.py)
+    """The same kernel on one thread."""
+    arena_parallel: Callable
+    """The population kernel with companions in each arena (`[robots]`, sim/arena_*.py)."""
     arena_serial: Callable
-    lifetime: Callable  # one lifetime with its decision log (equivalence tests, traces)
+    """The same on one thread."""
+    lifetime: Callable
+    """One lifetime with its decision log (equivalence tests, traces)."""
     action_names: tuple[str, ...]
-    target_names: tuple[str, ...]  # the second head's choices; () without one
+    """The actions of the first head, by index."""
+    target_names: tuple[str, ...]
+    """The second head's choices (B's target colours); () without one."""
     count_names: tuple[str, ...]
-    per_phase_battery: bool  # the kernels also report the battery summed per phase
+    """The columns of a lifetime's per-phase counters."""
+    per_phase_battery: bool
+    """Whether the kernels also report the battery summed per phase."""
     extra: ExtraColumns
-    finish: Callable[[ScenarioConfig, PopulationResult, Any], None]  # fitness and extra of raw outputs
-    describe: Callable[[PopulationResult, int], dict]  # the world's part of one lifetime's record
+    """The world's own per-lifetime columns beside the common results."""
+    finish: Callable[[ScenarioConfig, PopulationResult, Any], None]
+    """Fills a result's fitness and extra columns from the kernels' raw outputs."""
+    describe: Callable[[PopulationResult, int], dict]
+    """The world's part of one lifetime's record (`PopulationResult.lifetime`)."""
     fitness_equations: str
-    strategies: tuple[str, ...]  # scripted strategies (sim/scripted.py)
-    play: Callable  # (cfg, strategy index, env -> strategy, arena keys, policy keys, outputs)
-    target_kinds: Callable[[ScenarioConfig], list[str]]  # what a target marker is, by kind index
-    rewarded: Callable[[ScenarioConfig], list[str]]  # the rewarded target of each phase; [] without one
-    drawn_target_radius_m: Callable[[ScenarioConfig], float]  # a target's radius in a replay
-    reference: str  # module of the independent slow implementation
-    env_id: str  # Gymnasium id
+    """The thesis's equations its fitness follows, as reports name them."""
+    strategies: tuple[str, ...]
+    """The names of its scripted strategies (sim/scripted.py)."""
+    play: Callable
+    """Runs a scripted strategy: (cfg, strategy index, env -> strategy, arena keys, policy keys, outputs)."""
+    target_kinds: Callable[[ScenarioConfig], list[str]]
+    """What a target marker is, by kind index (A: the environment of a pack; B: a colour)."""
+    rewarded: Callable[[ScenarioConfig], list[str]]
+    """The rewarded target of each phase; [] for a world without one."""
+    drawn_target_radius_m: Callable[[ScenarioConfig], float]
+    """A target's radius in a replay, metres."""
+    reference: str
+    """The module of its independent plain-Python implementation."""
+    env_id: str
+    """Its Gymnasium id."""
 
     @property
     def n_counts(self) -> int:
@@ -210,7 +236,17 @@ WORLDS: dict[str, WorldKind] = {
 
 
 def world(cfg_or_id: ScenarioConfig | str) -> WorldKind:
-    """The record of a scenario config (by its `scenario` kind) or of a kind id."""
+    """The world kind's record.
+
+    Args:
+        cfg_or_id: a scenario record (its `scenario` kind is looked up) or a kind id (`a`, `b`).
+
+    Returns:
+        The kind's record from `WORLDS`.
+
+    Raises:
+        ValueError: an unknown kind.
+    """
     kind = cfg_or_id if isinstance(cfg_or_id, str) else cfg_or_id.scenario
     try:
         return WORLDS[kind]

@@ -20,24 +20,42 @@ MAX_SEED = 2**63 - 1
 
 @dataclass
 class PopulationResult:
-    """Outcome of many lifetimes; row i belongs to genome i."""
+    """Outcome of many lifetimes; row i of every array belongs to genome i."""
 
     scenario: str
+    """The world kind, `a` or `b`."""
     phases: list[str]
+    """The environment of each phase of the schedule, in order."""
     count_names: list[str]
+    """The columns of `counts` (the world's `count_names`)."""
     ticks: np.ndarray
+    """(n,) int: ticks lived (the lifetime's length for a survivor)."""
     survived: np.ndarray
+    """(n,) bool: the battery lasted the whole lifetime."""
     non_finite: np.ndarray
+    """(n,) bool: the learner's numbers stopped being finite, which ended the lifetime as a failure."""
     mean_energy: np.ndarray
+    """(n,) float: the mean normalised battery over the ticks lived (eqs. 2.1-2.4's E_avg_norm)."""
     fitness: np.ndarray
-    counts: np.ndarray  # (n, phase, count column)
-    extra: dict[str, np.ndarray] = field(default_factory=dict)  # scenario-specific per-lifetime arrays
+    """(n,) float: the thesis's fitness (eqs. 2.1-2.2 in A, 2.3-2.4 in B)."""
+    counts: np.ndarray
+    """(n, phases, len(count_names)) int: per-phase counters (decisions, ticks per action, captures, ...)."""
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+    """The world's own per-lifetime arrays by name (its `ExtraColumns`), e.g. B's score."""
 
     def per_phase(self, i: int, name: str) -> list[int]:
         return [int(v) for v in self.counts[i, :, self.count_names.index(name)]]
 
     def lifetime(self, i: int) -> dict[str, Any]:
-        """Row i as a plain dict with per-phase action and capture counts."""
+        """One lifetime as the record `baldwin simulate --json` prints.
+
+        Args:
+            i: the row (the genome's index).
+
+        Returns:
+            ticks, survived, non_finite, fitness, mean_energy and phases, then the world's own
+            entries (per-phase action and capture counts, B's score, ...).
+        """
         record = {
             "ticks": int(self.ticks[i]),
             "survived": bool(self.survived[i]),
@@ -105,11 +123,25 @@ def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds, policy_seeds=None)
 
 def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True,
                    policy_seeds=None, companions: np.ndarray | None = None) -> PopulationResult:
-    """Run one lifetime per genome row; `seeds` is one simulation seed or one per genome. With
-    `policy_seeds`, the arena comes from `seeds` and the action-sampling stream from `policy_seeds`.
+    """Run one lifetime per genome through the compiled kernels.
 
-    With [robots], row i's learner shares its arena with companions[i] (rows of genomes; default:
-    clones of genome i); only its own lifetime is reported."""
+    Args:
+        cfg: the scenario.
+        genomes: an (n, size) array of genomes of the scenario's layout (or one genome).
+        seeds: one simulation seed for all, or one per genome (arena, start pose, action sampling).
+        parallel: on all cores (numba's threads) or on one.
+        policy_seeds: when given, the action-sampling stream comes from these seeds and the arena
+            from `seeds` (`--training fresh-actions`).
+        companions: with `[robots]`, row i's learner shares its arena with the genomes
+            `companions[i]` (default: clones of genome i); only its own lifetime is reported.
+
+    Returns:
+        One row per genome; a lifetime here is bit-identical to the same lifetime run by
+        `baldwin simulate`, `evolve` or `test`.
+
+    Raises:
+        BaldwinError: a genome or seed out of range, or more lifetimes than memory allows at once.
+    """
     n_rows = np.shape(genomes)[0] if np.ndim(genomes) == 2 else 1
     require_lifetimes(cfg, n_rows * robot_count(cfg), f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds, policy_seeds)
@@ -206,7 +238,16 @@ def population_result(cfg: ScenarioConfig, ticks, died, non_finite, battery_sum,
 def decision_log(cfg: ScenarioConfig, genome: np.ndarray, seed: int, max_decisions: int = 1_000_000) -> dict[str, Any]:
     """One lifetime with its decision sequence: the kernel's view for equivalence tests.
 
-    `decisions` rows are (start tick, action) in A and (start tick, action, target) in B.
+    Args:
+        cfg: the scenario (a lone learner: no `[robots]`).
+        genome: one genome of the scenario's layout.
+        seed: the simulation seed.
+        max_decisions: room for this many decisions.
+
+    Returns:
+        The kernel's raw outputs: `ticks`, `died`, `non_finite`, `battery_sum` (units summed over
+        the ticks lived), `counts` (phases x count columns), `decisions` (rows of (start tick,
+        action) in A and (start tick, action, target) in B) and, in B, `phase_battery`.
     """
     genomes, arena_keys, policy_keys = _checked(cfg, genome, check_seed(seed))
     n_phases, kind = len(cfg.time.phases), world(cfg)

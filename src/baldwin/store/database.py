@@ -146,7 +146,21 @@ class Store:
 
     @classmethod
     def open(cls, directory: Path, run_config: dict, code_version: str, command: str = "evolve") -> "Store":
-        """Create the store in an empty or new directory, or reopen one made with the same config."""
+        """Open a run directory's store for writing, holding the directory's lock.
+
+        Args:
+            directory: a new or empty directory, or one whose store holds the same configuration.
+            run_config: the run's full configuration (scenario, campaign, GA), as stored.
+            code_version: the package version recorded with a new store.
+            command: the writing command, named to another process the lock refuses.
+
+        Returns:
+            The store, new or reopened to resume.
+
+        Raises:
+            BaldwinError: a directory holding something else, a store of another configuration
+                (the keys that differ named), a damaged store, or one another process owns.
+        """
         directory = Path(directory)
         path = directory / STORE_NAME
         if directory.exists() and not directory.is_dir():
@@ -166,8 +180,20 @@ class Store:
 
     @classmethod
     def read(cls, directory: Path, command: str | None = None) -> "Store":
-        """Open an existing store: read-only (never written, readable on read-only media), or, when
-        `command` names the writing command (e.g. "test"), writable and holding the run directory's lock."""
+        """Open an existing store.
+
+        Args:
+            directory: the run directory.
+            command: None for read-only (never written, readable on read-only media), or the
+                writing command (e.g. "test"): writable, holding the directory's lock.
+
+        Returns:
+            The open store.
+
+        Raises:
+            BaldwinError: no store in the directory, a damaged or foreign file, or (with `command`)
+                a directory another process owns.
+        """
         path = Path(directory) / STORE_NAME
         if not path.is_file():
             raise BaldwinError(f"{directory} holds no baldwin run ({STORE_NAME} is missing)")
@@ -221,6 +247,7 @@ class Store:
 
     @property
     def run_config(self) -> dict:
+        """The run's full configuration as stored: `{"scenario": ..., "campaign": ..., "ga": ...}`."""
         return self._run_config()
 
     @_guarded
@@ -285,7 +312,21 @@ class Store:
     @_guarded
     def generation(self, trial: int, generation: int, n_genes: int, counts_shape: tuple[int, int],
                    n_extra: int) -> tuple[np.ndarray, Evaluated]:
-        """Genomes and results of one stored generation, in individual order."""
+        """One stored generation (`Run.generation` supplies the shapes).
+
+        Args:
+            trial: the trial, from 0.
+            generation: the generation, from 0.
+            n_genes: the genome layout's size.
+            counts_shape: (phases, count columns).
+            n_extra: the width of the world's extra columns.
+
+        Returns:
+            (genomes, results) in individual order.
+
+        Raises:
+            BaldwinError: no such generation, or stored values that fail their checks.
+        """
         rows = self.db.execute(f"SELECT genome, {RESULT_COLUMNS} FROM individuals WHERE trial = ? AND generation = ? "
                                "ORDER BY idx", (trial, generation)).fetchall()
         if not rows:
@@ -295,6 +336,7 @@ class Store:
 
     @_guarded
     def completed_generations(self, trial: int) -> int:
+        """How many generations of `trial` (from 0) are stored."""
         return self.db.execute("SELECT COUNT(*) FROM generations WHERE trial = ?", (trial,)).fetchone()[0]
 
     # --- the test protocol (4.2.1) ---------------------------------------------------------
@@ -331,7 +373,18 @@ class Store:
 
     @_guarded
     def tests(self, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[list[tuple], np.ndarray, Evaluated]:
-        """All test lifetimes: (trial, cohort, seed, generation) keys, genomes and results."""
+        """Every stored test lifetime.
+
+        Args:
+            n_genes: the genome layout's size.
+            counts_shape: (phases, count columns).
+            n_extra: the width of the world's extra columns.
+
+        Returns:
+            (keys, genomes, results): one (trial, cohort, seed, generation) key per lifetime
+            (trial and generation from 0, cohort `first` or `last`), ordered by trial, cohort
+            and seed, with the elite's genome and its result in the same order.
+        """
         rows = self.db.execute(f"SELECT trial, cohort, seed, generation, genome, {RESULT_COLUMNS} FROM tests "
                                "ORDER BY trial, cohort, seed").fetchall()
         keys = [tuple(r[:4]) for r in rows]

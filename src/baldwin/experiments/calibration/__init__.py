@@ -40,5 +40,27 @@ __all__ = ["SPACES", "Param", "apply_setting", "parse_fixes", "resolve_space", "
 
 def calibrate(scenario: str, directory, budget: Budget, space_file=None, fixes=(), constraints=None,
               on_event=None) -> dict:
-    """Run (or resume) a study to its budget; the summary that calibration.json holds."""
+    """Fit a scenario's open constants to the thesis's shared numbers (`baldwin calibrate`).
+
+    Each Optuna trial evolves a small campaign with one setting and scores its distance to the
+    training rows of Tables 4.1 / 4.3 (and Table 4.11 for A); the study is resumable.
+
+    Args:
+        scenario: a shipped scenario's name or a TOML path.
+        directory: the study directory (the Optuna SQLite study, calibration.json, best.toml).
+        budget: the trials and the size of each trial's campaign.
+        space_file: a TOML file replacing the built-in search space.
+        fixes: `key=value` pins, not searched.
+        constraints: checks a setting must pass (default: the task-design, learnability and
+            β-zone checks).
+        on_event: called with each progress line.
+
+    Returns:
+        The summary calibration.json holds: the best setting, the shipped one's distance, the
+        Pareto front and the targets left unreached.
+
+    Raises:
+        BaldwinError: a malformed space or pin, a budget out of range, or a study directory
+            another process owns.
+    """
     return CalibrationStudy(scenario, directory, budget, space_file, list(fixes), constraints, on_event).run()

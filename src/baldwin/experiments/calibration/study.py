@@ -48,6 +48,8 @@ Constraint = Callable[[ScenarioConfig], list]
 
 @dataclass(frozen=True)
 class Budget:
+    """What a calibration study spends: its trials and the campaign each trial evolves."""
+
     trials: int = 40
     """Optuna trials (settings evaluated) in all, counting those the study already holds."""
     campaign_trials: int = 3
