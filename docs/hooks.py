@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import ast
 import inspect
+import types
 import typing
+from pathlib import Path
 
 import typer
 from typer._click.core import Context  # typer 0.29 carries its own click
@@ -48,7 +50,8 @@ def _commands(group, ctx, prefix: str) -> list[str]:
     for name in group.list_commands(ctx):
         command, path = group.get_command(ctx, name), f"{prefix} {name}"
         if hasattr(command, "list_commands"):  # a group: its help, then each of its commands
-            parts += [f"### `{path}`", "", _cell(command.help or ""), ""]
+            subcommands = ", ".join(f"`{path} {n}`" for n in command.list_commands(ctx))
+            parts += [f"### `{path}`", "", _cell(command.help or ""), "", f"Its commands: {subcommands}.", ""]
             with Context(command, info_name=name, parent=ctx) as sub:
                 parts += _commands(command, sub, path)
             continue
@@ -62,12 +65,42 @@ def _commands(group, ctx, prefix: str) -> list[str]:
             option = param.param_type_name == "option"
             flags = ", ".join(f"`{o}`" for o in param.opts + getattr(param, "secondary_opts", [])) if option \
                 else f"`{param.name.upper()}`"
-            takes = "flag" if getattr(param, "is_flag", False) else _annotation(param.type_descriptor.annotation)
-            hidden = param.required or param.default is None or param.default is False
-            default = "" if hidden else f"`{param.default}`"
-            parts.append(f"| {flags} | {takes} | {default} | {_cell(getattr(param, 'help', '') or '')} |")
+            parts.append(f"| {flags} | {_cli_takes(param)} | {_cli_default(param)} | {_cell(getattr(param, 'help', '') or '')} |")
         parts.append("")
     return parts
+
+
+CLI_TYPES = {str: "text", int: "integer", float: "number", Path: "path", bool: "true / false"}
+
+
+def _cli_type(annotation) -> str:
+    if typing.get_origin(annotation) is typing.Literal:
+        return "one of " + ", ".join(f"`{a}`" for a in typing.get_args(annotation))
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType) and len(args) == 1:
+        return _cli_type(args[0])  # Optional[X]: the default column says it may be unset
+    if typing.get_origin(annotation) is list:
+        return _cli_type(args[0]) + ", repeatable"
+    return CLI_TYPES.get(annotation, _annotation(annotation))
+
+
+def _cli_takes(param) -> str:
+    if getattr(param, "is_flag", False):
+        return "flag pair" if getattr(param, "secondary_opts", None) else "flag"
+    return _cli_type(param.type_descriptor.annotation)
+
+
+def _cli_default(param) -> str:
+    """The default as `--help` would act on it: `0` is a default like any other."""
+    if param.required:
+        return "required"
+    if getattr(param, "is_flag", False):
+        if getattr(param, "secondary_opts", None):
+            return "unset" if param.default is None else f"`{param.opts[0] if param.default else param.secondary_opts[0]}`"
+        return "off" if not param.default else "on"
+    if param.default is None or param.default == []:
+        return "unset"
+    return f"`{param.default}`"
 
 
 def _docstrings(model: type) -> dict[str, str]:

@@ -50,8 +50,16 @@ def test_generated_reference_names_every_command_and_key():
     h = hooks()
     cli = h.cli_reference()
     group = typer.main.get_command(app)
-    commands = group.list_commands(Context(group, info_name="baldwin"))
+    ctx = Context(group, info_name="baldwin")
+    commands = group.list_commands(ctx)
     assert commands and all(f"`baldwin {name}`" in cli for name in commands)
+    for name in commands:  # and every subcommand of a group
+        sub = group.get_command(ctx, name)
+        for subname in getattr(sub, "list_commands", lambda _: [])(ctx):
+            assert f"### `baldwin {name} {subname}`" in cli, f"baldwin {name} {subname}"
+    rows = [line.split(" | ") for line in cli.splitlines() if line.startswith("| `")]
+    assert rows and all(len(row) == 4 and row[1].strip() and row[2].strip() for row in rows), "a blank type or default"
+    assert "| `--seed` | integer | `0` |" in cli and "one of `threads`, `serial`, `ray`" in cli
     keys = h.scenario_keys()
     for kind in ("a", "b"):
         data = load_scenario(kind).model_dump(mode="json")

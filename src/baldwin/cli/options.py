@@ -66,7 +66,7 @@ def shown(values) -> str:
     return "[" + "|".join(values) + "]"
 
 
-ScenarioArg = Annotated[str, typer.Argument(help="Scenario: a, b, or a path to a scenario TOML file.")]
+ScenarioArg = Annotated[str, typer.Argument(help="Scenario: a shipped one by name (a, b, a_irregular, b_return, ...) or a path to a scenario TOML file.")]
 RunArg = Annotated[Path, typer.Argument(help="An evolved run directory.")]
 SourceArg = Annotated[Path, typer.Argument(
     help="A trace (.npz), a genome (.json), a scenario (a, b, a shipped task such as a_irregular, or a .toml path: "
