@@ -30,6 +30,7 @@ plugins:
             signature_crossrefs: true
 markdown_extensions:
   - admonition
+  - attr_list
   - tables
   - toc:
       permalink: true

@@ -2,8 +2,10 @@
 
 A page holding the marker `<!-- generated: cli -->` gets every `baldwin` command with its arguments
 and options (from the typer app); `<!-- generated: scenario-keys -->` gets every scenario TOML key of
-both world kinds with its type, range and docstring (from the config records); `<!-- generated:
-store-schema -->` gets the SQLite schema of a run's store.
+both world kinds with its type, default, shipped values, unit and docstring (from the config
+records); `<!-- generated: store-schema -->` gets the SQLite schema of a run's store;
+`<!-- generated: arenas -->` gets drawings of both shipped arenas, made by the environments'
+renderer (`baldwin.envs.render`) while the site is built.
 """
 
 from __future__ import annotations
@@ -170,6 +172,62 @@ def store_schema() -> str:
     from baldwin import store
 
     return "```sql\n" + ";\n".join(store.SCHEMA) + ";\n```"
+
+
+ARENA_SEED = 1000
+ARENA_PAGE = "explanation/architecture.md"
+
+
+def arena_png(kind: str) -> bytes:
+    """The start of lifetime ARENA_SEED in the shipped scenario `kind`, as the `rgb_array` renderer
+    draws it (shown at twice its pixels)."""
+    import io
+
+    import matplotlib
+    import numpy as np
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from baldwin.envs.colors_b import ColorsBEnv
+    from baldwin.envs.foraging_a import ForagingAEnv
+
+    env = {"a": ForagingAEnv, "b": ColorsBEnv}[kind](render_mode="rgb_array")
+    env.reset(seed=ARENA_SEED)
+    frame = np.kron(env.render(), np.ones((2, 2, 1), dtype=np.uint8))
+    out = io.BytesIO()
+    plt.imsave(out, frame, format="png")
+    return out.getvalue()
+
+
+@_marker("arenas")
+def arenas() -> str:
+    from baldwin.config import load_scenario
+
+    a, b = load_scenario("a"), load_scenario("b")
+    packs = {env: sum(env in p.envs for p in a.packs.layout) for env in a.envs}
+    colours = sorted({bot.colour for bot in b.bots.layout})
+    return "\n".join([
+        f"![Scenario A's arena at the start of lifetime {ARENA_SEED}](arena-a.png){{ width=\"175\" }}"
+        f"![Scenario B's arena at the start of lifetime {ARENA_SEED}](arena-b.png){{ width=\"240\" }}", "",
+        f"Left, Scenario A: a {a.arena.width_m} m x {a.arena.length_m} m arena in {a.time.phases[0]}, whose "
+        f"{packs[a.time.phases[0]]} battery packs are drawn (" + ", ".join(f"{n} in {e}" for e, n in packs.items())
+        + f"), the robot (blue) and its {2 * a.sensor.cone_half_angle_deg:g}° sensor cone of "
+        f"{a.sensor.range_m} m. Right, Scenario B: a {b.arena.width_m} m x {b.arena.length_m} m arena with "
+        f"{len(b.bots.layout)} ColorBots ({', '.join(c.lower() for c in colours)}). Both are the start of "
+        f"the lifetime of simulation seed {ARENA_SEED}, drawn by the environments' `rgb_array` renderer when "
+        "this site was built.",
+    ])
+
+
+def on_files(files, config):
+    """The arena drawings as files of the site, made by the renderer at build time."""
+    from mkdocs.structure.files import File
+
+    folder = ARENA_PAGE.rsplit("/", 1)[0]
+    for kind in ("a", "b"):
+        files.append(File.generated(config, f"{folder}/arena-{kind}.png", content=arena_png(kind)))
+    return files
 
 
 def on_page_markdown(markdown: str, **_) -> str:

@@ -77,7 +77,13 @@ def test_site_builds_strictly(tmp_path):
                           cwd=ROOT, capture_output=True, text=True, timeout=600,
                           env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert done.returncode == 0, done.stderr[-3000:]
-    assert (tmp_path / "site" / "reference" / "cli" / "index.html").exists()
+    site = tmp_path / "site"
+    assert (site / "reference" / "cli" / "index.html").exists()
+    assert '<pre class="mermaid">' in (site / "explanation" / "architecture" / "index.html").read_text()
+    for kind in ("a", "b"):  # drawn by the renderer during the build
+        assert (site / "explanation" / f"arena-{kind}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    api = (site / "reference" / "api" / "index.html").read_text()
+    assert api.count("Parameters:") >= 10 and api.count("Returns:") >= 10 and api.count("Raises:") >= 5
 
 
 SCANNED = ["README.md", "CHANGELOG.md", "CITATION.cff", "mkdocs.yml", "docs", "src", "tests", "scripts",
