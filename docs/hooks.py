@@ -128,11 +128,31 @@ def _annotation(annotation) -> str:
     return _cell(getattr(annotation, "__name__", repr(annotation)).replace("typing.", ""))
 
 
-def _takes(info) -> str:
-    for meta in info.metadata:
+def _type_text(annotation, metadata=()) -> str:
+    """A key's type in words: 'integer in [1, 8]', 'a name or a list of names', 'true / false'."""
+    for meta in metadata:
         if isinstance(meta, NumberRange):
             return f"{'integer' if meta.kind == 'an integer' else 'number'} in {meta.span}"
-    return _annotation(info.annotation)
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is typing.Annotated:
+        return _type_text(args[0], [*args[1:], *metadata])
+    if origin is typing.Literal:
+        return "one of " + ", ".join(f'`"{a}"`' for a in args)
+    if origin in (typing.Union, types.UnionType):
+        present = [a for a in args if a is not type(None)]
+        text = " or ".join(_type_text(a) for a in present)
+        return text + (" (may be absent)" if len(present) < len(args) else "")
+    if origin is list:
+        return f"list of {_plural(_type_text(args[0]))}" if args else "list"
+    return {str: "name", int: "integer", float: "number", bool: "true / false"}.get(annotation, _annotation(annotation))
+
+
+def _plural(text: str) -> str:
+    return {"name": "names", "integer": "integers", "number": "numbers"}.get(text, text)
+
+
+def _takes(info) -> str:
+    return _type_text(info.annotation, info.metadata)
 
 
 def _model_of(annotation) -> type | None:
@@ -143,26 +163,128 @@ def _model_of(annotation) -> type | None:
 
 
 def _keys(model: type, prefix: str = ""):
+    for key, info, doc, _ in _fields(model, prefix):
+        yield key, _takes(info), doc
+
+
+def _fields(model: type, prefix: str = "", default=None, optional: str | None = None):
+    """(key, field info, docstring, default text) of every leaf key; `default` is the value the
+    enclosing section takes when a file leaves it out, `optional` the table that may be absent."""
     docs = _docstrings(model)
     for name, info in model.model_fields.items():
         sub = _model_of(info.annotation)
+        own = None if info.is_required() else info.get_default(call_default_factory=True)
         if sub is not None:
             container = typing.get_origin(info.annotation)
             inner = f"{prefix}{name}" + (".NAME" if container is dict else "[]" if container is list else "")
-            yield from _keys(sub, inner + ".")
+            table = optional  # the innermost table a file may leave out
+            if not info.is_required() and own is None:
+                table = f"[{prefix}{name}]"
+            section_default = getattr(default, name, None) if default is not None else own
+            if container in (dict, list):
+                section_default = None
+            yield from _fields(sub, inner + ".", section_default if isinstance(section_default, BaseModel) else None, table)
         else:
-            yield f"{prefix}{name}", _takes(info), docs.get(name, "")
+            if default is not None and name in type(default).model_fields:
+                text = _value(getattr(default, name))
+            elif not info.is_required():
+                text = _value(own) if own is not None else "absent"
+            else:
+                text = "required"
+            if text == "required" and "[]" in prefix:
+                text = "required in each entry"
+            elif text == "required" and optional is not None:
+                text = f"required in {optional}"
+            yield f"{prefix}{name}", info, docs.get(name, ""), text
+
+
+def _value(value) -> str:
+    if isinstance(value, BaseModel):
+        value = value.model_dump(mode="json")
+    if isinstance(value, bool):
+        return f"`{str(value).lower()}`"
+    if isinstance(value, str):
+        return f'`"{value}"`'
+    if isinstance(value, (list, tuple)):
+        return "`[" + ", ".join(_value(v).strip("`") for v in value) + "]`"
+    return f"`{value}`"
+
+
+def _shipped(record, key: str) -> str:
+    """The value a shipped scenario's record holds at `key` (`envs.NAME.` per environment,
+    `layout[].` over the entries; a value the file leaves at its default is that default)."""
+    head, _, rest = key.partition(".")
+    if head.endswith("[]"):
+        entries = getattr(record, head[:-2], None) if record is not None else None
+        if not entries:
+            return "none"
+        values = [_shipped(entry, rest) for entry in entries]
+        distinct = list(dict.fromkeys(values))
+        if len(distinct) <= 3:
+            return ", ".join(f"{v} ×{values.count(v)}" if values.count(v) > 1 else v for v in distinct)
+        numbers = sorted(float(v.strip("`")) for v in values)
+        return f"`{numbers[0]:g}` to `{numbers[-1]:g}` ({len(values)} entries)"
+    if head == "NAME":
+        values = {name: _shipped(table, rest) for name, table in record.items()}
+        if len(set(values.values())) == 1 and len(values) > 1:
+            return f"{next(iter(values.values()))} in every environment"
+        return "; ".join(f"{name}: {value}" for name, value in values.items())
+    value = getattr(record, head, None)
+    if value is None:
+        return "absent"
+    return _shipped(value, rest) if rest else _value(value)
+
+
+UNITS = (("_cm_s_per_rad", "cm/s per rad"), ("_cm_s", "cm/s"), ("_deg_s", "°/s"), ("_deg", "°"),
+         ("_per_m", "units/m"), ("substeps_per_tick", "iterations/tick"), ("ticks_per_second", "ticks/s"),
+         ("_per_tick", "units/tick"), ("_m", "m"), ("_ticks", "ticks"), ("_tick", "tick"), ("_units", "units"),
+         ("_fraction", "fraction"), ("_probability", "probability"))
+
+
+def _unit(key: str, takes: str) -> str:
+    """The unit a key's name carries (every scenario value does); 'units' are battery energy units."""
+    name = key.rsplit(".", 1)[-1]
+    for suffix, unit in UNITS:
+        if name.endswith(suffix):
+            return unit
+    if takes.startswith(("integer", "number")):
+        return "count" if takes.startswith("integer") else "dimensionless"
+    return "—"
 
 
 @_marker("scenario-keys")
 def scenario_keys() -> str:
+    from baldwin.config import load_scenario
+
+    shipped = {kind: load_scenario(kind) for kind in ("a", "b")}
+    rows = {}
+    for kind, model in (("a", config.ScenarioAConfig), ("b", config.ScenarioBConfig)):
+        for key, info, doc, default in _fields(model):
+            rows.setdefault(kind, {})[key] = (_takes(info), default, doc)
+    both = [k for k in rows["a"] if k in rows["b"] and rows["a"][k] == rows["b"][k]]
+    def absent_table(kind: str, key: str) -> str | None:
+        """The outermost table of `key` the shipped file leaves out, if any."""
+        parts = key.split(".")
+        for n in range(1, len(parts)):
+            prefix = ".".join(parts[:n])
+            if "[]" not in prefix and "NAME" not in prefix and _shipped(shipped[kind], prefix) == "absent":
+                return prefix
+        return None
+
+    optional = {kind: {k: t for k in rows[kind] if (t := absent_table(kind, k))} for kind in rows}
+    both.sort(key=lambda k: k in optional["a"])  # the thesis's sections first, the optional ones after
     parts = []
-    for title, model in (("Scenario A", config.ScenarioAConfig), ("Scenario B", config.ScenarioBConfig)):
-        tables = sorted({key.split(".")[0] for key, _, _ in _keys(model) if "." in key})
-        parts += [f"### {title} (`scenario = \"{model.model_fields['scenario'].annotation.__args__[0]}\"`)", "",
-                  "Tables: " + ", ".join(f"`[{t}]`" for t in tables), "",
-                  "| key | takes | what it is |", "|---|---|---|"]
-        parts += [f"| `{key}` | {takes} | {_cell(doc)} |" for key, takes, doc in _keys(model)]
+    for title, kinds, keys in (("Keys of both world kinds", ("a", "b"), both),
+                               ("Scenario A only (`scenario = \"a\"`)", ("a",), [k for k in rows["a"] if k not in both]),
+                               ("Scenario B only (`scenario = \"b\"`)", ("b",), [k for k in rows["b"] if k not in both])):
+        header = " | ".join(f"in {k}.toml" for k in kinds)
+        parts += [f"### {title}", "", f"| key | type | default | {header} | unit | what it is |",
+                  "|---|---|---|" + "---|" * len(kinds) + "---|---|"]
+        for key in keys:
+            takes, default, doc = rows[kinds[0]][key]
+            values = " | ".join(_cell(_shipped(shipped[k], key)) if key not in optional[k]
+                                else f"no `[{optional[k][key]}]`" for k in kinds)
+            parts.append(f"| `{key}` | {_cell(takes)} | {_cell(default)} | {values} | {_unit(key, takes)} | {_cell(doc)} |")
         parts.append("")
     return "\n".join(parts)
 

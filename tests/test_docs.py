@@ -67,13 +67,18 @@ def test_generated_reference_names_every_command_and_key():
             if isinstance(value, dict) and table != "envs":
                 for key in value:
                     assert f"`{table}.{key}`" in keys or f"`{table}.{key}[]." in keys, f"{table}.{key}"
+    rows = [line.split(" | ") for line in keys.splitlines() if line.startswith("| `")]
+    blank = [row[0] for row in rows if any(not cell.strip(" |") for cell in row)]
+    assert rows and not blank, f"keys with a blank cell (type, default, shipped value, unit, description): {blank}"
+    assert "| `time.phase_ticks` | integer or list of integers | required | `10800` | `14400` | ticks |" in keys
     assert "CREATE TABLE IF NOT EXISTS individuals" in h.store_schema()
 
 
 @pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
                     reason="the docs extra is not installed (pip install -e '.[docs]')")
 def test_site_builds_strictly(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+    """Without -q: mkdocs's quiet mode also keeps warnings from failing a strict build."""
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(tmp_path / "site")],
                           cwd=ROOT, capture_output=True, text=True, timeout=600,
                           env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert done.returncode == 0, done.stderr[-3000:]

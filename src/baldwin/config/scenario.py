@@ -78,7 +78,9 @@ class PackPlacement(Section):
     env: Name | Annotated[list[Name], Field(min_length=1, max_length=MAX_ENVS)]
     """Environment in which this pack is active, or a list of them."""
     x_m: Coordinate
+    """Position of the pack along x, metres from the arena's centre."""
     y_m: Coordinate
+    """Position of the pack along y, metres from the arena's centre."""
 
     @property
     def envs(self) -> tuple[str, ...]:
@@ -282,6 +284,7 @@ class FitnessAConfig(Section):
 
 class ScenarioAConfig(ScenarioBase):
     scenario: Literal["a"]
+    """The world kind: energy-survival foraging (2.1.1)."""
     sensor: SensorAConfig
     actions: ScenarioAActions
     envs: dict[Name, EnvironmentA] = Field(min_length=1, max_length=MAX_ENVS)
@@ -356,8 +359,11 @@ class CaptureRewardsB(Section):
 
 class BotPlacement(Section):
     colour: Literal["YELLOW", "RED", "GREEN"]
+    """The colour of the ColorBot's LEDs."""
     x_m: Coordinate
+    """Position of the ColorBot along x, metres from the arena's centre."""
     y_m: Coordinate
+    """Position of the ColorBot along y, metres from the arena's centre."""
 
 
 class BotsConfig(Targets):
@@ -408,6 +414,7 @@ class FitnessBConfig(Section):
 
 class ScenarioBConfig(ScenarioBase):
     scenario: Literal["b"]
+    """The world kind: the multi-colour contextual task (2.1.2)."""
     actions: ScenarioBActions
     captures: CaptureRewardsB
     envs: dict[Name, EnvironmentB] = Field(min_length=1, max_length=MAX_ENVS)

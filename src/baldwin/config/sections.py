@@ -250,8 +250,9 @@ class DiscObstacle(Section):
     """A solid disc; with a speed, a moving one that walks as a wandering target does (docs/scenarios.md)."""
 
     x_m: Coordinate
+    """Centre of the disc along x (a moving disc's at the world's creation), metres."""
     y_m: Coordinate
-    """Centre of the disc (a moving disc's at the world's creation), metres."""
+    """Centre of the disc along y (a moving disc's at the world's creation), metres."""
     radius_m: Metres
     """Radius of the disc, metres."""
     speed_cm_s: number(0, 1000) = 0.0
@@ -271,9 +272,13 @@ class WallObstacle(Section):
     """A wall segment from (x0_m, y0_m) to (x1_m, y1_m), metres, of no thickness."""
 
     x0_m: Coordinate
+    """x of the wall's first end, metres."""
     y0_m: Coordinate
+    """y of the wall's first end, metres."""
     x1_m: Coordinate
+    """x of the wall's second end, metres."""
     y1_m: Coordinate
+    """y of the wall's second end, metres."""
 
 
 MAX_MAZE_CELLS = 16

@@ -100,7 +100,7 @@ def run_baselines(cfg: ScenarioConfig, seeds=None, learned: dict[str, Population
 
     Args:
         cfg: the scenario.
-        seeds: the seeds (default: the test protocol's, 1000-1029).
+        seeds (Sequence[int] | None): the seeds (default: the test protocol's, 1000-1029).
         learned: other results to table beside them, by name (e.g. the evolved elites, PPO).
 
     Returns:
@@ -119,7 +119,7 @@ def task_design_violations(cfg: ScenarioConfig, seeds=None) -> list[str]:
 
     Args:
         cfg: the scenario.
-        seeds: the seeds (default: `DESIGN_SEEDS`).
+        seeds (Sequence[int] | None): the seeds (default: `DESIGN_SEEDS`).
 
     Returns:
         One sentence per part of the design that does not hold; empty when all does.

@@ -128,10 +128,11 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     Args:
         cfg: the scenario.
         genomes: an (n, size) array of genomes of the scenario's layout (or one genome).
-        seeds: one simulation seed for all, or one per genome (arena, start pose, action sampling).
+        seeds (int | Sequence[int]): one simulation seed for all, or one per genome (arena, start
+            pose, action sampling).
         parallel: on all cores (numba's threads) or on one.
-        policy_seeds: when given, the action-sampling stream comes from these seeds and the arena
-            from `seeds` (`--training fresh-actions`).
+        policy_seeds (int | Sequence[int] | None): when given, the action-sampling stream comes from
+            these seeds and the arena from `seeds` (`--training fresh-actions`).
         companions: with `[robots]`, row i's learner shares its arena with the genomes
             `companions[i]` (default: clones of genome i); only its own lifetime is reported.
 

@@ -47,13 +47,14 @@ def calibrate(scenario: str, directory, budget: Budget, space_file=None, fixes=(
 
     Args:
         scenario: a shipped scenario's name or a TOML path.
-        directory: the study directory (the Optuna SQLite study, calibration.json, best.toml).
+        directory (str | Path): the study directory (the Optuna SQLite study, calibration.json,
+            best.toml).
         budget: the trials and the size of each trial's campaign.
-        space_file: a TOML file replacing the built-in search space.
-        fixes: `key=value` pins, not searched.
-        constraints: checks a setting must pass (default: the task-design, learnability and
-            β-zone checks).
-        on_event: called with each progress line.
+        space_file (str | Path | None): a TOML file replacing the built-in search space.
+        fixes (Sequence[str]): `key=value` pins, not searched.
+        constraints (dict[str, Constraint] | None): checks a setting must pass (default: the
+            task-design, learnability and β-zone checks).
+        on_event (Callable[[str], None] | None): called with each progress line.
 
     Returns:
         The summary calibration.json holds: the best setting, the shipped one's distance, the
