@@ -87,6 +87,16 @@ def test_lengths_each_valid_but_impossible_together_are_refused(tmp_path, toml, 
         load_scenario(str(path))
 
 
+def test_lengths_at_their_bound_are_accepted_as_documented(tmp_path):
+    path = tmp_path / "task.toml"  # the start's extent and the body reach the walls exactly: "at most" the half
+    path.write_text('extends = "b"\n[start]\nhalf_extent_m = 1.915\n')
+    assert load_scenario(str(path)).start.half_extent_m + 0.085 == 2.0
+    path.write_text('extends = "b"\n[physics]\nbody_radius_m = 0.125\n')  # ColorBots' bodies: both fields named
+    with pytest.raises(BaldwinError, match=r"bots.capture_radius_m = 0.25 must exceed two body radii "
+                                           r"\(physics.body_radius_m = 0.125\)"):
+        load_scenario(str(path))
+
+
 @pytest.mark.parametrize("flags, named", [(["--population", "1000000000"], "--population"),
                                           (["--campaign-trials", "100000"], "--campaign-trials")])
 def test_calibrate_checks_its_budget_before_opening_a_study(tmp_path, flags, named):

@@ -306,9 +306,6 @@ class ScenarioAConfig(ScenarioBase):
                 if name not in self.envs:
                     raise ValueError(f"packs.layout[{i}].env: unknown environment {name!r} "
                                      f"(known: {', '.join(self.envs)})")
-        clearance = self.start.wall_margin_m + self.physics.body_radius_m
-        if 2 * clearance >= min(self.arena.width_m, self.arena.length_m):
-            raise ValueError("start.wall_margin_m leaves no room for the robot in the arena")
         return self
 
 
@@ -437,10 +434,9 @@ class ScenarioBConfig(ScenarioBase):
         self._check_options(self.envs)
         self._check_inside_arena(self.bots.layout, "bots.layout")
         self._check_random_positions(self.bots, "bots.random_positions")
-        if self.start.half_extent_m + self.physics.body_radius_m >= min(self.arena.width_m, self.arena.length_m) / 2:
-            raise ValueError("start.half_extent_m reaches the walls")
         if self.bots.capture_radius_m <= 2 * self.physics.body_radius_m:
-            raise ValueError("bots.capture_radius_m must exceed two body radii: ColorBots are solid robots")
+            raise ValueError(f"bots.capture_radius_m = {self.bots.capture_radius_m} must exceed two body radii "
+                             f"(physics.body_radius_m = {self.physics.body_radius_m}): ColorBots are solid robots")
         return self
 
 

@@ -418,21 +418,14 @@ def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: in
     """(genome, fitness, survived, non_finite, ticks, mean_energy, counts, extra) rows -> arrays, each value
     checked on read (a store without its seal may have been edited by another tool): a bad one is refused
     with its table, row and value named, before anything is derived from it."""
-    n = len(rows)
     try:
-        genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(n, n_genes)
-        result = Evaluated(
-            fitness=np.array([r[1] for r in rows], dtype=float),
-            survived=np.array([r[2] for r in rows], dtype=float),
-            non_finite=np.array([bool(r[3]) for r in rows], dtype=bool),
-            ticks=np.array([r[4] for r in rows], dtype=float),
-            mean_energy=np.array([r[5] for r in rows], dtype=float),
-            counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(n, *counts_shape),
-            extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(n, n_extra),
-            robot_ticks=0,
-        )
+        genomes, result = _arrays(rows, n_genes, counts_shape, n_extra)
     except (TypeError, ValueError):
-        raise BaldwinError(f"{path}: table {table} holds a row of the wrong shape or type (a corrupt store?)") from None
+        i = next((i for i, row in enumerate(rows) if not _converts(row, n_genes, counts_shape, n_extra)), None)
+        where_named = f", {where[i]}" if i is not None else ""
+        raise BaldwinError(f"{path}: table {table}{where_named}: a value of the wrong shape or type (a store edited "
+                           "by another tool?); evolve or test into a new --out") from None
+    n = len(rows)
     checks = {"fitness": (result.fitness, -1e300, 1e300), "survived": (result.survived, 0.0, 1.0),
               "ticks": (result.ticks, 0.0, 1e300), "mean_energy": (result.mean_energy, 0.0, 1.0 + 1e-9)}
     for name, (values, low, high) in checks.items():
@@ -441,13 +434,38 @@ def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: in
             i = int(np.argmax(bad))
             raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} = {float(values[i])!r} is impossible "
                                "(a store edited by another tool?); evolve or test into a new --out")
-    for name, values in (("a genome", genomes.reshape(n, -1)), ("a count", result.counts.reshape(n, -1))):
-        bad = ~np.isfinite(values).all(axis=1) if name == "a genome" else (values < 0).any(axis=1)
+    for name, bad in (("a genome", ~np.isfinite(genomes).all(axis=1)),
+                      ("a count", (result.counts.reshape(n, -1) < 0).any(axis=1)),
+                      ("a scenario value (a score, a phase's energy)", ~np.isfinite(result.extra).all(axis=1))):
         if bad.any():
             i = int(np.argmax(bad))
             raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} is impossible (a store edited by another "
                                "tool?); evolve or test into a new --out")
     return genomes, result
+
+
+def _arrays(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[np.ndarray, Evaluated]:
+    """Stored lifetime rows as arrays (TypeError or ValueError where a value has the wrong type or size)."""
+    n = len(rows)
+    genomes = np.array([np.frombuffer(r[0], dtype="<f8") for r in rows]).reshape(n, n_genes)
+    return genomes, Evaluated(
+        fitness=np.array([r[1] for r in rows], dtype=float),
+        survived=np.array([r[2] for r in rows], dtype=float),
+        non_finite=np.array([bool(r[3]) for r in rows], dtype=bool),
+        ticks=np.array([r[4] for r in rows], dtype=float),
+        mean_energy=np.array([r[5] for r in rows], dtype=float),
+        counts=np.array([np.frombuffer(r[6], dtype="<i8") for r in rows]).reshape(n, *counts_shape),
+        extra=np.array([np.frombuffer(r[7], dtype="<f8") for r in rows]).reshape(n, n_extra),
+        robot_ticks=0,
+    )
+
+
+def _converts(row: tuple, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> bool:
+    try:
+        _arrays([row], n_genes, counts_shape, n_extra)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def discard_unbegun(directory: Path) -> None:
