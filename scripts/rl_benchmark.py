@@ -5,7 +5,7 @@
 For each scenario: PPO, A2C and DQN (on B through envs.wrappers.FlattenAction) at each budget of
 training decisions, PPO with the phase as an oracle observation (envs.wrappers.PhaseObservation; not
 the thesis's state), then the no-evolution actor-critic, the evolved last-generation elites of RUN
-(every trial's, a reproduction's run directory) and the scripted oracle, all on the test seeds
+(every trial's, a reproduction's run directory) the scripted search-capture and the scripted oracle, all on the test seeds
 1000-1029: survival, fitness and per-phase behaviour (A: the WAIT share of the acting ticks in ENV1
 and ENV2 phases; B: per phase, captures of the rewarded colour and of the others, per lifetime).
 Needs the [rl] extra; prints the machine and the wall time of every row.
@@ -27,12 +27,13 @@ from baldwin.config import load_scenario
 from baldwin.envs.agents import ALGORITHMS, agent_policy, train_agent
 from baldwin.envs.policies import evaluate_policy
 from baldwin.evolve.campaign import load_run
-from baldwin.experiments.baselines import no_evolution, play
+from baldwin.experiments.baselines import NO_EVOLUTION, baseline_results
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from baldwin.simulate import run_population
 
-ORACLE = {"a": "phase-oracle", "b": "capture-rewarded"}
-"""The scripted strategy that is told the phase (experiments/baselines.py)."""
+SCRIPTED = {"a": ("search-capture", "phase-oracle"), "b": ("capture-rewarded",)}
+"""The scripted strategies shown (experiments/baselines.py); the oracles are told the phase."""
+ORACLES = ("phase-oracle", "capture-rewarded")
 
 
 def behaviour(cfg, result) -> str:
@@ -82,12 +83,13 @@ def rows_of(scenario: str, run_dir: Path, budgets: list[int], seeds: list[int]) 
             result = evaluate_policy(cfg, agent_policy(trained, cfg), seeds, with_phases=True)
             add(algorithm.upper() + (" + phase (oracle)" if oracle else ""), f"{trained.decisions:,}", start, result)
     start = time.perf_counter()
-    add("no-evolution actor-critic", "", start, no_evolution(cfg, seeds))
+    _, scripted = baseline_results(cfg, seeds)  # A's phase-oracle plays each environment's best fixed strategy
+    add("no-evolution actor-critic", "", start, scripted[NO_EVOLUTION])
     start = time.perf_counter()
     result, n = last_elites(cfg, run_dir, seeds)
     add(f"evolved last elites ({n} trials)", "", start, result)
-    start = time.perf_counter()
-    add(f"scripted {ORACLE[scenario]} (oracle)", "", start, play(cfg, ORACLE[scenario], seeds))
+    for name in SCRIPTED[scenario]:
+        add(f"scripted {name}" + (" (oracle)" if name in ORACLES else ""), "", time.perf_counter(), scripted[name])
     return rows
 
 
