@@ -1,5 +1,6 @@
-"""The documentation site: its tutorials run as written, its generated reference names every command
-and every scenario key, and `mkdocs build --strict` passes (when the docs extra is installed)."""
+"""The documentation site: every code block on its pages runs as written and prints what the page
+shows (or says why it does not run), its generated reference names every command, subcommand and
+scenario key, and `mkdocs build --strict` passes (when the docs extra is installed)."""
 
 from __future__ import annotations
 
@@ -14,8 +15,119 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-EXECUTED = sorted((DOCS / "tutorials").glob("*.md")) + [DOCS / "howto" / "runs.md"]
-BLOCK = re.compile(r"^```(bash|python)\n(.*?)^```", re.S | re.M)
+PAGES = sorted(p for p in DOCS.rglob("*.md"))
+NOT_YET = {  # pages kept elsewhere whose blocks do not follow the convention below yet
+    "rl.md": "its blocks train PPO (the [rl] extra, minutes) and are not marked",
+    "generalisation.md": "its one block (full-scale studies) is not marked",
+    "assumptions.md": "its one block (full-scale calibrations) is not marked",
+}
+RUN = ("bash", "sh", "python")
+"""Blocks of these languages run, in page order, in one fresh directory per page."""
+NOT_RUN = re.compile(r"^# not run: \S")
+"""The first line of a block that must not run, with the reason."""
+OUTPUT = 'text title="output"'
+"""The info string of the block right after a run block that shows what it prints."""
+QUIET = ("text", "toml", "sql", "mermaid", "json")
+"""Languages that never run: file contents, usage lines, outputs."""
+COMMAND_WORDS = ("baldwin ", "pip ", "python ", "python3 ", "mkdocs ", "git ", "ray ", "bash ")
+FENCE = re.compile(r"^```(?P<info>[^\n`]*)\n(?P<body>.*?)^```[ \t]*$", re.S | re.M)
+NUMBER = r"(?<![\w.])[-+]?\d[\d,]*(?:\.\d+)?(?:[eE][-+]?\d+)?(?![\w])"
+
+
+def blocks(page: Path) -> list[dict]:
+    """The page's fenced blocks: info string, body, and the output block that follows a run block."""
+    text = page.read_text()
+    found = [{"info": m["info"].strip(), "body": m["body"], "start": m.start(), "end": m.end()} for m in FENCE.finditer(text)]
+    for block, after in zip(found, found[1:]):
+        if block["info"] in RUN and after["info"] == OUTPUT and not text[block["end"]:after["start"]].strip():
+            block["output"], after["shows_output"] = after["body"], True
+    return found
+
+
+def output_matches(expected: str, actual: str) -> bool:
+    """`expected` against what a block printed: the text must match, `...` stands for any text, and a
+    number for any number (the values move when the shipped scenarios do); runs of spaces and of a
+    table's rule characters count as one, so a table whose columns widen still matches."""
+    def tidy(text):
+        lines = (re.sub(r"([─━═])\1+", r"\1", re.sub(r"[ \t]+", " ", line)).strip() for line in text.strip().splitlines())
+        return "\n".join(lines)
+
+    pattern = ""
+    for part in re.split(rf"(\.\.\.|{NUMBER})", tidy(expected)):
+        pattern += ".*?" if part == "..." else NUMBER if re.fullmatch(NUMBER, part) else re.escape(part)
+    return re.fullmatch(pattern, tidy(actual), re.S) is not None
+
+
+def run_block(block: dict, directory: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "MPLBACKEND": "Agg",
+           "COLUMNS": "100", "NO_COLOR": "1"}
+    code = block["body"]
+    command = [sys.executable, "-c", code] if block["info"] == "python" else ["bash", "-euo", "pipefail", "-c", code]
+    return subprocess.run(command, cwd=directory, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          timeout=600)
+
+
+def test_every_block_is_run_or_says_why_not():
+    """A block runs (bash, sh, python), shows a run block's output, is marked `# not run: REASON`, or
+    is not a command at all (a file, a usage line); a bare fence or a command in a text block is not."""
+    bad = []
+    for page in PAGES:
+        if page.name in NOT_YET:
+            continue
+        for block in blocks(page):
+            info, first = block["info"], block["body"].lstrip().split("\n", 1)[0]
+            where = f"{page.relative_to(DOCS)}: ```{info} {first[:60]!r}"
+            if info in RUN or info == OUTPUT and block.get("shows_output"):
+                continue
+            if info == OUTPUT:
+                bad.append(f"{where}: an output block that follows no run block")
+            elif info.split(" ")[0] not in QUIET:
+                bad.append(f"{where}: give the block a language (bash, sh, python; or text for what is not a command)")
+            elif any(line.lstrip().startswith(COMMAND_WORDS) for line in block["body"].splitlines()):
+                bad.append(f"{where}: commands belong in a bash block, run or marked '# not run: REASON'")
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("page", [p for p in PAGES if p.name not in NOT_YET and any(
+    b["info"] in RUN and not NOT_RUN.match(b["body"]) for b in blocks(p))], ids=lambda p: str(p.relative_to(DOCS)))
+def test_page_runs_as_written(page, tmp_path):
+    """Every run block of the page, in order, in one fresh directory: it exits 0, prints the output
+    block shown after it, and leaves the files its `# expect: FILE` lines name."""
+    for block in blocks(page):
+        if block["info"] not in RUN or NOT_RUN.match(block["body"]):
+            continue
+        done = run_block(block, tmp_path)
+        code = block["body"]
+        assert done.returncode == 0, f"{page.name}: block failed\n{code}\n{done.stdout[-3000:]}"
+        if "output" in block:
+            assert output_matches(block["output"], done.stdout), \
+                f"{page.name}: the block\n{code}\nprinted\n{done.stdout}\nnot the output the page shows\n{block['output']}"
+        for expected in re.findall(r"^# expect: (\S+)$", code, re.M):
+            assert (tmp_path / expected).exists(), f"{page.name}: {expected} was not written"
+
+
+def test_every_scenario_file_shown_loads():
+    """A TOML block that is a whole scenario file (it starts with `extends` or `scenario`) validates."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+
+    from baldwin.config import scenario_from_dict
+
+    shown = [(page, b["body"]) for page in PAGES for b in blocks(page)
+             if b["info"] == "toml" and b["body"].lstrip().startswith(("extends", "scenario"))]
+    assert shown
+    for page, body in shown:
+        scenario_from_dict(tomllib.loads(body), f"{page.name}: {body.strip().splitlines()[0]}")
+
+
+def test_the_output_matcher():
+    assert output_matches("best 1.856 after 3 generations\n", "best 0.2 after 12 generations  \n")
+    assert output_matches("replay: ...\n", "replay: /tmp/x/r.html")
+    assert not output_matches("best 1.856 after 3 generations", "worst 1.856 after 3 generations")
+    assert not output_matches("ENV1 4 ticks", "ENV2 4 ticks")
+    assert output_matches("│ 1 ENV1 │ 2295   │\n└──────┴────┘", "│ 1 ENV1 │ 12 │\n└───┴──────┘")
 
 
 def hooks():
@@ -23,21 +135,6 @@ def hooks():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
-
-
-@pytest.mark.parametrize("page", EXECUTED, ids=lambda p: p.stem)
-def test_page_runs_as_written(page, tmp_path):
-    """Every bash and python block of the page, in order, in one fresh directory; `# expect: FILE`
-    lines name what the block must leave behind."""
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "MPLBACKEND": "Agg"}
-    blocks = BLOCK.findall(page.read_text())
-    assert blocks, f"{page.name} has no executed block"
-    for language, code in blocks:
-        command = ["bash", "-euo", "pipefail", "-c", code] if language == "bash" else [sys.executable, "-c", code]
-        done = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
-        assert done.returncode == 0, f"{page.name}: block failed\n{code}\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
-        for expected in re.findall(r"^# expect: (\S+)$", code, re.M):
-            assert (tmp_path / expected).exists(), f"{page.name}: {expected} was not written"
 
 
 def test_generated_reference_names_every_command_and_key():
@@ -96,7 +193,6 @@ SCANNED = ["README.md", "CHANGELOG.md", "CITATION.cff", "mkdocs.yml", "docs", "s
 TEXT_SUFFIXES = {".md", ".py", ".toml", ".yml", ".yaml", ".cff", ".txt", ".sh", ".cpp", ".hpp", ".h", ".cmake", ".js"}
 OUTSIDE = re.compile(r"(\.\./)?" + "shared" + r"/(spec|golden|checks)")
 WORK_ITEM = re.compile(r"\b[Ii]ssues?\s*#?\d+|\b(the|this|that|an|[Tt]he)\s+issue('s)?\b|\bwork[- ]" + r"items?\b")
-PENDING = ("docs/guarantees.md",)  # being rewritten elsewhere: its one such name goes with that rewrite
 
 
 def scanned_files():
@@ -124,8 +220,4 @@ def test_no_path_outside_the_repository_is_cited():
 
 def test_no_internal_work_item_names():
     """Docs, README and comments say what a thing is, not which task of the project asked for it."""
-    found = hits(WORK_ITEM)
-    pending = [h for h in found if h.startswith(PENDING)]
-    assert [h for h in found if h not in pending] == []
-    if pending:
-        pytest.xfail(f"left for the rewrite of {', '.join(PENDING)}: {pending}")
+    assert not hits(WORK_ITEM)

@@ -41,6 +41,13 @@ def test_a_name_and_its_toml_file_are_one_lifetime():
     assert by_name.seed == 1000
     np.testing.assert_array_equal(by_name.genome, by_path.genome)
     np.testing.assert_array_equal(by_name.ticks["battery"], by_path.ticks["battery"])
+    from baldwin.replay.source import chosen_genome
+    from baldwin.simulate import layout_for, run_population
+
+    cfg = load_scenario("a_irregular")  # the lifetime `baldwin simulate a_irregular --seed 1000` runs
+    genome = chosen_genome(layout_for(cfg), "random", 0)
+    np.testing.assert_array_equal(by_name.genome, genome)
+    assert by_name.n_ticks == run_population(cfg, genome[None, :], 1000).ticks[0]
     phases = by_name.scenario.time.phase_ticks
     assert len(set(phases)) > 1, "a_irregular's phases are of unequal lengths"
 
