@@ -162,11 +162,6 @@ def _model_of(annotation) -> type | None:
     return next((m for arg in typing.get_args(annotation) if (m := _model_of(arg)) is not None), None)
 
 
-def _keys(model: type, prefix: str = ""):
-    for key, info, doc, _ in _fields(model, prefix):
-        yield key, _takes(info), doc
-
-
 def _fields(model: type, prefix: str = "", default=None, optional: str | None = None):
     """(key, field info, docstring, default text) of every leaf key; `default` is the value the
     enclosing section takes when a file leaves it out, `optional` the table that may be absent."""
