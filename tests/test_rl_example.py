@@ -155,3 +155,15 @@ def test_standard_agents_train_and_play_the_protocol(scenario, algorithm, oracle
     assert trained.model.observation_space.shape == (expected,)
     result = evaluate_policy(cfg, agent_policy(trained, cfg), [1000, 1001], with_phases=True)
     assert len(result.fitness) == 2 and np.isfinite(result.fitness).all()
+
+
+@pytest.mark.parametrize("scenario", ["a", "b"])
+def test_baselines_write_their_tests_csv_rows(scenario, tmp_path):
+    """The policies' lifetimes in tests.csv format, B's extra columns (score, phase energy) included."""
+    out = subprocess.run([sys.executable, "-m", "baldwin", "baselines", scenario, "--seeds", "1000-1001",
+                          "--tests-csv", str(tmp_path / "policies.csv")], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    head, *rows = (tmp_path / "policies.csv").read_text().splitlines()
+    cohorts = [row.split(",")[2] for row in rows]
+    assert "no-evolution" in cohorts and all(cohorts.count(c) == 2 for c in cohorts)  # one row per seed
+    assert all(len(row.split(",")) == len(head.split(",")) for row in rows)

@@ -60,10 +60,11 @@ def policy_tests_text(cfg, results: dict[str, tuple[list[int], PopulationResult]
     for name, (seeds, result) in results.items():
         keys += [(0, name, seed) for seed in seeds]
         parts.append(result)
+    extra = {k: np.concatenate([r.extra[k] for r in parts]) for k in parts[0].extra}
     rows = PopulationResult(parts[0].scenario, parts[0].phases, parts[0].count_names,
                             *(np.concatenate([getattr(r, f) for r in parts]) for f in
                               ("ticks", "survived", "non_finite", "mean_energy", "fitness", "counts")),
-                            extra={k: np.concatenate([r.extra[k] for r in parts]) for k in parts[0].extra})
+                            extra=world(cfg).extra.pack(extra, len(keys)))  # packed, as the store gives them
     return tests_csv_text(cfg, keys, rows)
 
 
