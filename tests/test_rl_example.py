@@ -97,6 +97,8 @@ def test_ppo_trains_and_acts_on_one_torch_thread_whatever_ran_before(monkeypatch
     cfg = scenario_from_dict({"extends": "a", "time": {"lifetime_ticks": 400, "phase_ticks": 100}})
     seen = []
     monkeypatch.setattr(PPO, "train", lambda self: seen.append(torch.get_num_threads()))
+    setup = PPO._setup_model
+    monkeypatch.setattr(PPO, "_setup_model", lambda self: (seen.append(torch.get_num_threads()), setup(self))[1])
     torch.set_num_threads(2)
     run_population(cfg, LAYOUT_A.random(rng.derive_key("threads"), 2), [1, 2], parallel=True)  # a parallel kernel first
     model = train_ppo(cfg, 64, n_envs=2)["model"]

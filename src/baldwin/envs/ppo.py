@@ -131,11 +131,11 @@ def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: floa
         raise BaldwinError(f"the PPO budget must be at least 1 decision, got {decisions}")
     env = training_env(cfg, n_envs, gamma_per_s, seed)
     kind = _duration_classes() if gamma_per_s is not None else PPO
-    model = kind("MlpPolicy", env, gamma=gamma, seed=seed, device="cpu", verbose=0, **ppo_settings(decisions, n_envs))
-    start = time.perf_counter()
-    with one_torch_thread():
+    with one_torch_thread():  # the initial weights too: their orthogonal init differs in its last bits with threads
+        model = kind("MlpPolicy", env, gamma=gamma, seed=seed, device="cpu", verbose=0, **ppo_settings(decisions, n_envs))
+        start = time.perf_counter()
         model.learn(total_timesteps=decisions)
-    wall = time.perf_counter() - start
+        wall = time.perf_counter() - start
     if out is not None:
         model.save(str(out))
     variant = f"gamma {gamma_per_s}/s ** duration" if gamma_per_s is not None else f"gamma {gamma}/decision"
