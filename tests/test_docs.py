@@ -17,7 +17,6 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 PAGES = sorted(p for p in DOCS.rglob("*.md"))
 NOT_YET = {  # pages kept elsewhere whose blocks do not follow the convention below yet
-    "generalisation.md": "its one block (full-scale studies) is not marked",
 }
 RUN = ("bash", "sh", "python")
 """Blocks of these languages run, in page order, in one fresh directory per page."""
