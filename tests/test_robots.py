@@ -179,9 +179,10 @@ def test_one_learner_tools_refuse_an_arena_of_several_in_one_line():
     from baldwin.simulate.trace import record
 
     cfg = short("a", **{"robots.count": 2})
-    for attempt in (lambda: record(cfg, LAYOUT_A.random(1, 1)[0], 0), lambda: play(cfg, "random", [0]),
-                    lambda: ForagingAEnv(cfg)):
-        with pytest.raises(BaldwinError, match=r"runs one lone learner.*\[robots\] count = 2"):
+    for error, attempt in ((BaldwinError, lambda: record(cfg, LAYOUT_A.random(1, 1)[0], 0)),
+                           (BaldwinError, lambda: play(cfg, "random", [0])),
+                           (ValueError, lambda: ForagingAEnv(cfg))):  # a Gymnasium env refuses with a ValueError
+        with pytest.raises(error, match=r"runs one lone learner.*\[robots\] count = 2"):
             attempt()
 
 
