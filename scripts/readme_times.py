@@ -44,16 +44,19 @@ def timed(command: list[str], cache: Path, cwd: Path | None = None, shell: bool 
     return time.perf_counter() - start
 
 
-def cold_and_warm(label: str, command: list[str], work: Path, output: Path | None = None) -> None:
-    """`command` with an empty cache, then again with the cache it filled (`output` removed between,
-    so the second run does the work again instead of resuming)."""
+def cold_and_warm(label: str, command: list[str], work: Path, output: Path | None = None,
+                  warm_cache: Path | None = None) -> Path:
+    """`command` with an empty cache, then again with `warm_cache` or else the cache the first run
+    filled (`output` removed between, so the second run does the work again instead of resuming).
+    Returns the cold run's cache."""
     cache = Path(tempfile.mkdtemp(dir=work))
     load = os.getloadavg()[0]
     cold = timed(command, cache, cwd=work)
     if output is not None:
         shutil.rmtree(output)
-    warm = timed(command, cache, cwd=work)
+    warm = timed(command, warm_cache or cache, cwd=work)
     print(f"{label}: cold {cold:.1f} s, warm {warm:.1f} s (load average {load:.1f} before)", flush=True)
+    return cache
 
 
 def main() -> None:
@@ -64,10 +67,11 @@ def main() -> None:
     baldwin = [sys.executable, "-m", "baldwin"]
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        for scenario in ("a", "b"):
-            cold_and_warm(f"simulate {scenario} --seed 1000 --json", [*baldwin, "simulate", scenario, "--seed", "1000", "--json"], work)
-        cold_and_warm("reproduce --scale quick", [*baldwin, "reproduce", "--scale", "quick", "--quiet", "--out", "quick"], work,
-                      output=work / "quick")
+        compiled = cold_and_warm("reproduce --scale quick", [*baldwin, "reproduce", "--scale", "quick", "--quiet", "--out",
+                                                              "quick"], work, output=work / "quick")
+        for scenario in ("a", "b"):  # warm: with the kernels reproduce compiled (a cold one is answered uncompiled)
+            cold_and_warm(f"simulate {scenario} --seed 1000 --json", [*baldwin, "simulate", scenario, "--seed", "1000", "--json"],
+                          work, warm_cache=compiled)
         if args.line_one:
             clone = work / "clone"
             subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
