@@ -15,22 +15,11 @@ same steps, so PPO trains the same model both ways and only the time differs.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import time
 
 import numpy as np
 
-
-def machine() -> str:
-    model = "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), model)
-    except OSError:
-        pass
-    load = " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
-    return f"{os.cpu_count()} cores, {model}, {platform.system()} {platform.machine()}, load average {load}"
+from baldwin.experiments.bench import machine
 
 
 def make(way: str, cfg, n_envs: int):

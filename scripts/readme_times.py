@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -22,16 +21,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from baldwin.experiments.bench import machine
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    info = Path("/proc/cpuinfo")
-    if info.exists():
-        cpu = next((line.split(":", 1)[1].strip() for line in info.read_text().splitlines()
-                    if line.startswith("model name")), cpu)
-    return f"{os.cpu_count()} cores, {cpu}, Python {platform.python_version()}"
 
 
 def timed(command: list[str], cache: Path, cwd: Path | None = None, shell: bool = False) -> float:

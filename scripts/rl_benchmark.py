@@ -14,8 +14,6 @@ Needs the [rl] extra; prints the machine and the wall time of every row.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import time
 from pathlib import Path
 
@@ -28,6 +26,7 @@ from baldwin.envs.agents import ALGORITHMS, agent_policy, train_agent
 from baldwin.envs.policies import evaluate_policy
 from baldwin.evolve.campaign import load_run
 from baldwin.experiments.baselines import NO_EVOLUTION, baseline_results
+from baldwin.experiments.bench import machine
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from baldwin.simulate import run_population
 
@@ -102,9 +101,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("rl_benchmark.md"))
     args = parser.parse_args()
     budgets, seeds = [int(b) for b in args.budgets.split(",")], parse_seeds(args.seeds)
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
-    text = [f"Machine: {os.cpu_count()} cores, {cpu}; test seeds {args.seeds}; budgets {args.budgets} decisions.\n"]
+    text = [f"Machine: {machine()}; test seeds {args.seeds}; budgets {args.budgets} decisions.\n"]
     behaviour_head = {"a": "WAIT share of acting ticks", "b": "rewarded / other captures per life, per phase"}
     for scenario, run_dir in (("a", args.run_a), ("b", args.run_b)):
         rows = rows_of(scenario, run_dir, budgets, seeds)

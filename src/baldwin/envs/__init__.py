@@ -5,7 +5,7 @@ from __future__ import annotations
 from numbers import Integral
 from typing import Any
 
-from baldwin.errors import brief
+from baldwin.errors import BaldwinError, brief
 
 SB3_MISSING = ('this needs Stable-Baselines3 and PyTorch: pip install "baldwin-erl[rl]" (a CPU-only torch first '
                'keeps it small: docs/rl.md, "Installing the extra")')
@@ -24,7 +24,6 @@ def env_scenario(scenario: Any, kind: str, config_type: type, phases: Any = None
     these phases of that length (the lifetime their sum), or these phases splitting the lifetime, or
     the scenario's phases at that length. Refusals are ValueErrors."""
     from baldwin.config import load_scenario, with_schedule
-    from baldwin.errors import BaldwinError
 
     if isinstance(scenario, str):
         scenario = load_scenario(scenario)

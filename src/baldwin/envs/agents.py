@@ -11,7 +11,6 @@ and a flattened action unflattened, on one torch thread.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,13 +35,12 @@ class Trained:
 def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int = 4, phase_oracle: bool = False,
                 gamma: float = 0.99) -> Trained:
     """Train `algorithm` (ppo, a2c, dqn) for `decisions` env steps summed over the envs."""
-    from baldwin.envs.ppo import TRAIN_SEED_FIRST, one_torch_thread, ppo_settings, require_sb3, training_env
+    from baldwin.envs.ppo import TRAIN_SEED_FIRST, check_budget, fit, ppo_settings, require_sb3, training_env
 
     sb3 = require_sb3()
     if algorithm not in ALGORITHMS:
         raise BaldwinError(f"unknown agent {algorithm!r}: use one of {', '.join(ALGORITHMS)}")
-    if decisions < 1:
-        raise BaldwinError(f"an agent's budget must be at least 1 decision, got {decisions}")
+    check_budget(decisions)
     flat = algorithm == "dqn" and cfg.scenario == "b"
     if flat or phase_oracle:  # the wrappers change the spaces: single envs, one by one
         from baldwin.envs.sb3 import dummy_vec_env
@@ -54,11 +52,7 @@ def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int 
         env = training_env(cfg, n_envs, seed=seed)
     extra = ppo_settings(decisions, n_envs) if algorithm == "ppo" else {}
     kind = {"ppo": sb3.PPO, "a2c": sb3.A2C, "dqn": sb3.DQN}[algorithm]
-    with one_torch_thread():
-        model = kind("MlpPolicy", env, gamma=gamma, seed=seed, device="cpu", verbose=0, **extra)
-        start = time.perf_counter()
-        model.learn(total_timesteps=decisions)
-        wall = time.perf_counter() - start
+    model, wall = fit(kind, env, decisions, gamma=gamma, seed=seed, **extra)
     shape = tuple(int(n) for n in env.envs[0].unwrapped.action_space.nvec) if flat else None
     return Trained(model, algorithm, int(model.num_timesteps), wall, phase_oracle, shape)
 
@@ -66,14 +60,15 @@ def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int 
 def agent_policy(trained: Trained, cfg):
     """The batched deterministic policy of a trained agent, as evaluate_policy calls it:
     (observations (N, d), phases (N,)) -> actions, on one torch thread."""
-    from baldwin.envs.ppo import one_torch_thread
+    from baldwin.envs.ppo import policy_of
     from baldwin.envs.wrappers import phase_one_hot
+
+    predict = policy_of(trained.model)
 
     def act(obs, phases):
         if trained.phase_oracle:
             obs = np.concatenate([obs, phase_one_hot(cfg, phases)], axis=1)
-        with one_torch_thread():
-            actions = trained.model.predict(obs, deterministic=True)[0]
+        actions = predict(obs)
         if trained.flat_actions is not None:
             actions = np.stack(np.unravel_index(np.asarray(actions, dtype=np.int64), trained.flat_actions), axis=1)
         return actions

@@ -119,6 +119,22 @@ def ppo_settings(decisions: int, n_envs: int) -> dict:
     return {"n_steps": n_steps, "batch_size": min(64, n_steps * n_envs)}
 
 
+def check_budget(decisions: int, what: str = "an agent's budget") -> None:
+    if decisions < 1:
+        raise BaldwinError(f"{what} must be at least 1 decision, got {decisions}")
+
+
+def fit(kind, env, decisions: int, **settings):
+    """An SB3 model of class `kind` made and trained on `env` for `decisions` steps, all on one torch
+    thread (the initial weights too: their orthogonal init differs in its last bits with the thread
+    count): (model, seconds of training)."""
+    with one_torch_thread():
+        model = kind("MlpPolicy", env, device="cpu", verbose=0, **settings)
+        start = time.perf_counter()
+        model.learn(total_timesteps=decisions)
+        return model, time.perf_counter() - start
+
+
 def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: float = 0.99, seed: int = 0,
               n_envs: int = N_ENVS, out: Path | None = None) -> dict:
     """Train PPO for `decisions` env steps (summed over the n_envs envs). With `gamma_per_s`, DurationPPO
@@ -127,15 +143,10 @@ def train_ppo(cfg, decisions: int, gamma_per_s: float | None = None, gamma: floa
     require_sb3()
     from stable_baselines3 import PPO
 
-    if decisions < 1:
-        raise BaldwinError(f"the PPO budget must be at least 1 decision, got {decisions}")
+    check_budget(decisions, "the PPO budget")
     env = training_env(cfg, n_envs, gamma_per_s, seed)
     kind = _duration_classes() if gamma_per_s is not None else PPO
-    with one_torch_thread():  # the initial weights too: their orthogonal init differs in its last bits with threads
-        model = kind("MlpPolicy", env, gamma=gamma, seed=seed, device="cpu", verbose=0, **ppo_settings(decisions, n_envs))
-        start = time.perf_counter()
-        model.learn(total_timesteps=decisions)
-        wall = time.perf_counter() - start
+    model, wall = fit(kind, env, decisions, gamma=gamma, seed=seed, **ppo_settings(decisions, n_envs))
     if out is not None:
         model.save(str(out))
     variant = f"gamma {gamma_per_s}/s ** duration" if gamma_per_s is not None else f"gamma {gamma}/decision"

@@ -19,10 +19,10 @@ from gymnasium.vector.utils import batch_space
 
 from baldwin import rng
 from baldwin.envs import check_reset
-from baldwin.errors import brief
 from baldwin.envs.colors_b import ColorsBEnv
 from baldwin.envs.episode import result_of
 from baldwin.envs.foraging_a import ForagingAEnv
+from baldwin.errors import brief
 from baldwin.sim import scenario_a, scenario_b, vector
 from baldwin.simulate import MAX_SEED
 

@@ -6,6 +6,8 @@ measured separately (the first call) and excluded from every rate.
 
 from __future__ import annotations
 
+import os
+import platform
 import time
 from dataclasses import asdict, dataclass
 
@@ -17,6 +19,20 @@ from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
 from baldwin.simulate import layout_for, require_lifetimes, run_population
+
+
+def machine() -> str:
+    """What a measurement ran on, as the benchmark scripts print it: cores, CPU model, OS, Python and
+    the load average (a figure from a loaded machine says so)."""
+    model = platform.processor() or "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), model)
+    except OSError:
+        pass
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
+    return (f"{os.cpu_count()} cores, {model}, {platform.system()} {platform.machine()}, "
+            f"Python {platform.python_version()}, load average {load}")
 
 
 @dataclass
