@@ -13,52 +13,37 @@ from typing import Callable
 
 import numpy as np
 
-from baldwin.analysis import tables as table_module
-from baldwin.analysis.generalisation import finished_run
-from baldwin.analysis.replication import collect, pooled_table
+from baldwin.analysis.replication import SeedTrials, collect, pooled_table
 from baldwin.analysis.tables import Table
 from baldwin.errors import BaldwinError
-from baldwin.evolve.campaign import Run
 from baldwin.experiments.campaign_seeds import SUMMARY
-from baldwin.store import STORE_NAME
 from baldwin.store.files import write_atomically
 
 COLUMNS = ["run", "measure", "campaign seeds", "mean", "std", "min", "max"]
+MEASURES = {"last-elite test success": ("success", False), "last-elite test fitness": ("fitness", False),
+            "trial-level success difference": ("success", True), "trial-level fitness difference": ("fitness", True)}
+"""Headline number -> (the trial-level measure, whether it is the difference last − first)."""
 
 
-def headlines(run: Run) -> dict[str, float]:
-    level = table_module.trial_level(table_module.load(run))
-    return {"last-elite test success": level["success"].last, "last-elite test fitness": level["fitness"].last,
-            "trial-level success difference": level["success"].difference,
-            "trial-level fitness difference": level["fitness"].difference}
+def _headline(trials: SeedTrials, measure: str, difference: bool) -> float:
+    """As the trial-level table has it: the mean over the trials of the last elites' values, or that
+    minus the first elites' mean."""
+    last = float(trials.last[measure].mean())
+    return last - float(trials.first[measure].mean()) if difference else last
 
 
-def _per_seed(seed_directories: dict[int, Path]) -> dict[tuple[str, str], list[float]]:
-    """(run name, measure) -> its value in each seed where the run is evolved and tested."""
-    values: dict[tuple[str, str], list[float]] = {}
-    for directory in seed_directories.values():
-        for store in sorted(Path(directory).glob(f"*/{STORE_NAME}")):
-            run = finished_run(store.parent)
-            if run is None:
-                continue
-            try:
-                for measure, value in headlines(run).items():
-                    values.setdefault((store.parent.name, measure), []).append(value)
-            finally:
-                run.store.close()
-    return values
-
-
-def summary_table(seed_directories: dict[int, Path]) -> Table:
+def summary_table(seed_directories: dict[int, Path], runs: dict[str, dict[int, SeedTrials]]) -> Table:
+    """`runs`: replication.collect(seed_directories), each run's trials per seed."""
     seeds = ", ".join(map(str, seed_directories))
     table = Table(SUMMARY, "Headline numbers over campaign seeds",
                   f"Per run and headline number, over campaign seeds {seeds} (each evolved and tested in its own "
                   "seed-N directory): the number of seeds, the mean, the sample standard deviation, the minimum and "
                   "the maximum; the numbers are the trial-level table's (the last elites' test success and fitness "
                   "over the trials, and the paired differences last − first).", COLUMNS)
-    for (name, measure), found in _per_seed(seed_directories).items():
-        v = np.array(found)
-        table.rows.append([name, measure, len(v), v.mean(), v.std(ddof=1) if len(v) > 1 else 0.0, v.min(), v.max()])
+    for name, by_seed in runs.items():
+        for headline, (measure, difference) in MEASURES.items():
+            v = np.array([_headline(trials, measure, difference) for trials in by_seed.values()])
+            table.rows.append([name, headline, len(v), v.mean(), v.std(ddof=1) if len(v) > 1 else 0.0, v.min(), v.max()])
     if not table.rows:
         raise BaldwinError(f"no run is evolved and tested in any of campaign seeds {seeds}")
     return table
@@ -71,7 +56,7 @@ def write_summary(out: Path, seed_directories: dict[int, Path], base_of: Callabl
     runs = collect(seed_directories)
     bases = None if base_of is None else {name: (base_of(name), runs[base_of(name)]) for name in runs
                                            if base_of(name) in runs and base_of(name) != name}
-    for table in (summary_table(seed_directories), pooled_table(runs, bases)):
+    for table in (summary_table(seed_directories, runs), pooled_table(runs, bases)):
         text = f"# {table.title}\n\n{table.sentence}\n\n{table.to_markdown()}\n"
         written += [table.write_csv(out), write_atomically(Path(out) / f"{table.key}.md", text)]
     return written
