@@ -422,9 +422,7 @@ def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: in
         genomes, result = _arrays(rows, n_genes, counts_shape, n_extra)
     except (TypeError, ValueError):
         i = next((i for i, row in enumerate(rows) if not _converts(row, n_genes, counts_shape, n_extra)), None)
-        where_named = f", {where[i]}" if i is not None else ""
-        raise BaldwinError(f"{path}: table {table}{where_named}: a value of the wrong shape or type (a store edited "
-                           "by another tool?); evolve or test into a new --out") from None
+        raise _edited(path, table, where[i] if i is not None else None, "a value of the wrong shape or type") from None
     n = len(rows)
     checks = {"fitness": (result.fitness, -1e300, 1e300), "survived": (result.survived, 0.0, 1.0),
               "ticks": (result.ticks, 0.0, 1e300), "mean_energy": (result.mean_energy, 0.0, 1.0 + 1e-9)}
@@ -432,16 +430,19 @@ def _unpack(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: in
         bad = ~np.isfinite(values) | (values < low) | (values > high)
         if bad.any():
             i = int(np.argmax(bad))
-            raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} = {float(values[i])!r} is impossible "
-                               "(a store edited by another tool?); evolve or test into a new --out")
+            raise _edited(path, table, where[i], f"{name} = {float(values[i])!r} is impossible")
     for name, bad in (("a genome", ~np.isfinite(genomes).all(axis=1)),
                       ("a count", (result.counts.reshape(n, -1) < 0).any(axis=1)),
                       ("a scenario value (a score, a phase's energy)", ~np.isfinite(result.extra).all(axis=1))):
         if bad.any():
-            i = int(np.argmax(bad))
-            raise BaldwinError(f"{path}: table {table}, {where[i]}: {name} is impossible (a store edited by another "
-                               "tool?); evolve or test into a new --out")
+            raise _edited(path, table, where[int(np.argmax(bad))], f"{name} is impossible")
     return genomes, result
+
+
+def _edited(path: Path, table: str, row: str | None, what: str) -> BaldwinError:
+    """A stored value refused on read, with its table and row (when known) named."""
+    return BaldwinError(f"{path}: table {table}{f', {row}' if row else ''}: {what} (a store edited by another tool?); "
+                        "evolve or test into a new --out")
 
 
 def _arrays(rows: list, n_genes: int, counts_shape: tuple[int, int], n_extra: int) -> tuple[np.ndarray, Evaluated]:
