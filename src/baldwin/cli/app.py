@@ -312,11 +312,15 @@ def _reproduce_into(out: Path, chosen, names, seed: int, runner, quiet: bool) ->
     from baldwin.analysis.report import write_report
     from baldwin.evolve.campaign import run_campaign
     from baldwin.experiments.protocol import parse_seeds, run_tests
+    from baldwin.simulate.ahead import compile_ahead, population_job, scripted_job
     from baldwin.store.files import make_directory
     from baldwin.store.lock import RunLock
 
     campaign = chosen.campaign(seed)
     with _holding(RunLock(make_directory(out), "reproduce")):
+        # this process compiles the first scenario's kernel; a helper the later ones and the report's
+        compile_ahead([population_job(cfg, runner.kernel_parallel) for _, cfg in names[1:]]
+                      + [scripted_job(cfg) for _, cfg in names])
         for name, scenario_cfg in names:
             display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
             with display:

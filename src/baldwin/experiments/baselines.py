@@ -23,6 +23,7 @@ from baldwin.experiments.learnability import midpoint
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.sim.registry import world
+from baldwin.simulate import compiled
 from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, run_population, seed_keys
 
 DESIGN_MARGIN_B = 0.5
@@ -49,6 +50,7 @@ def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str]
     seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
     arena_keys, policy_keys = seed_keys(seeds)
     outputs = lifetime_outputs(cfg, len(seeds))
+    compiled.wait(world(cfg).scripted_kernel)
     with numba.parallel_chunksize(1):
         world(cfg).play(cfg, names.index(strategy), env_strategy, arena_keys, policy_keys, outputs)
     return population_result(cfg, *outputs)

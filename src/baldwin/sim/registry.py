@@ -107,6 +107,8 @@ class WorldKind:
     """The names of its scripted strategies (sim/scripted.py)."""
     play: Callable
     """Runs a scripted strategy: (cfg, strategy index, env -> strategy, arena keys, policy keys, outputs)."""
+    scripted_kernel: Callable
+    """The population kernel `play` calls."""
     target_kinds: Callable[[ScenarioConfig], list[str]]
     """What a target marker is, by kind index (A: the environment of a pack; B: a colour)."""
     rewarded: Callable[[ScenarioConfig], list[str]]
@@ -214,7 +216,7 @@ WORLDS: dict[str, WorldKind] = {
         lifetime=lifetime_a.lifetime_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
         count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
         finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
-        strategies=scripted.STRATEGIES_A, play=_play_a,
+        strategies=scripted.STRATEGIES_A, play=_play_a, scripted_kernel=scripted.scripted_population_a,
         target_kinds=lambda cfg: list(cfg.env_names), rewarded=lambda cfg: [],
         drawn_target_radius_m=lambda cfg: 0.06,  # a battery pack of about 0.065 m [A-capture]
         reference="baldwin.reference.scenario_a", env_id="baldwin/ForagingA-v0"),
@@ -228,7 +230,7 @@ WORLDS: dict[str, WorldKind] = {
                             ("correct_per_phase", True, True), ("wrong_per_phase", True, True)),
                            shown=(("correct", "correct_per_phase"), ("wrong", "wrong_per_phase"), ("score", "score"))),
         finish=_finish_b, describe=_describe_b, fitness_equations="eq. 2.3/2.4",
-        strategies=scripted.STRATEGIES_B, play=_play_b,
+        strategies=scripted.STRATEGIES_B, play=_play_b, scripted_kernel=scripted.scripted_population_b,
         target_kinds=lambda cfg: list(COLOURS), rewarded=_rewarded_b,
         drawn_target_radius_m=lambda cfg: cfg.physics.body_radius_m,  # ColorBots are foot-bots
         reference="baldwin.reference.scenario_b", env_id="baldwin/ColorsB-v0"),

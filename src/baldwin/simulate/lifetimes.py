@@ -12,6 +12,8 @@ from baldwin import rng
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.config.genome import GenomeLayout
+from baldwin.simulate import compiled
+from baldwin.simulate.compiled import kernel_ready
 from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
 
@@ -151,26 +153,17 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     params = kind.params(cfg)
     # lifetimes differ in length (early deaths): hand them out one at a time to whichever core is
     # free (a lifetime takes milliseconds, the hand-out microseconds)
+    if robot_count(cfg) > 1:
+        kernel = kind.arena_parallel if parallel else kind.arena_serial
+        inputs = (params, genomes, _companions(cfg, genomes, companions), arena_keys, policy_keys)
+    else:
+        kernel = kind.population_parallel if parallel else kind.population_serial
+        inputs = (params, genomes, arena_keys, policy_keys)
+    compiled.wait(kernel)  # compiled by a helper process (simulate/ahead.py): load it from the cache instead
     with numba.parallel_chunksize(1):
-        if robot_count(cfg) > 1:
-            kernel = kind.arena_parallel if parallel else kind.arena_serial
-            kernel(params, genomes, _companions(cfg, genomes, companions), arena_keys, policy_keys, *outputs)
-        else:
-            kernel = kind.population_parallel if parallel else kind.population_serial
-            kernel(params, genomes, arena_keys, policy_keys, *outputs)
+        kernel(*inputs, *outputs)
     return population_result(cfg, *outputs)
 
-
-
-def kernel_ready(kernel) -> bool:
-    """Whether a numba kernel runs without compiling first: compiled in this process already, or
-    held in numba's on-disk cache for the current sources (a compile takes tens of seconds)."""
-    if kernel.overloads:
-        return True
-    try:
-        return bool(kernel._cache._cache_file._load_index())  # {} when absent or stale
-    except Exception:  # numba's internals moved: compile as before
-        return True
 
 
 def single_lifetime(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> PopulationResult:
