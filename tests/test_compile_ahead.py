@@ -63,7 +63,7 @@ def test_a_helper_compiles_the_kernel_and_the_caller_loads_it_from_the_cache(tmp
 @pytest.mark.parametrize("parallel", [True, False])
 def test_a_population_job_compiles_what_run_population_calls(scenario, parallel):
     cfg = load_scenario(scenario)
-    job = population_job(cfg, parallel)
+    job = population_job(cfg)
     run_population(cfg, world(cfg).layout.random(3, 2), np.array([3, 4]), parallel=parallel)
     before = len(job.kernel.overloads)
     job.run()  # what the helper runs: no new specialisation, so the caller loads the helper's compile

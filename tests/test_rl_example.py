@@ -82,8 +82,8 @@ def test_baselines_refuse_ppo_options_that_do_not_fit(tmp_path):
 
 
 def test_ppo_trains_and_acts_on_one_torch_thread_whatever_ran_before(monkeypatch):
-    """numba's OpenMP layer resets torch's thread count when a parallel kernel runs; PPO's training and
-    its evaluation set it to one at each entry, and give it back after."""
+    """Whatever torch's thread count (numba's OpenMP layer resets it when a prange kernel runs), PPO's
+    training and its evaluation set it to one at each entry, and give it back after."""
     pytest.importorskip("stable_baselines3")
     import torch
     from stable_baselines3 import PPO
@@ -100,7 +100,7 @@ def test_ppo_trains_and_acts_on_one_torch_thread_whatever_ran_before(monkeypatch
     setup = PPO._setup_model
     monkeypatch.setattr(PPO, "_setup_model", lambda self: (seen.append(torch.get_num_threads()), setup(self))[1])
     torch.set_num_threads(2)
-    run_population(cfg, LAYOUT_A.random(rng.derive_key("threads"), 2), [1, 2], parallel=True)  # a parallel kernel first
+    run_population(cfg, LAYOUT_A.random(rng.derive_key("threads"), 2), [1, 2], parallel=True)  # a population on every core first
     model = train_ppo(cfg, 64, n_envs=2)["model"]
     real_predict = model.predict
     monkeypatch.setattr(model, "predict", lambda obs, deterministic: (seen.append(torch.get_num_threads()),

@@ -1,7 +1,12 @@
-"""The population driver: determinism, parallel == serial, isolation of failing lifetimes."""
+"""The population driver: determinism, parallel == serial, rows spread over threads, isolation of
+failing lifetimes."""
 
 from __future__ import annotations
 
+import threading
+import time
+
+import numba
 import numpy as np
 import pytest
 
@@ -9,7 +14,7 @@ from baldwin import rng
 from baldwin.errors import BaldwinError
 from baldwin.evolve import genome as g
 from baldwin.evolve.genome import LAYOUT_A
-from baldwin.simulate import run_population
+from baldwin.simulate import run_population, run_rows
 from conftest import scenario_with
 
 SHORT = scenario_with(**{"time.lifetime_ticks": 4000, "time.phase_ticks": 1000})
@@ -23,6 +28,30 @@ def as_tuple(r):
 def test_parallel_equals_serial_bit_for_bit():
     seeds = np.arange(24) + 5
     assert as_tuple(run_population(SHORT, POP, seeds, parallel=True)) == as_tuple(run_population(SHORT, POP, seeds, parallel=False))
+
+
+class SlowRows:
+    """A stand-in kernel: doubles its rows, sleeping (without the GIL) to let other threads in."""
+
+    def __init__(self):
+        self.threads, self.calls = set(), 0
+        self.py_func = SlowRows.__call__
+
+    def __call__(self, factor, source, out):
+        self.calls += 1
+        self.threads.add(threading.get_ident())
+        time.sleep(0.01)
+        out[:] = factor * source
+
+
+@pytest.mark.parametrize("parallel", [True, False])
+def test_rows_are_spread_one_at_a_time_over_the_threads_or_run_in_one_call(parallel, monkeypatch):
+    monkeypatch.setattr(numba, "get_num_threads", lambda: 2)
+    kernel, source = SlowRows(), np.arange(10.0)
+    out = np.zeros(10)
+    run_rows(kernel, (2.0,), (source, out), parallel)
+    assert out.tolist() == (2.0 * source).tolist()
+    assert (kernel.calls, len(kernel.threads)) == ((10, 2) if parallel else (1, 1))
 
 
 def test_a_lifetime_does_not_depend_on_its_batch():

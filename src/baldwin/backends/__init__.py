@@ -1,7 +1,7 @@
 """Where lifetimes run: one `map(fn, chunks)` interface, the same compiled kernel behind each.
 
-`serial` runs the population kernel on one thread, `threads` (the default) spreads it over the
-machine's cores with numba's prange, `ray` sends chunks of genomes to a Ray cluster (local or
+`serial` runs the population kernel on one thread, `threads` (the default) spreads its lifetimes over
+the machine's cores on threads (simulate.run_rows), `ray` sends chunks of genomes to a Ray cluster (local or
 remote). Every backend returns the same results bit for bit: a lifetime is a pure function of
 (config, genome, simulation seed).
 """
@@ -16,7 +16,7 @@ from baldwin.errors import BaldwinError
 class Backend(Protocol):
     name: str
     kernel_parallel: bool
-    """Whether each chunk runs the prange population kernel (else the single-thread one)."""
+    """Whether each chunk spreads its lifetimes over numba's thread count (else runs them on one thread)."""
 
     def chunks(self, n: int) -> list[slice]:
         """How to split n genomes into tasks."""

@@ -26,7 +26,7 @@ class SerialBackend:
 
 
 class ThreadsBackend(SerialBackend):
-    """The prange population kernel over `workers` threads (default: every core)."""
+    """The population kernel's lifetimes spread over `workers` threads (default: every core)."""
 
     name = "threads"
     kernel_parallel = True

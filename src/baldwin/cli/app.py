@@ -319,7 +319,7 @@ def _reproduce_into(out: Path, chosen, names, seed: int, runner, quiet: bool) ->
     campaign = chosen.campaign(seed)
     with _holding(RunLock(make_directory(out), "reproduce")):
         # this process compiles the first scenario's kernel; a helper the later ones and the report's
-        compile_ahead([population_job(cfg, runner.kernel_parallel) for _, cfg in names[1:]]
+        compile_ahead([population_job(cfg) for _, cfg in names[1:]]
                       + [scripted_job(cfg) for _, cfg in names])
         for name, scenario_cfg in names:
             display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")

@@ -15,7 +15,6 @@ by default on DESIGN_SEEDS of the development range (a calibration constraint tu
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from baldwin.config import ScenarioConfig, with_schedule
@@ -23,8 +22,8 @@ from baldwin.experiments.learnability import midpoint
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.sim.registry import world
-from baldwin.simulate import compiled
-from baldwin.simulate import PopulationResult, check_seed, lifetime_outputs, population_result, run_population, seed_keys
+from baldwin.simulate import (PopulationResult, check_seed, lifetime_outputs, population_result, run_population, run_rows,
+                              seed_keys)
 
 DESIGN_MARGIN_B = 0.5
 """Fitness by which capture-rewarded must beat capture-any: the task design of 2.1.2 ([design])."""
@@ -50,9 +49,9 @@ def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str]
     seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
     arena_keys, policy_keys = seed_keys(seeds)
     outputs = lifetime_outputs(cfg, len(seeds))
-    compiled.wait(world(cfg).scripted_kernel)
-    with numba.parallel_chunksize(1):
-        world(cfg).play(cfg, names.index(strategy), env_strategy, arena_keys, policy_keys, outputs)
+    kind = world(cfg)
+    run_rows(kind.scripted_kernel, kind.scripted_args(cfg, names.index(strategy), env_strategy),
+             (arena_keys, policy_keys, *outputs))
     return population_result(cfg, *outputs)
 
 

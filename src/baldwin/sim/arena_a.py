@@ -139,18 +139,10 @@ def focal_lifetime_a(p, genome, companions, arena_key, policy_key, counts):
     return ticks[0], died[0], non_finite[0], battery_sum[0]
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
-def arena_population_a_parallel(params, genomes, companions, arena_keys, policy_keys, ticks, died, non_finite,
-                                battery_sum, counts):
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def arena_population_a(params, genomes, companions, arena_keys, policy_keys, ticks, died, non_finite,
+                       battery_sum, counts):
     """Row i: genome i's lifetime beside companions[i] in the arena of arena_keys[i]."""
-    for i in nb.prange(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i] = focal_lifetime_a(
-            params[0], genomes[i], companions[i], arena_keys[i], policy_keys[i], counts[i])
-
-
-@nb.njit(cache=True, error_model="numpy")
-def arena_population_a_serial(params, genomes, companions, arena_keys, policy_keys, ticks, died, non_finite,
-                              battery_sum, counts):
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i] = focal_lifetime_a(
             params[0], genomes[i], companions[i], arena_keys[i], policy_keys[i], counts[i])

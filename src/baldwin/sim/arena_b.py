@@ -131,18 +131,10 @@ def focal_lifetime_b(p, genome, companions, arena_key, policy_key, counts, phase
     return ticks[0], died[0], non_finite[0], battery_sum[0]
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
-def arena_population_b_parallel(params, genomes, companions, arena_keys, policy_keys, ticks, died, non_finite,
-                                battery_sum, counts, phase_battery):
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def arena_population_b(params, genomes, companions, arena_keys, policy_keys, ticks, died, non_finite,
+                       battery_sum, counts, phase_battery):
     """Row i: genome i's lifetime beside companions[i] in the arena of arena_keys[i]."""
-    for i in nb.prange(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i] = focal_lifetime_b(
-            params[0], genomes[i], companions[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i])
-
-
-@nb.njit(cache=True, error_model="numpy")
-def arena_population_b_serial(params, genomes, companions, arena_keys, policy_keys, ticks, died, non_finite,
-                              battery_sum, counts, phase_battery):
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i] = focal_lifetime_b(
             params[0], genomes[i], companions[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i])

@@ -1,9 +1,9 @@
 """Scenario A lifetime kernel with the Model A learner fused in (Alg. 1), and its population layers.
 
-Three layers (as in STUMPY): `lifetime_a` runs one robot for one life and writes only its own
-outputs; `population_a_parallel` spreads lifetimes over the cores with prange, one per iteration;
-`population_a_serial` is the same loop on one thread. The Python driver in baldwin.simulate
-validates inputs and wraps outputs.
+Two layers (as in STUMPY): `lifetime_a` runs one robot for one life and writes only its own
+outputs; `population_a` loops over lifetimes without the GIL, so the Python driver in
+baldwin.simulate (which validates inputs and wraps outputs) spreads rows over threads, one lifetime
+at a time, or runs them all in one call on one thread.
 """
 
 import numba as nb
@@ -75,17 +75,8 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
-def population_a_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
-    no_log = np.empty((0, 2), dtype=np.int64)
-    for i in nb.prange(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log
-        )
-
-
-@nb.njit(cache=True, error_model="numpy")
-def population_a_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def population_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a(

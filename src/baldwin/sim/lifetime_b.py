@@ -1,6 +1,6 @@
 """Scenario B lifetime kernel with the Model B learner fused in (Alg. 2), and its population layers.
 
-The same three layers as sim/lifetime_a.py: one lifetime, prange over lifetimes, a serial loop.
+The same two layers as sim/lifetime_a.py: one lifetime, and a loop over lifetimes without the GIL.
 """
 
 import numba as nb
@@ -98,17 +98,8 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
     return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
-def population_b_parallel(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
-    no_log = np.empty((0, 3), dtype=np.int64)
-    for i in nb.prange(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log
-        )
-
-
-@nb.njit(cache=True, error_model="numpy")
-def population_b_serial(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def population_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
     no_log = np.empty((0, 3), dtype=np.int64)
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b(

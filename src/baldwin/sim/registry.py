@@ -77,14 +77,10 @@ class WorldKind:
     """The genome layout of its learner."""
     params: Callable[[ScenarioConfig], np.ndarray]
     """The scenario record as the flat float array the kernels read."""
-    population_parallel: Callable
-    """The population kernel on all cores (one lifetime per genome)."""
-    population_serial: Callable
-    """The same kernel on one thread."""
-    arena_parallel: Callable
+    population: Callable
+    """The population kernel (one lifetime per genome; releases the GIL, so threads can share rows out)."""
+    arena: Callable
     """The population kernel with companions in each arena (`[robots]`, sim/arena_*.py)."""
-    arena_serial: Callable
-    """The same on one thread."""
     lifetime: Callable
     """One lifetime with its decision log (equivalence tests, traces)."""
     action_names: tuple[str, ...]
@@ -105,10 +101,10 @@ class WorldKind:
     """The thesis's equations its fitness follows, as reports name them."""
     strategies: tuple[str, ...]
     """The names of its scripted strategies (sim/scripted.py)."""
-    play: Callable
-    """Runs a scripted strategy: (cfg, strategy index, env -> strategy, arena keys, policy keys, outputs)."""
     scripted_kernel: Callable
-    """The population kernel `play` calls."""
+    """The scripted strategies' population kernel: (*scripted_args, arena keys, policy keys, *outputs)."""
+    scripted_args: Callable
+    """The scripted kernel's leading arguments for (cfg, strategy index, env -> strategy or None)."""
     target_kinds: Callable[[ScenarioConfig], list[str]]
     """What a target marker is, by kind index (A: the environment of a pack; B: a colour)."""
     rewarded: Callable[[ScenarioConfig], list[str]]
@@ -156,12 +152,12 @@ def _describe_a(result: PopulationResult, i: int) -> dict:
             "captures": result.per_phase(i, "CAPTURED"), "penalties": result.per_phase(i, "PENALTY")}
 
 
-def _play_a(cfg, strategy, env_strategy, arena_keys, policy_keys, outputs) -> None:
+def _scripted_args_a(cfg, strategy, env_strategy) -> tuple:
     """phase-oracle plays env_strategy[env] in each environment (search-capture where unnamed)."""
     names, table = scripted.STRATEGIES_A, env_strategy or {}
     plays = np.array([names.index(table.get(env, "search-capture")) for env in cfg.env_names], dtype=np.int64)
     give_up = max(e.reactivation_ticks for e in cfg.envs.values())
-    scripted.scripted_population_a(scenario_a.params_a(cfg), strategy, plays, give_up, arena_keys, policy_keys, *outputs)
+    return scenario_a.params_a(cfg), strategy, plays, give_up
 
 
 # ---- Scenario B (2.1.2): the multi-colour contextual task
@@ -192,8 +188,8 @@ def _describe_b(result: PopulationResult, i: int) -> dict:
             "phase_energy": [float(v) for v in result.extra["phase_energy"][i]]}
 
 
-def _play_b(cfg, strategy, _env_strategy, arena_keys, policy_keys, outputs) -> None:
-    scripted.scripted_population_b(scenario_b.params_b(cfg), strategy, arena_keys, policy_keys, *outputs)
+def _scripted_args_b(cfg, strategy, _env_strategy) -> tuple:
+    return scenario_b.params_b(cfg), strategy
 
 
 def _max_captures_b(cfg: ScenarioConfig) -> float:
@@ -211,26 +207,24 @@ def _rewarded_b(cfg: ScenarioConfig) -> list[str]:
 WORLDS: dict[str, WorldKind] = {
     "a": WorldKind(
         id="a", title="Scenario A: energy survival foraging", layout=LAYOUT_A, params=scenario_a.params_a,
-        population_parallel=lifetime_a.population_a_parallel, population_serial=lifetime_a.population_a_serial,
-        arena_parallel=arena_a.arena_population_a_parallel, arena_serial=arena_a.arena_population_a_serial,
+        population=lifetime_a.population_a, arena=arena_a.arena_population_a,
         lifetime=lifetime_a.lifetime_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
         count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
         finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
-        strategies=scripted.STRATEGIES_A, play=_play_a, scripted_kernel=scripted.scripted_population_a,
+        strategies=scripted.STRATEGIES_A, scripted_kernel=scripted.scripted_population_a, scripted_args=_scripted_args_a,
         target_kinds=lambda cfg: list(cfg.env_names), rewarded=lambda cfg: [],
         drawn_target_radius_m=lambda cfg: 0.06,  # a battery pack of about 0.065 m [A-capture]
         reference="baldwin.reference.scenario_a", env_id="baldwin/ForagingA-v0"),
     "b": WorldKind(
         id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
-        population_parallel=lifetime_b.population_b_parallel, population_serial=lifetime_b.population_b_serial,
-        arena_parallel=arena_b.arena_population_b_parallel, arena_serial=arena_b.arena_population_b_serial,
+        population=lifetime_b.population_b, arena=arena_b.arena_population_b,
         lifetime=lifetime_b.lifetime_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
         count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
         extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),
                             ("correct_per_phase", True, True), ("wrong_per_phase", True, True)),
                            shown=(("correct", "correct_per_phase"), ("wrong", "wrong_per_phase"), ("score", "score"))),
         finish=_finish_b, describe=_describe_b, fitness_equations="eq. 2.3/2.4",
-        strategies=scripted.STRATEGIES_B, play=_play_b, scripted_kernel=scripted.scripted_population_b,
+        strategies=scripted.STRATEGIES_B, scripted_kernel=scripted.scripted_population_b, scripted_args=_scripted_args_b,
         target_kinds=lambda cfg: list(COLOURS), rewarded=_rewarded_b,
         drawn_target_radius_m=lambda cfg: cfg.physics.body_radius_m,  # ColorBots are foot-bots
         reference="baldwin.reference.scenario_b", env_id="baldwin/ColorsB-v0"),

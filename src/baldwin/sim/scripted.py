@@ -114,17 +114,17 @@ def scripted_b(p, strategy, arena_key, policy_key, counts, phase_battery):
     return end.tick, end.died, end.battery_sum
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
+@nb.njit(cache=True, error_model="numpy", nogil=True)
 def scripted_population_a(params, strategy, env_strategy, give_up_ticks, arena_keys, policy_keys,
                           ticks, died, non_finite, battery_sum, counts):
-    for i in nb.prange(arena_keys.shape[0]):
+    for i in range(arena_keys.shape[0]):
         ticks[i], died[i], battery_sum[i] = scripted_a(params[0], strategy, env_strategy, give_up_ticks,
                                                        arena_keys[i], policy_keys[i], counts[i])
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
+@nb.njit(cache=True, error_model="numpy", nogil=True)
 def scripted_population_b(params, strategy, arena_keys, policy_keys, ticks, died, non_finite, battery_sum,
                           counts, phase_battery):
-    for i in nb.prange(arena_keys.shape[0]):
+    for i in range(arena_keys.shape[0]):
         ticks[i], died[i], battery_sum[i] = scripted_b(params[0], strategy, arena_keys[i], policy_keys[i],
                                                        counts[i], phase_battery[i])

@@ -21,7 +21,7 @@ import numpy as np
 from baldwin.config import ScenarioConfig
 from baldwin.sim.registry import world
 from baldwin.simulate.compiled import Helper, expect, kernel_name, kernel_ready
-from baldwin.simulate.lifetimes import layout_for, lifetime_outputs, robot_count, run_population, seed_keys
+from baldwin.simulate.lifetimes import layout_for, lifetime_outputs, robot_count, run_population, run_rows, seed_keys
 
 
 @dataclass(frozen=True)
@@ -34,14 +34,10 @@ class Job:
     """Picklable (the helper is a new process): a module-level function or a partial of one."""
 
 
-def population_job(cfg: ScenarioConfig, parallel: bool) -> Job:
-    """The kernel `run_population(cfg, ..., parallel)` calls."""
+def population_job(cfg: ScenarioConfig) -> Job:
+    """The kernel `run_population(cfg, ...)` calls, on one thread or several."""
     kind = world(cfg)
-    if robot_count(cfg) > 1:
-        kernel = kind.arena_parallel if parallel else kind.arena_serial
-    else:
-        kernel = kind.population_parallel if parallel else kind.population_serial
-    return Job(kernel, functools.partial(_one_lifetime, cfg, parallel))
+    return Job(kind.arena if robot_count(cfg) > 1 else kind.population, functools.partial(_one_lifetime, cfg))
 
 
 def scripted_job(cfg: ScenarioConfig) -> Job:
@@ -76,9 +72,11 @@ def _compile(jobs: list[tuple[str, Callable[[], None]]], sender) -> None:
     sender.close()
 
 
-def _one_lifetime(cfg: ScenarioConfig, parallel: bool) -> None:
-    run_population(cfg, layout_for(cfg).random(0, 1), np.array([0]), parallel=parallel)
+def _one_lifetime(cfg: ScenarioConfig) -> None:
+    run_population(cfg, layout_for(cfg).random(0, 1), np.array([0]), parallel=False)
 
 
 def _one_scripted_lifetime(cfg: ScenarioConfig) -> None:
-    world(cfg).play(cfg, 0, None, *seed_keys(np.array([0])), lifetime_outputs(cfg, 1))
+    kind = world(cfg)
+    run_rows(kind.scripted_kernel, kind.scripted_args(cfg, 0, None), (*seed_keys(np.array([0])), *lifetime_outputs(cfg, 1)),
+             parallel=False)

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import functools
+import itertools
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -150,20 +154,45 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds, policy_seeds)
     outputs = lifetime_outputs(cfg, genomes.shape[0])
     kind = world(cfg)
-    params = kind.params(cfg)
-    # lifetimes differ in length (early deaths): hand them out one at a time to whichever core is
-    # free (a lifetime takes milliseconds, the hand-out microseconds)
     if robot_count(cfg) > 1:
-        kernel = kind.arena_parallel if parallel else kind.arena_serial
-        inputs = (params, genomes, _companions(cfg, genomes, companions), arena_keys, policy_keys)
+        run_rows(kind.arena, (kind.params(cfg),), (genomes, _companions(cfg, genomes, companions), arena_keys,
+                                                   policy_keys, *outputs), parallel)
     else:
-        kernel = kind.population_parallel if parallel else kind.population_serial
-        inputs = (params, genomes, arena_keys, policy_keys)
-    compiled.wait(kernel)  # compiled by a helper process (simulate/ahead.py): load it from the cache instead
-    with numba.parallel_chunksize(1):
-        kernel(*inputs, *outputs)
+        run_rows(kind.population, (kind.params(cfg),), (genomes, arena_keys, policy_keys, *outputs), parallel)
     return population_result(cfg, *outputs)
 
+
+def run_rows(kernel, shared: tuple, rows: tuple, parallel: bool = True) -> None:
+    """`kernel(*shared, *rows)`, where every array of `rows` holds one row per lifetime.
+
+    On one thread, one call. In parallel, numba's thread count (`numba.get_num_threads`, which
+    `--workers` sets) of threads take one lifetime at a time, since lifetimes differ in length
+    (early deaths) and one takes milliseconds where handing it out takes microseconds; the kernels
+    release the GIL. Lifetimes are independent, so the rows come out the same either way.
+    """
+    compiled.wait(kernel)  # compiled by a helper process (simulate/ahead.py): load it from the cache instead
+    n = rows[0].shape[0]
+    threads = min(numba.get_num_threads(), n) if parallel else 1
+    if threads <= 1:
+        kernel(*shared, *rows)
+        return
+    next_row, stop = itertools.count(), threading.Event()
+
+    def work() -> None:
+        while not stop.is_set() and (i := next(next_row)) < n:
+            kernel(*shared, *(r[i : i + 1] for r in rows))
+
+    running = [_pool().submit(work) for _ in range(threads)]
+    try:
+        for each in running:
+            each.result()
+    finally:
+        stop.set()  # after an error or an interrupt, the other threads finish their lifetime and stop
+
+
+@functools.cache
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=numba.config.NUMBA_NUM_THREADS, thread_name_prefix="baldwin-lifetimes")
 
 
 def single_lifetime(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> PopulationResult:
@@ -171,7 +200,7 @@ def single_lifetime(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> Popul
     the plain-Python reference: the same result bit for bit (the equivalence tests hold the two
     together) in about a second, where the kernel's first compile takes tens of seconds."""
     kind = world(cfg)
-    if robot_count(cfg) > 1 or kernel_ready(kind.population_serial):
+    if robot_count(cfg) > 1 or kernel_ready(kind.population):
         return run_population(cfg, genome[None, :], seed, parallel=False)
     genome = layout_for(cfg).check(np.asarray(genome, dtype=np.float64))
     ref = kind.reference_module().run_lifetime(cfg, genome, check_seed(seed))
