@@ -1,12 +1,13 @@
 """Re-measure the times the README states, cold (an empty numba cache) and warm, and say on what.
 
     python scripts/readme_times.py                 # single lifetimes and reproduce --scale quick
-    python scripts/readme_times.py --line-one      # also README line 1 from a fresh clone (minutes)
+    python scripts/readme_times.py --line-one      # also README line 1 from a fresh clone, and again compiled (minutes)
 
 Cold: numba's cache in a new empty directory (NUMBA_CACHE_DIR), so every kernel a command needs is
 compiled (or, for a single lifetime, answered by the reference while it is not). Warm: the same
 command again with that cache. `--line-one` clones the checkout, makes a fresh venv and times
-`pip install . && baldwin reproduce` with an empty cache, as a newcomer runs it. Prints the machine
+`pip install . && baldwin reproduce` with an empty cache, as a newcomer runs it, then the full
+reproduce again with the cache that run filled. Prints the machine
 (cores, CPU model, load average before each command) and one line per measurement.
 """
 
@@ -71,6 +72,11 @@ def main() -> None:
             load = os.getloadavg()[0]
             seconds = timed(line, work / "line-one-cache", cwd=clone, shell=True)
             print(f"README line 1 from a fresh clone (pip install, compile, full reproduce): {seconds / 60:.1f} min "
+                  f"(load average {load:.1f} before)", flush=True)
+            load = os.getloadavg()[0]
+            warm = timed([". .venv/bin/activate && baldwin reproduce --quiet --out warm"], work / "line-one-cache", cwd=clone,
+                         shell=True)
+            print(f"full reproduce, compiled (the same again into a new directory): {warm:.0f} s "
                   f"(load average {load:.1f} before)", flush=True)
 
 
