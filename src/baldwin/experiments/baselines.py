@@ -22,8 +22,7 @@ from baldwin.experiments.learnability import midpoint
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.sim.registry import world
-from baldwin.simulate import (PopulationResult, check_seed, lifetime_outputs, population_result, run_population, run_rows,
-                              seed_keys)
+from baldwin.simulate import PopulationResult, check_seed, run_population, run_scripted
 
 DESIGN_MARGIN_B = 0.5
 """Fitness by which capture-rewarded must beat capture-any: the task design of 2.1.2 ([design])."""
@@ -47,12 +46,7 @@ def play(cfg: ScenarioConfig, strategy: str, seeds, env_strategy: dict[str, str]
     if strategy not in names:
         raise ValueError(f"unknown strategy {strategy!r} for scenario {cfg.scenario}: use one of {', '.join(names)}")
     seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
-    arena_keys, policy_keys = seed_keys(seeds)
-    outputs = lifetime_outputs(cfg, len(seeds))
-    kind = world(cfg)
-    run_rows(kind.scripted_kernel, kind.scripted_args(cfg, names.index(strategy), env_strategy),
-             (arena_keys, policy_keys, *outputs))
-    return population_result(cfg, *outputs)
+    return run_scripted(cfg, names.index(strategy), env_strategy, seeds)
 
 
 NO_EVOLUTION = "no-evolution"

@@ -21,7 +21,7 @@ import numpy as np
 from baldwin.config import ScenarioConfig
 from baldwin.sim.registry import world
 from baldwin.simulate.compiled import Helper, expect, kernel_name, kernel_ready
-from baldwin.simulate.lifetimes import layout_for, lifetime_outputs, robot_count, run_population, run_rows, seed_keys
+from baldwin.simulate.lifetimes import layout_for, population_kernel, run_population, run_scripted
 
 
 @dataclass(frozen=True)
@@ -36,14 +36,13 @@ class Job:
 
 def population_job(cfg: ScenarioConfig) -> Job:
     """The kernel `run_population(cfg, ...)` calls, on one thread or several."""
-    kind = world(cfg)
-    return Job(kind.arena if robot_count(cfg) > 1 else kind.population, functools.partial(_one_lifetime, cfg))
+    return Job(population_kernel(cfg), functools.partial(_one_lifetime, cfg))
 
 
 def scripted_job(cfg: ScenarioConfig) -> Job:
-    """The kernel of the scripted strategies (`baselines.play`), which play alone."""
+    """The kernel of the scripted strategies (`run_scripted`), which play alone: the first, on seed 0."""
     lone = cfg.model_copy(update={"robots": None})
-    return Job(world(lone).scripted_kernel, functools.partial(_one_scripted_lifetime, lone))
+    return Job(world(lone).scripted_kernel, functools.partial(run_scripted, lone, 0, None, np.array([0]), False))
 
 
 def compile_ahead(jobs: list[Job]) -> None:
@@ -74,9 +73,3 @@ def _compile(jobs: list[tuple[str, Callable[[], None]]], sender) -> None:
 
 def _one_lifetime(cfg: ScenarioConfig) -> None:
     run_population(cfg, layout_for(cfg).random(0, 1), np.array([0]), parallel=False)
-
-
-def _one_scripted_lifetime(cfg: ScenarioConfig) -> None:
-    kind = world(cfg)
-    run_rows(kind.scripted_kernel, kind.scripted_args(cfg, 0, None), (*seed_keys(np.array([0])), *lifetime_outputs(cfg, 1)),
-             parallel=False)

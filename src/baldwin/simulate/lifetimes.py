@@ -153,12 +153,26 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     require_lifetimes(cfg, n_rows * robot_count(cfg), f"{n_rows:,} lifetimes at once", "run fewer genomes per call")
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds, policy_seeds)
     outputs = lifetime_outputs(cfg, genomes.shape[0])
+    inputs = (genomes, _companions(cfg, genomes, companions)) if robot_count(cfg) > 1 else (genomes,)
+    run_rows(population_kernel(cfg), (world(cfg).params(cfg),), (*inputs, arena_keys, policy_keys, *outputs), parallel)
+    return population_result(cfg, *outputs)
+
+
+def population_kernel(cfg: ScenarioConfig):
+    """The kernel `run_population` calls: with companions in each arena under `[robots]`, else the lone
+    learner's."""
     kind = world(cfg)
-    if robot_count(cfg) > 1:
-        run_rows(kind.arena, (kind.params(cfg),), (genomes, _companions(cfg, genomes, companions), arena_keys,
-                                                   policy_keys, *outputs), parallel)
-    else:
-        run_rows(kind.population, (kind.params(cfg),), (genomes, arena_keys, policy_keys, *outputs), parallel)
+    return kind.arena if robot_count(cfg) > 1 else kind.population
+
+
+def run_scripted(cfg: ScenarioConfig, strategy: int, env_strategy: dict[str, str] | None, seeds: np.ndarray,
+                 parallel: bool = True) -> PopulationResult:
+    """One lifetime of scripted strategy number `strategy` (the world's `strategies`) per seed, the
+    seeds already checked; `env_strategy` as the world's `scripted_args` take it."""
+    kind = world(cfg)
+    outputs = lifetime_outputs(cfg, len(seeds))
+    run_rows(kind.scripted_kernel, kind.scripted_args(cfg, strategy, env_strategy), (*seed_keys(seeds), *outputs),
+             parallel)
     return population_result(cfg, *outputs)
 
 
