@@ -328,7 +328,7 @@ def behaviour_ticks(d: RunData) -> Table:
 
 def has_thesis_behaviour(d: RunData) -> bool:
     """Whether the run is Scenario A on Table 4.11's schedule (its four phases, in its order)."""
-    return d.scenario == "a" and d.phases == ["ENV1", "ENV2", "ENV1", "ENV2"]
+    return d.phases == thesis.BEHAVIOUR_SCHEDULE.get(d.scenario)
 
 
 def behaviour_thesis(d: RunData) -> Table:

@@ -5,7 +5,9 @@ identical), the learner's genome and constants, and the world's schedule and eco
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -13,6 +15,7 @@ import numpy as np
 from baldwin.config import COLOURS, ScenarioConfig
 from baldwin.config.sections import OPTION_SECTIONS
 from baldwin.errors import BaldwinError
+from baldwin.sim.registry import world as world_kind
 
 WALL_M = 0.1
 """Thickness of the arena's walls; their inner faces stand on the arena's edges."""
@@ -27,18 +30,16 @@ POSE_EVERY_TICKS = 100
 
 
 def default_occlusions(cfg: ScenarioConfig) -> bool:
-    """Whether bodies block range-and-bearing messages unless told otherwise: in B, where the
-    ColorBots are robots standing between the learner and each other; not in A, whose packs are
-    objects on the floor that ARGoS3 can only represent by foot-bot bodies (docs/argos.md)."""
-    return cfg.scenario == "b"
+    """Whether bodies block range-and-bearing messages unless told otherwise (ArgosWorld.occlusions)."""
+    return argos_world(cfg).occlusions
 
 
 def check_supported(cfg: ScenarioConfig) -> None:
     """Refuse a scenario the ARGoS3 worlds do not model: they are the thesis's two worlds."""
+    kind = argos_world(cfg)
     extras = [name for name in OPTION_SECTIONS if getattr(cfg, name, None) is not None]
-    targets = cfg.packs if cfg.scenario == "a" else cfg.bots
-    if targets.random_positions is not None:
-        extras.append(f"{'packs' if cfg.scenario == 'a' else 'bots'}.random_positions")
+    if getattr(cfg, kind.targets).random_positions is not None:
+        extras.append(f"{kind.targets}.random_positions")
     if extras:
         raise BaldwinError(f"ARGoS3 runs the thesis's worlds only; this scenario adds [{', '.join(extras)}]: "
                            f"use a scenario without them (for example '{cfg.scenario}')")
@@ -78,18 +79,7 @@ def learner_params(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> dict[s
         "capture_timeout_ticks": a.capture_timeout_ticks, "capture_penalty_units": a.capture_penalty_units,
         "energy_scale_units": cfg.reward.energy_scale_units,
     }
-    if cfg.scenario == "a":
-        params.update(capture_radius_m=cfg.packs.capture_radius_m, search_ticks=a.search_ticks,
-                      search_cost_per_tick=a.search_cost_per_tick, wait_max_ticks=a.wait_max_ticks,
-                      wait_cost_per_tick=a.wait_cost_per_tick, wait_ends_on=a.wait_ends_on,
-                      recharging_packs_in_distance=cfg.sensor.recharging_packs_in_distance,
-                      reward_signal=cfg.reward.signal)
-    else:
-        params.update(capture_radius_m=cfg.bots.capture_radius_m, search_cost_units=a.search_cost_units,
-                      search_cost_per=a.search_cost_per, search_ends=a.search_ends,
-                      search_timeout_ticks=a.search_timeout_ticks, capture_rule=a.capture_rule,
-                      reward_mode=cfg.reward.mode, average_rate=cfg.reward.average_rate,
-                      beta_input=cfg.learner.beta_input)
+    params.update(argos_world(cfg).learner(cfg))
     return params
 
 
@@ -103,33 +93,15 @@ def world_params(cfg: ScenarioConfig, output: Path) -> dict[str, object]:
         "initial_units": cfg.battery.initial_fraction * cfg.battery.capacity_units,
         "pose_every_ticks": POSE_EVERY_TICKS,
     }
-    if cfg.scenario == "a":
-        params.update(capture_gain_units=cfg.packs.capture_gain_units,
-                      movement_cost_per_m=[cfg.envs[e].movement_cost_per_m for e in envs],
-                      reactivation_ticks=[cfg.envs[e].reactivation_ticks for e in envs])
-    else:
-        units = [cfg.capture_units(e) for e in envs]
-        params.update(movement_cost_per_m=cfg.actions.movement_cost_per_m,
-                      reactivation_ticks=cfg.bots.reactivation_ticks, correct_units=[u[0] for u in units],
-                      wrong_units=[u[1] for u in units],
-                      rewarded_colour=[COLOURS.index(cfg.envs[e].rewarded_colour) for e in envs])
+    params.update(argos_world(cfg).economy(cfg))
     return params
 
 
 def start_state(cfg: ScenarioConfig, seed: int):
     """(learner pose (x, y, heading), targets [(x, y, env indices, colour index)]) of the project's world."""
-    if cfg.scenario == "a":
-        from baldwin.reference.scenario_a import World
-    else:
-        from baldwin.reference.scenario_b import World
-    world = World(cfg, seed)
-    envs = cfg.env_names
+    world = world_kind(cfg).reference_module().World(cfg, seed)
     r = world.robot
-    if cfg.scenario == "a":
-        targets = [(p.x, p.y, [envs.index(e) for e in p.envs if e in envs], 0) for p in world.packs]
-    else:
-        targets = [(b.x, b.y, [], b.colour) for b in world.bots]
-    return (r.x, r.y, r.heading), targets
+    return (r.x, r.y, r.heading), argos_world(cfg).start_targets(cfg, world)
 
 
 def experiment(cfg: ScenarioConfig, genome: np.ndarray, seed: int, library: Path, output: Path,
@@ -150,9 +122,10 @@ def experiment(cfg: ScenarioConfig, genome: np.ndarray, seed: int, library: Path
         walls.append(f'    <box id="wall_{name}" size="{_number(sx)},{_number(sy)},{WALL_HEIGHT_M}" movable="false">'
                      f'<body position="{_number(cx)},{_number(cy)},0" orientation="0,0,0"/></box>')
     bots, loop_targets = [], []
+    parked = argos_world(cfg).parked
     per_row = max(1, int((w + 2 * WALL_M) / PARKING_GAP_M))
     for i, (tx, ty, envs, colour) in enumerate(targets):
-        if cfg.scenario == "a":  # A's packs wait outside the learner's engine (experiment.py's docstring)
+        if parked:  # A's packs wait outside the learner's engine (ArgosWorld.parked)
             px = -w / 2 + (i % per_row) * PARKING_GAP_M
             py = l / 2 + 3 * WALL_M + PARKING_GAP_M * (1 + i // per_row)
         else:
@@ -162,7 +135,7 @@ def experiment(cfg: ScenarioConfig, genome: np.ndarray, seed: int, library: Path
         loop_targets.append(f'    <target {_attributes({"id": f"target{i}", "x": float(tx), "y": float(ty), "envs": envs, "colour": colour})}/>')
     margin = 3 * WALL_M
     hx, hy = w / 2 + margin, l / 2 + margin
-    park_rows = math.ceil(len(targets) / per_row) if cfg.scenario == "a" else 0
+    park_rows = math.ceil(len(targets) / per_row) if parked else 0
     size_y = l + 2 * (margin + PARKING_GAP_M * (park_rows + 2))
     return f"""<?xml version="1.0"?>
 <!-- one lifetime of the project's Scenario {cfg.scenario.upper()}, written by `baldwin argos` (docs/argos.md) -->
@@ -209,3 +182,87 @@ def experiment(cfg: ScenarioConfig, genome: np.ndarray, seed: int, library: Path
   </media>
 </argos-configuration>
 """
+
+
+# ---- what each world kind brings to an ARGoS3 experiment
+
+
+@dataclass(frozen=True)
+class ArgosWorld:
+    """A world kind's part of the `.argos` file: its targets, its constants and how it starts."""
+
+    targets: str
+    """The scenario section of its targets (`packs`, `bots`)."""
+    occlusions: bool
+    """Whether bodies block range-and-bearing messages by default: in B, where the ColorBots are
+    robots standing between the learner and each other; not in A, whose packs are objects on the
+    floor that ARGoS3 can only represent by foot-bot bodies (docs/argos.md)."""
+    parked: bool
+    """Whether the targets wait outside the walls until the loop functions move them in: A's packs,
+    which the learner drives over, so they cannot stand in its physics engine."""
+    learner: Callable[[ScenarioConfig], dict]
+    """The learner controller's own <params>."""
+    economy: Callable[[ScenarioConfig], dict]
+    """The loop functions' own <world> attributes: what captures give and movement costs."""
+    start_targets: Callable[[ScenarioConfig, object], list]
+    """[(x, y, env indices, colour index)] of the reference world's targets."""
+
+
+def _learner_a(cfg: ScenarioConfig) -> dict:
+    a = cfg.actions
+    return dict(capture_radius_m=cfg.packs.capture_radius_m, search_ticks=a.search_ticks,
+                search_cost_per_tick=a.search_cost_per_tick, wait_max_ticks=a.wait_max_ticks,
+                wait_cost_per_tick=a.wait_cost_per_tick, wait_ends_on=a.wait_ends_on,
+                recharging_packs_in_distance=cfg.sensor.recharging_packs_in_distance,
+                reward_signal=cfg.reward.signal)
+
+
+def _learner_b(cfg: ScenarioConfig) -> dict:
+    a = cfg.actions
+    return dict(capture_radius_m=cfg.bots.capture_radius_m, search_cost_units=a.search_cost_units,
+                search_cost_per=a.search_cost_per, search_ends=a.search_ends,
+                search_timeout_ticks=a.search_timeout_ticks, capture_rule=a.capture_rule,
+                reward_mode=cfg.reward.mode, average_rate=cfg.reward.average_rate,
+                beta_input=cfg.learner.beta_input)
+
+
+def _economy_a(cfg: ScenarioConfig) -> dict:
+    envs = cfg.env_names
+    return dict(capture_gain_units=cfg.packs.capture_gain_units,
+                movement_cost_per_m=[cfg.envs[e].movement_cost_per_m for e in envs],
+                reactivation_ticks=[cfg.envs[e].reactivation_ticks for e in envs])
+
+
+def _economy_b(cfg: ScenarioConfig) -> dict:
+    envs = cfg.env_names
+    units = [cfg.capture_units(e) for e in envs]
+    return dict(movement_cost_per_m=cfg.actions.movement_cost_per_m,
+                reactivation_ticks=cfg.bots.reactivation_ticks, correct_units=[u[0] for u in units],
+                wrong_units=[u[1] for u in units],
+                rewarded_colour=[COLOURS.index(cfg.envs[e].rewarded_colour) for e in envs])
+
+
+def _start_packs(cfg: ScenarioConfig, world) -> list:
+    envs = cfg.env_names
+    return [(p.x, p.y, [envs.index(e) for e in p.envs if e in envs], 0) for p in world.packs]
+
+
+def _start_bots(cfg: ScenarioConfig, world) -> list:
+    return [(b.x, b.y, [], b.colour) for b in world.bots]
+
+
+ARGOS_WORLDS: dict[str, ArgosWorld] = {
+    "a": ArgosWorld("packs", occlusions=False, parked=True, learner=_learner_a, economy=_economy_a,
+                    start_targets=_start_packs),
+    "b": ArgosWorld("bots", occlusions=True, parked=False, learner=_learner_b, economy=_economy_b,
+                    start_targets=_start_bots),
+}
+"""The world kinds the loop functions and controllers model (integrations/argos3), by kind id."""
+
+
+def argos_world(cfg: ScenarioConfig) -> ArgosWorld:
+    try:
+        return ARGOS_WORLDS[cfg.scenario]
+    except KeyError:
+        raise BaldwinError(f"ARGoS3 models the world kinds {', '.join(ARGOS_WORLDS)} only, not {cfg.scenario!r}: "
+                           "run this scenario in the project's simulator") from None

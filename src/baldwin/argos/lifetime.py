@@ -15,6 +15,7 @@ from baldwin.argos.experiment import experiment
 from baldwin.argos.install import Argos
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
+from baldwin.sim.registry import world
 from baldwin.simulate.lifetimes import PopulationResult, count_names, population_result
 
 TIMEOUT_S = 3600
@@ -63,5 +64,5 @@ def as_population(cfg: ScenarioConfig, raws: list[dict[str, Any]]) -> Population
     stack = lambda key, dtype: np.array([r[key] for r in raws], dtype=dtype)  # noqa: E731
     outputs = [stack("ticks", np.int64), stack("died", np.bool_), stack("non_finite", np.bool_),
                stack("battery_sum", np.float64), np.stack([r["counts"] for r in raws])]
-    phase_battery = stack("phase_battery", np.float64) if cfg.scenario == "b" else None
+    phase_battery = stack("phase_battery", np.float64) if world(cfg).per_phase_battery else None
     return population_result(cfg, *outputs, phase_battery)

@@ -46,6 +46,8 @@ BEHAVIOUR_A = {  # Table 4.11: phase -> action -> (mean, std, median, max) decis
         "CAPTURE": (64.02, 86.03, 45.00, 480)},
 }
 
+BEHAVIOUR = {"a": BEHAVIOUR_A}  # scenario -> its behaviour table: the thesis analyses A's alone
+BEHAVIOUR_SCHEDULE = {"a": ["ENV1", "ENV2", "ENV1", "ENV2"]}  # scenario -> the phases of its behaviour table
 BEHAVIOUR_FACTORS = {"WAIT": 2.0, "SEARCH": 3.0, "CAPTURE": 3.0}
 """A median agrees with Table 4.11's when within this factor of it, either way."""
 

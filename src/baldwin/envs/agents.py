@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from baldwin.errors import BaldwinError
+from baldwin.sim.registry import world
 
 ALGORITHMS = ("ppo", "a2c", "dqn")
 
@@ -41,7 +42,7 @@ def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int 
     if algorithm not in ALGORITHMS:
         raise BaldwinError(f"unknown agent {algorithm!r}: use one of {', '.join(ALGORITHMS)}")
     check_budget(decisions)
-    flat = algorithm == "dqn" and cfg.scenario == "b"
+    flat = algorithm == "dqn" and bool(world(cfg).target_names)  # DQN takes one Discrete, not two heads
     if flat or phase_oracle:  # the wrappers change the spaces: single envs, one by one
         from baldwin.envs.sb3 import dummy_vec_env
         from baldwin.envs.wrappers import FlattenAction, PhaseObservation

@@ -22,7 +22,7 @@ from typing import Iterable
 
 import numpy as np
 
-from baldwin.config.thesis import BEHAVIOUR_A, BEHAVIOUR_FACTORS, STATISTICS, TOLERANCES, TRAINING_ROWS
+from baldwin.config.thesis import BEHAVIOUR, BEHAVIOUR_A, BEHAVIOUR_FACTORS, STATISTICS, TOLERANCES, TRAINING_ROWS
 from baldwin.experiments.seeds import DEVELOPMENT
 
 GROUPS = ("gen1", "last", "behaviour")
@@ -90,9 +90,8 @@ def _targets(scenario: str) -> tuple[Target, ...]:
                 continue
             centre, half = (band[0] + band[1]) / 2, round((band[1] - band[0]) / 2, 10)
             made.append(Target(f"{group}_{statistic}", thesis, half, None if math.isclose(centre, thesis) else centre))
-    if scenario == "a":
-        made += [Target(behaviour_name(phase, action), row[action][2], BEHAVIOUR_FACTORS[action], log=True)
-                 for phase, row in BEHAVIOUR_A.items() for action in row]
+    made += [Target(behaviour_name(phase, action), row[action][2], BEHAVIOUR_FACTORS[action], log=True)
+             for phase, row in BEHAVIOUR.get(scenario, {}).items() for action in row]
     return tuple(made)
 
 
