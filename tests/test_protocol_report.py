@@ -231,3 +231,19 @@ def test_a_behaviour_stands_beside_table_4_11(runs):
         assert median == ours[(phase, action)] and ratio == pytest.approx(median / t_median)
         assert within == ("yes" if thesis.behaviour_agrees(phase, action, median) else "no")
     assert not tables.has_thesis_behaviour(tables.load(load_run(runs / "b")))
+
+
+def test_replay_pages_are_the_same_from_worker_processes_and_from_this_one(runs, tmp_path, monkeypatch):
+    from baldwin.analysis import replays
+    from baldwin.analysis.report import write_report
+
+    pages = {}
+    for way, start_at in (("workers", 0), ("here", 10**12)):
+        monkeypatch.setattr(replays, "PARALLEL_FROM_TICKS", start_at)
+        monkeypatch.setattr(replays.numba, "get_num_threads", lambda: 2)
+        started = []
+        monkeypatch.setattr(replays.Replays, "__enter__", lambda self: started.append(self._pool is not None) or self)
+        write_report(runs)
+        assert started == [way == "workers"]
+        pages[way] = {p.name: p.read_bytes() for p in sorted((runs / "report" / "replays").iterdir())}
+    assert len(pages["here"]) == 4 and pages["workers"] == pages["here"]

@@ -20,6 +20,7 @@ import baldwin
 from baldwin.analysis import calibration
 from baldwin.analysis import figures as fig_module
 from baldwin.analysis import tables as table_module
+from baldwin.analysis.replays import Page, Replays, run_pages
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.store.files import make_directory, read_bounded, write_atomically
@@ -119,7 +120,7 @@ def _ready_run(directory: Path):
     return run
 
 
-def _scenario_section(run, out: Path) -> str:
+def _scenario_section(run, out: Path, pages: list[Page] | str, replays: Replays) -> str:
     directory = run.directory
     data = table_module.load(run)
     tables = {t.key.split("_", 1)[1]: t for t in table_module.all_tables(data) + calibration.calibration_tables(data)}
@@ -159,32 +160,20 @@ def _scenario_section(run, out: Path) -> str:
         *_present(tables, figures, "beta_zones", calibration.NO_ZONES),
         *_present(tables, figures, "baselines", "No baselines table."),
         *(_table_html(tables[key]) for key in ("baselines_environments",) if key in tables),
-        _replays_html(run, out),
+        _replays_html(pages, replays),
     ]
     return "\n".join(parts)
 
 
-def _replays_html(run, out: Path) -> str:
-    """A replay page of every trial's last-generation elite on the first test seed (replays/)."""
-    from baldwin.experiments.protocol import elite
-    from baldwin.replay.page import write_page
-    from baldwin.simulate.trace import record
-
-    seed = run.store.test_seeds(None)[0]
-    if run.scenario.robots is not None and run.scenario.robots.on:
-        return ("<h3>Replays</h3><p class='what'>None: a replay shows one lone learner, and this run's learners "
-                f"share their arena ([robots] count = {run.scenario.robots.count}).</p>")
-    make_directory(out / "replays")
-    links = []
-    for trial in range(run.campaign.trials):
-        name = f"{run.scenario.scenario}_trial{trial + 1}.html"
-        _, genome = elite(run, trial, "last")
-        write_page(record(run.scenario, genome, seed), out / "replays" / name,
-                   f"Scenario {run.scenario.scenario.upper()}, trial {trial + 1}: last-generation elite on test seed {seed}")
-        links.append(f"<a href='replays/{name}'>trial {trial + 1}</a>")
-    return (f"<h3>Replays</h3><p class='what'>Each trial's last-generation elite living its lifetime on test seed {seed}: "
-            f"the arena, the robot with its cone, and a timeline of battery, β and δ (self-contained pages).</p>"
-            f"<p>{' · '.join(links)}</p>")
+def _replays_html(pages: list[Page] | str, replays: Replays) -> str:
+    """The links to a run's replay pages (analysis/replays.py), once they are written."""
+    if isinstance(pages, str):
+        return f"<h3>Replays</h3><p class='what'>{html.escape(pages, quote=False)}</p>"
+    replays.wait(pages)
+    links = [f"<a href='replays/{p.path.name}'>trial {trial + 1}</a>" for trial, p in enumerate(pages)]
+    return (f"<h3>Replays</h3><p class='what'>Each trial's last-generation elite living its lifetime on test seed "
+            f"{pages[0].seed}: the arena, the robot with its cone, and a timeline of battery, β and δ "
+            f"(self-contained pages).</p><p>{' · '.join(links)}</p>")
 
 
 def _study_section(root: Path, out: Path) -> str:
@@ -223,7 +212,9 @@ def write_report(root: Path) -> Path:
             for directory in run_directories(root):  # every run is checked before anything is written
                 runs.append(_ready_run(directory))
             make_directory(out / "tables")
-            sections = [_scenario_section(run, out) for run in runs]
+            pages = [run_pages(run, out) for run in runs]  # recorded while the tables and figures are made
+            with Replays([page for listed in pages if not isinstance(listed, str) for page in listed]) as replays:
+                sections = [_scenario_section(run, out, listed, replays) for run, listed in zip(runs, pages)]
     finally:
         for run in runs:
             run.store.close()

@@ -5,6 +5,8 @@ sensor, battery and motion. `baldwin.config` builds the two worlds' configs from
 from __future__ import annotations
 
 import bisect
+import functools
+import itertools
 import math
 from typing import Annotated, Any, ClassVar, Literal
 
@@ -75,6 +77,12 @@ def _check_tick_count(value):
     return value
 
 
+@functools.lru_cache(maxsize=256)
+def _starts(declared: tuple[int, ...]) -> tuple[int, ...]:
+    """The first tick of each phase of these lengths (remembered: the reference asks every tick)."""
+    return tuple(itertools.accumulate(declared[:-1], initial=0))
+
+
 class TimeConfig(Section):
     """`[time]`: the clock, the lifetime and the non-stationary schedule."""
 
@@ -103,8 +111,7 @@ class TimeConfig(Section):
     @property
     def phase_starts(self) -> tuple[int, ...]:
         """First tick of each phase."""
-        declared = self.declared_phase_ticks
-        return tuple(sum(declared[:i]) for i in range(len(self.phases)))
+        return _starts(self.declared_phase_ticks)
 
     @property
     def phase_lengths(self) -> tuple[int, ...]:

@@ -1,0 +1,102 @@
+"""The report's replay pages: each trial's last-generation elite living its lifetime on the run's
+first test seed, one self-contained page each (replays/).
+
+A replay is recorded by the plain-Python reference (simulate/trace.py), about 30,000 ticks a second
+on one core: a thesis-length lifetime takes over a second, and the pages are most of a report's
+time. So `Replays` records them in worker processes, started before the report makes its tables
+and figures, and the report collects each run's pages when it reaches them. The pages are the same
+bytes whichever process records them.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from dataclasses import dataclass
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from baldwin.config import ScenarioConfig
+from baldwin.store.files import make_directory
+
+PARALLEL_FROM_TICKS = 150_000
+"""Record in worker processes only when the pages hold at least this many lifetime ticks (about 5 s
+of recording): below it, a worker's start (about 1 s of imports) costs more than it saves."""
+
+
+@dataclass(frozen=True)
+class Page:
+    """One replay page to record: a lifetime and where its page goes."""
+
+    scenario: ScenarioConfig
+    genome: np.ndarray
+    seed: int
+    path: Path
+    title: str
+
+
+def run_pages(run, out: Path) -> list[Page] | str:
+    """The replay pages of `run` (an evolved and tested run), or why it has none."""
+    from baldwin.experiments.protocol import elite
+
+    cfg = run.scenario
+    if cfg.robots is not None and cfg.robots.on:
+        return ("None: a replay shows one lone learner, and this run's learners share their arena "
+                f"([robots] count = {cfg.robots.count}).")
+    seed = run.store.test_seeds(None)[0]
+    return [Page(cfg, elite(run, trial, "last")[1], seed, out / "replays" / f"{cfg.scenario}_trial{trial + 1}.html",
+                 f"Scenario {cfg.scenario.upper()}, trial {trial + 1}: last-generation elite on test seed {seed}")
+            for trial in range(run.campaign.trials)]
+
+
+def record_page(page: Page) -> Path:
+    from baldwin.replay.page import write_page
+    from baldwin.simulate.trace import record
+
+    return write_page(record(page.scenario, page.genome, page.seed), page.path, page.title)
+
+
+def _ignore_interrupts() -> None:
+    """A worker leaves Ctrl-C to the report, which stops it (no traceback from each worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class Replays:
+    """Records pages in the background, on numba's thread count of worker processes (or in this
+    process when that is one, or when the pages are short); a context manager that stops its
+    workers on the way out."""
+
+    def __init__(self, pages: list[Page]):
+        self._pool = None
+        self._pending = {}
+        ticks = sum(p.scenario.time.lifetime_ticks for p in pages)
+        workers = min(numba.get_num_threads(), len(pages))
+        if workers > 1 and ticks >= PARALLEL_FROM_TICKS:
+            self._pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupts)
+            for page in pages:
+                make_directory(page.path.parent)
+                self._pending[page.path] = self._pool.apply_async(record_page, (page,))
+
+    def wait(self, pages: list[Page]) -> None:
+        """Block until `pages` are written (recording here those no worker took); a worker's error
+        is raised here."""
+        for page in pages:
+            make_directory(page.path.parent)
+            result = self._pending.pop(page.path, None)
+            if result is None:
+                record_page(page)
+            else:
+                result.get()
+
+    def __enter__(self) -> Replays:
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        if self._pool is not None:
+            if kind is None and not self._pending:
+                self._pool.close()
+            else:  # an error or an interrupt: what is still recording is not wanted
+                self._pool.terminate()
+            self._pool.join()
