@@ -86,7 +86,7 @@ def helper_of(kernel) -> tuple[Helper, object]:
 
 
 def test_wait_returns_once_the_helper_reports_the_kernel(monkeypatch):
-    kernel = world("b").scripted_kernel
+    kernel = world("b").plain.scripted
     helper, sender = helper_of(kernel)
     monkeypatch.setattr(compiled, "_helpers", [helper])
     later = threading.Timer(0.2, lambda: (sender.send("some.other_kernel"), sender.send(kernel_name(kernel))))
@@ -97,7 +97,7 @@ def test_wait_returns_once_the_helper_reports_the_kernel(monkeypatch):
 
 
 def test_wait_gives_up_on_a_helper_that_stopped(monkeypatch):
-    kernel = world("b").scripted_kernel
+    kernel = world("b").plain.scripted
     helper, sender = helper_of(kernel)
     monkeypatch.setattr(compiled, "_helpers", [helper])
     sender.close()  # it stopped before reporting: the caller compiles for itself
@@ -106,7 +106,7 @@ def test_wait_gives_up_on_a_helper_that_stopped(monkeypatch):
 
 
 def test_a_kernel_nobody_was_asked_for_does_not_wait(monkeypatch):
-    kernel, other = world("a").scripted_kernel, world("b").scripted_kernel
+    kernel, other = world("a").plain.scripted, world("b").plain.scripted
     helper, _sender = helper_of(other)
     monkeypatch.setattr(compiled, "_helpers", [helper])
     compiled.wait(kernel)  # returns at once

@@ -27,7 +27,7 @@ YELLOW, RED, GREEN = 0, 1, 2
 @numba.njit
 def _resense(worlds, params):
     worlds[0].bots_changed = True
-    sense(worlds[0], params[0])
+    sense(worlds[0], params[0], params[0])
 
 
 def test_env_is_registered_and_passes_the_checker():

@@ -54,7 +54,7 @@ def test_all_four_traces_present():
 def test_kernel_kinematics_match_argos(trace):
     wheels, want = read_trace(trace)
     params = scenario_a.params_a(scenario_with(**OPEN_ARENA))
-    worlds = scenario_a.new_world_a(params[0], np.uint64(1))
+    worlds = scenario_a.start_world_a(params, np.uint64(1))
     assert_poses_match(replay_kernel(worlds, params, wheels), want)
 
 

@@ -32,10 +32,10 @@ def maze_cfg(kind="a", cells=(5, 7), fraction=0.0, **more):
 
 def kernel_world(cfg, seed):
     """(world record, params record) of the kernel at tick 0; the caller keeps the arrays alive."""
-    module, make, new = ((scenario_a, scenario_a.params_a, scenario_a.new_world_a) if cfg.scenario == "a"
-                         else (scenario_b, scenario_b.params_b, scenario_b.new_world_b))
+    module, make, new = ((scenario_a, scenario_a.params_a, scenario_a.start_world_a) if cfg.scenario == "a"
+                         else (scenario_b, scenario_b.params_b, scenario_b.start_world_b))
     params = make(cfg)
-    worlds = new(params[0], np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))
+    worlds = new(params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))
     return worlds, params
 
 

@@ -89,7 +89,7 @@ def test_discs_move_the_same_per_seed_differ_across_seeds_and_in_the_kernel():
     params = scenario_a.params_a(cfg)
     ends = []
     for seed in range(4):
-        worlds = scenario_a.new_world_a(params[0], np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))
+        worlds = scenario_a.start_world_a(params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))
         world = ref_a.World(cfg, seed)
         actions = [scenario_a.SEARCH, scenario_a.CAPTURE, scenario_a.WAIT]
         while not world.over:
@@ -164,7 +164,7 @@ def test_a_disc_walking_into_a_standing_robot_shoves_it():
     shoved = 0
     for seed in range(6):
         world = ref_a.World(cfg, seed)
-        worlds = scenario_a.new_world_a(params[0], np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))
+        worlds = scenario_a.start_world_a(params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))
         start = (world.robot.x, world.robot.y)
         while world.tick < 2000:
             world.run_action(ref_a.WAIT)

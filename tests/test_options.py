@@ -84,7 +84,7 @@ def test_bad_option_values_are_refused_in_one_line(key, value):
 def a_world(**options):
     cfg = scenario_with("a", **options)
     params = scenario_a.params_a(cfg)
-    return params, scenario_a.new_world_a(params[0], np.uint64(rng.stream_key(5, rng.STREAM_ARENA)))
+    return params, scenario_a.start_world_a(params, np.uint64(rng.stream_key(5, rng.STREAM_ARENA)))
 
 
 @pytest.mark.parametrize("wheel", ["left", "right"])
@@ -114,7 +114,7 @@ def test_a_fault_window_and_its_random_start_per_seed():
     params = scenario_a.params_a(cfg)
     starts = []
     for seed in range(20):
-        w = scenario_a.new_world_a(params[0], np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
+        w = scenario_a.start_world_a(params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
         assert 100 <= w["fault_from_tick"] <= 1100 and w["fault_until_tick"] == w["fault_from_tick"] + 50
         starts.append(int(w["fault_from_tick"]))
     assert len(set(starts)) > 10
@@ -189,7 +189,7 @@ def test_full_dropout_blinds_the_robot():
 def test_wandering_colorbots_move_and_stay_in_the_arena():
     cfg = scenario_with("b", **{"wander.speed_cm_s": 10.0, "wander.turn_deg_s": 60.0, "wander.wall_margin_m": 0.2})
     params = scenario_b.params_b(cfg)
-    worlds = scenario_b.new_world_b(params[0], np.uint64(rng.stream_key(3, rng.STREAM_ARENA)))
+    worlds = scenario_b.start_world_b(params, np.uint64(rng.stream_key(3, rng.STREAM_ARENA)))
     w, n = worlds[0], int(params[0]["n_bots"])
     x0 = w["bot_x"][:n].copy()
     for _ in range(300):

@@ -72,7 +72,7 @@ def test_one_learner_in_an_arena_is_the_lone_lifetime_bit_for_bit(kind):
         battery = (np.zeros(len(cfg.time.phases)),) if world_kind.per_phase_battery else ()
         log = np.zeros((4000, world_kind.decision_width), dtype=np.int64)
         arena_keys, policy_keys = seed_keys(np.array([seed]))
-        ticks, died, non_finite, battery_sum, n = world_kind.lifetime(world_kind.params(cfg)[0], genome, arena_keys[0],
+        ticks, died, non_finite, battery_sum, n = world_kind.full.lifetime(world_kind.params(cfg)[0], genome, arena_keys[0],
                                                                       policy_keys[0], counts, *battery, log)
         (row,) = arena(cfg, genome[None, :], seed)
         assert row[:4] == (ticks, died, non_finite, battery_sum)

@@ -1,6 +1,6 @@
 """Rule-by-rule tests of the Scenario A world (thesis 2.1.1, 2.2; sim/scenario_a.py).
 
-Each test builds a world with `new_world_a`, edits its record fields into a targeted situation
+Each test builds a world with `start_world_a`, edits its record fields into a targeted situation
 (robot pose, which packs are active and where), and runs actions with `step_world_a`.
 """
 
@@ -27,7 +27,7 @@ from baldwin.sim.scenario_a import (
     WAIT,
     enter_tick,
 
-    new_world_a,
+    start_world_a,
     params_a,
     sense,
     step_world_a,
@@ -47,13 +47,13 @@ ENV2_PACKS = [8, 9]
 
 @numba.njit
 def _resense(worlds, params):
-    sense(worlds[0], params[0])
+    sense(worlds[0], params[0], params[0])
 
 
 @numba.njit
 def _begin_tick(worlds, params):
-    enter_tick(worlds[0], params[0], NO_ROBOTS, 0)
-    sense(worlds[0], params[0])
+    enter_tick(worlds[0], params[0], NO_ROBOTS, 0, params[0])
+    sense(worlds[0], params[0], params[0])
 
 
 @numba.njit
@@ -78,7 +78,7 @@ def make_world(x=0.0, y=0.0, heading=0.0, packs=None, tick=None, battery=None, p
     phase switch of enter_tick) before the edits.
     """
     params = fresh_params() if params is None else params
-    worlds = new_world_a(params[0], np.uint64(key))
+    worlds = start_world_a(params, np.uint64(key))
     w = worlds[0]
     if tick is not None:
         w["tick"] = tick
@@ -151,7 +151,7 @@ def test_thesis_constants():
 
 def test_new_world_starts_in_env1_with_its_packs_active():
     params = fresh_params()
-    worlds = new_world_a(params[0], np.uint64(99))
+    worlds = start_world_a(params, np.uint64(99))
     w = worlds[0]
     assert (w["tick"], w["phase"], w["env"]) == (0, 0, ENV1)
     assert w["battery"] == CFG.battery.initial_fraction * CAPACITY
@@ -429,7 +429,7 @@ def test_capture_times_out_after_120_ticks():
 
 def test_phase_switches_at_10800_and_21600():
     params = fresh_params(wait_max_ticks=1)
-    worlds = new_world_a(params[0], np.uint64(5))
+    worlds = start_world_a(params, np.uint64(5))
     w = worlds[0]
     w["tick"] = 10_798
     step(worlds, params, WAIT)

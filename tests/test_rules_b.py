@@ -1,7 +1,7 @@
 """Rule-by-rule tests of the Scenario B world and of Model B's learning rule (thesis 2.1.2, 2.2, 3.2;
 sim/scenario_b.py, learn/model_b.py).
 
-Each world test builds a world with `new_world_b`, edits its record fields into a targeted situation
+Each world test builds a world with `start_world_b`, edits its record fields into a targeted situation
 (robot pose, which ColorBots are active and where), and runs (action, target colour) decisions with
 `step_world_b`. ColorBot k of the built-in layout has colour k % 3 (YELLOW, RED, GREEN, YELLOW, ...).
 """
@@ -34,7 +34,7 @@ from baldwin.sim.scenario_b import (
     SEARCH,
     YELLOW,
     enter_tick,
-    new_world_b,
+    start_world_b,
     observe_b,
     params_b,
     sense,
@@ -59,7 +59,7 @@ BOTS_OF = {YELLOW: [0, 3, 6, 9], RED: [1, 4, 7, 10], GREEN: [2, 5, 8, 11]}
 
 @numba.njit
 def _resense(worlds, params):
-    sense(worlds[0], params[0])
+    sense(worlds[0], params[0], params[0])
 
 
 @numba.njit
@@ -67,13 +67,13 @@ def _force_resense(worlds, params):
     """A full recomputation, whatever the cache says (a NaN sensed pose never equals the pose)."""
     worlds[0].bots_changed = True
     worlds[0].sensed_x = np.nan
-    sense(worlds[0], params[0])
+    sense(worlds[0], params[0], params[0])
 
 
 @numba.njit
 def _begin_tick(worlds, params):
-    enter_tick(worlds[0], params[0], NO_ROBOTS, 0)
-    sense(worlds[0], params[0])
+    enter_tick(worlds[0], params[0], NO_ROBOTS, 0, params[0])
+    sense(worlds[0], params[0], params[0])
 
 
 @numba.njit
@@ -111,7 +111,7 @@ def make_world(x=0.0, y=0.0, heading=0.0, bots=None, inactive=None, tick=None, b
     world to that tick (with the phase switch of enter_tick) before the edits.
     """
     params = fresh_params() if params is None else params
-    worlds = new_world_b(params[0], np.uint64(key))
+    worlds = start_world_b(params, np.uint64(key))
     w = worlds[0]
     if tick is not None:
         w["tick"] = tick
@@ -216,7 +216,7 @@ def test_thesis_constants():
 
 def test_new_world_starts_in_type1_with_every_colorbot_active():
     params = fresh_params()
-    worlds = new_world_b(params[0], np.uint64(99))
+    worlds = start_world_b(params, np.uint64(99))
     w = worlds[0]
     assert (w["tick"], w["phase"], w["env"]) == (0, 0, 0)
     assert w["next_phase_tick"] == PHASE_TICKS
@@ -304,7 +304,7 @@ def test_search_times_out_after_72_ticks_when_the_colour_is_never_seen(target):
     """Every ColorBot of the target colour is captured (inactive, ready far in the future); the other
     eight stay active in the seeded layout."""
     params = fresh_params()
-    worlds = new_world_b(params[0], np.uint64(7))
+    worlds = start_world_b(params, np.uint64(7))
     w = worlds[0]
     for k in BOTS_OF[target]:
         w["bot_active"][k] = 0
@@ -531,7 +531,7 @@ def _bot_state(w):
 
 def test_rewarded_colour_switches_at_14400_and_28800_and_bots_are_untouched():
     params = fresh_params(search_timeout_ticks=1)  # one-tick SEARCHes step the clock
-    worlds = new_world_b(params[0], np.uint64(5))
+    worlds = start_world_b(params, np.uint64(5))
     w = worlds[0]
     w["bot_active"][4] = 0  # a captured ColorBot still waiting at the first switch ...
     w["bot_ready_tick"][4] = PHASE_TICKS + 50
@@ -645,7 +645,7 @@ def test_every_tick_of_random_lifetimes_keeps_the_bodies_apart():
     rng = np.random.default_rng(3)
     params = fresh_params(capture_timeout_ticks=1, search_timeout_ticks=1)
     for key in range(3):
-        worlds = new_world_b(params[0], np.uint64(1000 + key))
+        worlds = start_world_b(params, np.uint64(1000 + key))
         w = worlds[0]
         for _ in range(1500):
             w["battery"] = 100.0
@@ -783,7 +783,7 @@ def test_sensing_cache_matches_a_forced_recomputation(key):
     rng = np.random.default_rng(key)
     params = fresh_params(reactivation_ticks=30)
     short = fresh_params(reactivation_ticks=30, capture_timeout_ticks=5, search_timeout_ticks=5)
-    worlds = new_world_b(params[0], np.uint64(key))
+    worlds = start_world_b(params, np.uint64(key))
     w = worlds[0]
     _assert_cache_matches_recomputation(worlds, params, "at birth")
     reactivations = 0

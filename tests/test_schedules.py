@@ -93,7 +93,7 @@ def test_b_return_kernel_matches_reference():
 def test_a_kernel_switches_phase_at_each_start_with_that_envs_packs():
     cfg = task_with("a_irregular", **IRREGULAR_A)
     params = scenario_a.params_a(cfg)
-    worlds = scenario_a.new_world_a(params[0], rng.stream_key(5, rng.STREAM_ARENA))
+    worlds = scenario_a.start_world_a(params, rng.stream_key(5, rng.STREAM_ARENA))
     w = worlds[0]
     seen = set()
     while w["tick"] < cfg.time.lifetime_ticks and not w["died"]:

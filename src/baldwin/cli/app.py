@@ -318,9 +318,9 @@ def _reproduce_into(out: Path, chosen, names, seed: int, runner, quiet: bool) ->
 
     campaign = chosen.campaign(seed)
     with _holding(RunLock(make_directory(out), "reproduce")):
-        # this process compiles the first scenario's kernel; a helper the later ones and the report's
-        compile_ahead([population_job(cfg) for _, cfg in names[1:]]
-                      + [scripted_job(cfg) for _, cfg in names])
+        # this process compiles the first scenario's kernels, a helper the later ones': the report's
+        # scripted kernel of a world compiles in a third of the time where its learner's kernel did
+        compile_ahead([job for _, cfg in names[1:] for job in (population_job(cfg), scripted_job(cfg))])
         for name, scenario_cfg in names:
             display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
             with display:

@@ -112,7 +112,7 @@ class ColorsBEnv(ArenaRendering, gym.Env):
         seed = check_reset(seed, options)
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
-        self._worlds = scenario_b.new_world_b(self._params[0], np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))
+        self._worlds = scenario_b.start_world_b(self._params, np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))
         self._average = 0.0
         return self._observation(), self._info()
 

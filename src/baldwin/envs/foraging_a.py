@@ -98,7 +98,7 @@ class ForagingAEnv(ArenaRendering, gym.Env):
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
         key = rng.stream_key(sim_seed, rng.STREAM_ARENA)
-        self._worlds = scenario_a.new_world_a(self._params[0], np.uint64(key))
+        self._worlds = scenario_a.start_world_a(self._params, np.uint64(key))
         return self._observation(), self._info()
 
     def step(self, action):

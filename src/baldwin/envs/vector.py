@@ -61,7 +61,7 @@ class _WorldsVectorEnv(VectorEnv):
         raise NotImplementedError
 
     def _reset_world(self, i: int, seed: int) -> None:
-        self._worlds[i] = self.new_world(self._params[0], np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
+        self._worlds[i] = self.new_world(self._params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
 
     # ---- Gymnasium's VectorEnv
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
@@ -139,7 +139,7 @@ class ForagingAVectorEnv(_WorldsVectorEnv):
     """N `baldwin/ForagingA-v0` worlds stepped together; actions (N,) in 0-2."""
 
     single_env_class = ForagingAEnv
-    new_world = staticmethod(scenario_a.new_world_a)
+    new_world = staticmethod(scenario_a.start_world_a)
     world_dtype = scenario_a.WORLD_A
 
     def _observe(self):
@@ -153,7 +153,7 @@ class ColorsBVectorEnv(_WorldsVectorEnv):
     """N `baldwin/ColorsB-v0` worlds stepped together; actions (N, 2): action head, target colour."""
 
     single_env_class = ColorsBEnv
-    new_world = staticmethod(scenario_b.new_world_b)
+    new_world = staticmethod(scenario_b.start_world_b)
     world_dtype = scenario_b.WORLD_B
 
     def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None,

@@ -44,9 +44,9 @@ def arena_lifetime_a(p, genomes, arena_key, policy_keys, counts, ticks, died, no
     alive = np.ones(n, dtype=np.bool_)
     for j in range(n):
         w = worlds[j]
-        init_world_a(w, p, arena_key)  # every copy of the packs is drawn from the same arena key
+        init_world_a(w, p, arena_key, p)  # every copy of the packs is drawn from the same arena key
         if join_arena(w, p, arena_key, robots, j):
-            sense(w, p)
+            sense(w, p, p)
         m = learners[j]
         init_learner(m, genomes[j], p.max_action_ticks, p.ticks_per_second, policy_keys[j])
         observe_a(w, p, m.s)
@@ -62,7 +62,7 @@ def arena_lifetime_a(p, genomes, arena_key, policy_keys, counts, ticks, died, no
             ticks_done[j] += 1
             k = w.nearest
             ended[j], ahead_pack[j], ahead_angle[j] = act_tick(w, p, action[j], ticks_done[j], ahead_pack[j],
-                                                               ahead_angle[j], robots, j)
+                                                               ahead_angle[j], robots, j, p)
             robots[j, 0] = w.x
             robots[j, 1] = w.y
             if action[j] == CAPTURE and k >= 0 and w.pack_active[k] == 0:  # captured this tick
@@ -78,7 +78,7 @@ def arena_lifetime_a(p, genomes, arena_key, policy_keys, counts, ticks, died, no
                 continue
             w = worlds[j]
             m = learners[j]
-            next_tick(w, p, action[j], ended[j], robots, j)
+            next_tick(w, p, action[j], ended[j], robots, j, p)
             robots[j, 0] = w.x  # a moving disc may have shoved it
             robots[j, 1] = w.y
             if ended[j]:

@@ -34,9 +34,9 @@ def arena_lifetime_b(p, genomes, arena_key, policy_keys, counts, phase_battery, 
     alive = np.ones(n, dtype=np.bool_)
     for j in range(n):
         w = worlds[j]
-        init_world_b(w, p, arena_key)
+        init_world_b(w, p, arena_key, p)
         if join_arena(w, p, arena_key, robots, j):
-            sense(w, p)
+            sense(w, p, p)
         m = learners[j]
         init_learner(m, genomes[j], p.max_action_ticks, p.ticks_per_second, policy_keys[j])
         observe_b(w, p, m.average_reward, m.s)
@@ -51,7 +51,7 @@ def arena_lifetime_b(p, genomes, arena_key, policy_keys, counts, phase_battery, 
             w = worlds[j]
             ticks_done[j] += 1
             k = capture_target(w, p, target[j]) if action[j] == CAPTURE else -1
-            ended[j] = act_tick_b(w, p, action[j], target[j], ticks_done[j], robots, j)
+            ended[j] = act_tick_b(w, p, action[j], target[j], ticks_done[j], robots, j, p)
             robots[j, 0] = w.x
             robots[j, 1] = w.y
             if k >= 0 and w.bot_active[k] == 0:  # captured this tick
@@ -67,7 +67,7 @@ def arena_lifetime_b(p, genomes, arena_key, policy_keys, counts, phase_battery, 
                 continue
             w = worlds[j]
             m = learners[j]
-            ended_now = next_tick_b(w, p, action[j], target[j], ended[j], robots, j)
+            ended_now = next_tick_b(w, p, action[j], target[j], ended[j], robots, j, p)
             robots[j, 0] = w.x  # a moving disc may have shoved it
             robots[j, 1] = w.y
             if ended_now:

@@ -1,9 +1,12 @@
 """Scenario A lifetime kernel with the Model A learner fused in (Alg. 1), and its population layers.
 
-Two layers (as in STUMPY): `lifetime_a` runs one robot for one life and writes only its own
-outputs; `population_a` loops over lifetimes without the GIL, so the Python driver in
-baldwin.simulate (which validates inputs and wraps outputs) spreads rows over threads, one lifetime
-at a time, or runs them all in one call on one thread.
+Two layers (as in STUMPY): `live_a` runs one robot for one life and writes only its own outputs;
+`population_a` loops over lifetimes without the GIL, so the Python driver in baldwin.simulate
+(which validates inputs and wraps outputs) spreads rows over threads, one lifetime at a time, or
+runs them all in one call on one thread.
+
+Each comes in two builds (sim/options.py): `lifetime_a` / `population_a` run any world, and the
+`_plain` ones a world without the optional features, whose code they leave out of the compile.
 """
 
 import numba as nb
@@ -37,16 +40,17 @@ def learn_after_a(w, p, m, action, battery_before, ticks):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
+def live_a(p, genome, arena_key, policy_key, counts, decision_log, features):
     """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
 
     Copies the per-phase counts into `counts`; records (start tick, action) of the first
     len(decision_log) decisions into `decision_log` (pass a (0, 2) array to record none).
+    `features`: the params record, or None for a world without the optional features (sim/options.py).
 
     `w` and `m` are records inside the 1-element arrays `worlds` and `learners`; numba frees an array
     after its last use, so both arrays are read again after the loop to outlive their records.
     """
-    worlds = new_world_a(p, arena_key)
+    worlds = new_world_a(p, arena_key, features)
     w = worlds[0]
     learners = new_learner_a(genome, p.max_action_ticks, p.ticks_per_second, policy_key)
     m = learners[0]
@@ -63,7 +67,7 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
             decision_log[decisions, 1] = action
         decisions += 1
         battery_before = w.battery
-        ticks = run_action(w, p, action)  # Alg. 1 l.8-19
+        ticks = run_action(w, p, action, features)  # Alg. 1 l.8-19
         if lifetime_over(w, p):  # Alg. 1 l.27: nothing left to learn for
             break
         if not learn_after_a(w, p, m, action, battery_before, ticks):  # Alg. 1 l.20-24
@@ -75,10 +79,32 @@ def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 
+@nb.njit(cache=True, error_model="numpy")
+def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
+    """One lifetime in any world (live_a)."""
+    return live_a(p, genome, arena_key, policy_key, counts, decision_log, p)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def lifetime_a_plain(p, genome, arena_key, policy_key, counts, decision_log):
+    """One lifetime in a world without the optional features (live_a)."""
+    return live_a(p, genome, arena_key, policy_key, counts, decision_log, None)
+
+
+# the population kernels call their build's lifetime kernel, which so is compiled (and cached) with them
+
+
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log
-        )
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log)
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def population_a_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
+    no_log = np.empty((0, 2), dtype=np.int64)
+    for i in range(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a_plain(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log)

@@ -59,15 +59,16 @@ def learn_after_b(w, p, m, action, target, battery_before, ticks):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
+def live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, features):
     """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
 
     Copies the per-phase counts and battery sums; records (start tick, action, target) of the first
     len(decision_log) decisions into `decision_log` (pass a (0, 3) array to record none).
+    `features`: the params record, or None for a world without the optional features (sim/options.py).
     `w` and `m` are records inside `worlds` and `learners`, read again after the loop so that numba
     keeps both arrays alive while the records are in use.
     """
-    worlds = new_world_b(p, arena_key)
+    worlds = new_world_b(p, arena_key, features)
     w = worlds[0]
     learners = new_learner_b(genome, p.max_action_ticks, p.ticks_per_second, policy_key)
     m = learners[0]
@@ -85,7 +86,7 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
             decision_log[decisions, 2] = target
         decisions += 1
         battery_before = w.battery
-        ticks = run_action_b(w, p, action, target)  # Alg. 2 l.9-22
+        ticks = run_action_b(w, p, action, target, features)  # Alg. 2 l.9-22
         if lifetime_over(w, p):  # Alg. 2 l.32
             break
         if not learn_after_b(w, p, m, action, target, battery_before, ticks):  # Alg. 2 l.26-28
@@ -98,10 +99,33 @@ def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision
     return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 
+@nb.njit(cache=True, error_model="numpy")
+def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
+    """One lifetime in any world (live_b)."""
+    return live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, p)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def lifetime_b_plain(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
+    """One lifetime in a world without the optional features (live_b)."""
+    return live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, None)
+
+
+# the population kernels call their build's lifetime kernel, which so is compiled (and cached) with them
+
+
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
     no_log = np.empty((0, 3), dtype=np.int64)
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log
-        )
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log)
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def population_b_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                       phase_battery):
+    no_log = np.empty((0, 3), dtype=np.int64)
+    for i in range(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b_plain(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log)

@@ -7,6 +7,12 @@ branches below and run bit for bit as without them. Their random numbers come fr
 streams, keyed from the arena key (`rng.sub_key`), and are counter-based: the draw of tick t, slot j
 depends on (t, j) alone, so a kernel that skips sensing on some ticks and the reference that senses
 on every tick read the same numbers.
+
+Two builds. The world functions take a `features` argument and enter a feature's branch only when
+it is not None: the full kernels pass the params record, and the plain ones (`*_plain`, for a
+scenario with none of these sections: WorldKind.kernels) pass None, so numba prunes those branches
+before typing them and none of this code is compiled into them. The plain build compiles in about
+0.6 of the full one's time and lives the same lifetimes (tests/test_builds.py).
 """
 
 from __future__ import annotations

@@ -14,6 +14,7 @@ from typing import Any, Callable
 import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig
+from baldwin.config.sections import OPTION_SECTIONS
 from baldwin.config.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
 from baldwin.sim import arena_a, arena_b, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
@@ -66,6 +67,19 @@ class ExtraColumns:
 
 
 @dataclass(frozen=True)
+class Kernels:
+    """A world's kernels in one build (sim/options.py): `full` runs any world; `plain` only one
+    without the optional features, whose code it leaves out of the compile."""
+
+    population: Callable
+    """One lifetime per genome; releases the GIL, so threads can share rows out."""
+    lifetime: Callable
+    """One lifetime with its decision log (equivalence tests, traces)."""
+    scripted: Callable
+    """The scripted strategies' population kernel: (*scripted_args, arena keys, policy keys, *outputs)."""
+
+
+@dataclass(frozen=True)
 class WorldKind:
     """One world kind: its genome, kernels, names and the rules that finish a lifetime's outputs."""
 
@@ -77,12 +91,12 @@ class WorldKind:
     """The genome layout of its learner."""
     params: Callable[[ScenarioConfig], np.ndarray]
     """The scenario record as the flat float array the kernels read."""
-    population: Callable
-    """The population kernel (one lifetime per genome; releases the GIL, so threads can share rows out)."""
+    full: Kernels
+    """Its kernels for any world."""
+    plain: Kernels
+    """Its kernels for a world without the optional features: the same results, a shorter compile."""
     arena: Callable
     """The population kernel with companions in each arena (`[robots]`, sim/arena_*.py)."""
-    lifetime: Callable
-    """One lifetime with its decision log (equivalence tests, traces)."""
     action_names: tuple[str, ...]
     """The actions of the first head, by index."""
     target_names: tuple[str, ...]
@@ -101,8 +115,6 @@ class WorldKind:
     """The thesis's equations its fitness follows, as reports name them."""
     strategies: tuple[str, ...]
     """The names of its scripted strategies (sim/scripted.py)."""
-    scripted_kernel: Callable
-    """The scripted strategies' population kernel: (*scripted_args, arena keys, policy keys, *outputs)."""
     scripted_args: Callable
     """The scripted kernel's leading arguments for (cfg, strategy index, env -> strategy or None)."""
     target_kinds: Callable[[ScenarioConfig], list[str]]
@@ -132,6 +144,10 @@ class WorldKind:
     def phase_labels(self, cfg: ScenarioConfig) -> list[str]:
         rewarded = self.rewarded(cfg)
         return [f"{env} ({rewarded[i].lower()})" if rewarded else env for i, env in enumerate(cfg.time.phases)]
+
+    def kernels(self, cfg: ScenarioConfig) -> Kernels:
+        """The build that runs `cfg`: plain unless it has a section of an optional feature."""
+        return self.full if any(getattr(cfg, name, None) is not None for name in OPTION_SECTIONS) else self.plain
 
     def reference_module(self):
         import importlib
@@ -207,24 +223,26 @@ def _rewarded_b(cfg: ScenarioConfig) -> list[str]:
 WORLDS: dict[str, WorldKind] = {
     "a": WorldKind(
         id="a", title="Scenario A: energy survival foraging", layout=LAYOUT_A, params=scenario_a.params_a,
-        population=lifetime_a.population_a, arena=arena_a.arena_population_a,
-        lifetime=lifetime_a.lifetime_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
+        full=Kernels(lifetime_a.population_a, lifetime_a.lifetime_a, scripted.scripted_population_a),
+        plain=Kernels(lifetime_a.population_a_plain, lifetime_a.lifetime_a_plain, scripted.scripted_population_a_plain),
+        arena=arena_a.arena_population_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
         count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
         finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
-        strategies=scripted.STRATEGIES_A, scripted_kernel=scripted.scripted_population_a, scripted_args=_scripted_args_a,
+        strategies=scripted.STRATEGIES_A, scripted_args=_scripted_args_a,
         target_kinds=lambda cfg: list(cfg.env_names), rewarded=lambda cfg: [],
         drawn_target_radius_m=lambda cfg: 0.06,  # a battery pack of about 0.065 m [A-capture]
         reference="baldwin.reference.scenario_a", env_id="baldwin/ForagingA-v0"),
     "b": WorldKind(
         id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
-        population=lifetime_b.population_b, arena=arena_b.arena_population_b,
-        lifetime=lifetime_b.lifetime_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
+        full=Kernels(lifetime_b.population_b, lifetime_b.lifetime_b, scripted.scripted_population_b),
+        plain=Kernels(lifetime_b.population_b_plain, lifetime_b.lifetime_b_plain, scripted.scripted_population_b_plain),
+        arena=arena_b.arena_population_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
         count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
         extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),
                             ("correct_per_phase", True, True), ("wrong_per_phase", True, True)),
                            shown=(("correct", "correct_per_phase"), ("wrong", "wrong_per_phase"), ("score", "score"))),
         finish=_finish_b, describe=_describe_b, fitness_equations="eq. 2.3/2.4",
-        strategies=scripted.STRATEGIES_B, scripted_kernel=scripted.scripted_population_b, scripted_args=_scripted_args_b,
+        strategies=scripted.STRATEGIES_B, scripted_args=_scripted_args_b,
         target_kinds=lambda cfg: list(COLOURS), rewarded=_rewarded_b,
         drawn_target_radius_m=lambda cfg: cfg.physics.body_radius_m,  # ColorBots are foot-bots
         reference="baldwin.reference.scenario_b", env_id="baldwin/ColorsB-v0"),

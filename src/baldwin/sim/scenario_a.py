@@ -137,15 +137,15 @@ def params_a(cfg: ScenarioAConfig) -> np.ndarray:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def new_world_a(p, arena_key):
+def new_world_a(p, arena_key, features):
     """A 1-element WORLD_A array at the start of tick 0 (init_world_a)."""
     worlds = np.zeros(1, dtype=WORLD_A)
-    init_world_a(worlds[0], p, arena_key)
+    init_world_a(worlds[0], p, arena_key, features)
     return worlds  # the caller keeps `worlds` alive while it uses the record
 
 
 @nb.njit(cache=True, error_model="numpy")
-def init_world_a(w, p, arena_key):
+def init_world_a(w, p, arena_key, features):
     """Fill the zeroed record `w` at the start of tick 0: jittered (or drawn) packs, random start pose.
 
     Draw order on the arena stream: (dx, dy) per pack in layout order, then x, y, heading; with
@@ -163,20 +163,21 @@ def init_world_a(w, p, arena_key):
             w.pack_x[k] = min(max(p.pack_x0[k] + dx, -p.pack_half_width_m), p.pack_half_width_m)
             w.pack_y[k] = min(max(p.pack_y0[k] + dy, -p.pack_half_length_m), p.pack_half_length_m)
         place_robot(w, p, state)
-    start_options(w, p, arena_key, p.n_packs)
-    start_obstacles(w, p, arena_key, w.pack_x, w.pack_y, p.n_packs)
-    enter_tick(w, p, NO_ROBOTS, 0)
-    sense(w, p)
+    if features is not None:
+        start_options(w, p, arena_key, p.n_packs)
+        start_obstacles(w, p, arena_key, w.pack_x, w.pack_y, p.n_packs)
+    enter_tick(w, p, NO_ROBOTS, 0, features)
+    sense(w, p, features)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def enter_tick(w, p, robots, me):
+def enter_tick(w, p, robots, me, features):
     """Phase switch at the start of tick w.tick: the new environment's packs all start active.
     With [wander], every pack first takes its step of the tick; with moving discs, the discs theirs,
     and one stepped into the body shoves it (`robots`, `me`: as act_tick)."""
-    if p.wander_on and w.tick > 0:
+    if features is not None and p.wander_on and w.tick > 0:
         wander(w, p, w.pack_x, w.pack_y, p.n_packs)
-    if p.discs_move and w.tick > 0:
+    if features is not None and p.discs_move and w.tick > 0:
         move_discs_and_shove(w, p, robots, me)
     if w.tick >= w.next_phase_tick:  # compare, not divide: an integer division costs ~10 ns a tick
         switch_phase(w, p)
@@ -188,7 +189,7 @@ def enter_tick(w, p, robots, me):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def sense(w, p):
+def sense(w, p, features):
     """Pack reactivation, the nearest available pack in view (hasBattery, Alg. 1 l.2) and the
     nearest pack in view for the distance input (the same, or with `recharging_in_distance` also a
     recharging one) at the start of tick w.tick.
@@ -210,26 +211,28 @@ def sense(w, p):
             if w.pack_ready_tick[k] > t:
                 if p.recharging_in_distance:
                     d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
-                    if p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]):
+                    if features is not None and p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]):
                         d2 = -1.0
                     if d2 >= 0.0 and d2 < recharging_d2:
                         recharging_d2 = d2
                 continue
             w.pack_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.pack_x[k] - x, w.pack_y[k] - y, cos_h, sin_h, range_sq, cone_cos_sq)
-        if p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]):
+        if features is not None and p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]):
             d2 = -1.0  # [obstacles]: hidden behind one
         if d2 >= 0.0 and d2 < nearest_d2:
             nearest = k
             nearest_d2 = d2
         if p.wait_ends_in_range and not in_range:
             dx, dy = w.pack_x[k] - x, w.pack_y[k] - y
-            in_range = dx * dx + dy * dy < range_sq and not (p.occlude and sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k]))
+            in_range = dx * dx + dy * dy < range_sq
+            if in_range and features is not None and p.occlude:
+                in_range = not sight_blocked(w, p, x, y, w.pack_x[k], w.pack_y[k])
     w.pack_in_range = in_range
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
     w.seen_d2 = min(nearest_d2, recharging_d2)
-    if p.noise_on:
+    if features is not None and p.noise_on:
         perceive_a(w, p)
 
 
@@ -269,7 +272,7 @@ def reward_a(p, battery_before, battery, ticks):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def run_action(w, p, action):
+def run_action(w, p, action, features):
     """Execute `action` from the current tick to its end (or the end of the life); returns its ticks.
 
     `w.counts[phase, column]` accumulates selections and ticks per action (in the phase the action
@@ -282,10 +285,10 @@ def run_action(w, p, action):
     ahead_angle = 0.0
     while True:
         ticks_done += 1
-        ended, ahead_pack, ahead_angle = act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, NO_ROBOTS, 0)
+        ended, ahead_pack, ahead_angle = act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, NO_ROBOTS, 0, features)
         if close_tick(w, p):  # Alg. 1 l.27
             break
-        next_tick(w, p, action, ended, NO_ROBOTS, 0)
+        next_tick(w, p, action, ended, NO_ROBOTS, 0, features)
         if ended:
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
@@ -293,7 +296,7 @@ def run_action(w, p, action):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
+def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me, features):
     """Tick w.tick of `action`, its `ticks_done`-th: the controller's step, physics and energy.
     Returns (ended, ahead_pack, ahead_angle).
 
@@ -331,7 +334,7 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
                 b = wrap_angle(ahead_angle - w.heading)
             else:
                 b = bearing(w.pack_x[k] - w.x, w.pack_y[k] - w.y, w.heading)
-            if p.noise_on:
+            if features is not None and p.noise_on:
                 b = perceived_bearing(w, 0, b)
             turn = p.steering_gain_m_s_per_rad * b
             v_left = p.forward_speed_m_s - turn
@@ -339,13 +342,13 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
             ended = ticks_done >= p.capture_timeout_ticks
     x0 = w.x
     y0 = w.y
-    if p.fault_on:
+    if features is not None and p.fault_on:
         v_left, v_right = faulty_wheels(w, p, v_left, v_right)
     footbot_step(w, v_left, v_right, p)
-    if p.obstacles_on and (w.x != x0 or w.y != y0):
+    if features is not None and p.obstacles_on and (w.x != x0 or w.y != y0):
         push_out_of_obstacles(w, p, x0, y0)
     slipped = -1.0
-    if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
+    if features is not None and robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
         slipped = stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
     if action == CAPTURE:  # movement cost per metre actually driven in this tick
         dx = w.x - x0
@@ -358,11 +361,11 @@ def act_tick(w, p, action, ticks_done, ahead_pack, ahead_angle, robots, me):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def next_tick(w, p, action, ended, robots, me):
+def next_tick(w, p, action, ended, robots, me, features):
     """The start of the next tick: phase switch, and the sensing the action or the next decision reads."""
-    enter_tick(w, p, robots, me)
+    enter_tick(w, p, robots, me, features)
     if ended or action != SEARCH:  # a SEARCH under way reads no sensor
-        sense(w, p)
+        sense(w, p, features)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -376,6 +379,12 @@ def pack_taken(w, k, ready_tick):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def start_world_a(params, arena_key):
+    """new_world_a for a world held by Python (the Gymnasium environments), which may have any feature."""
+    return new_world_a(params[0], arena_key, params[0])
+
+
+@nb.njit(cache=True, error_model="numpy")
 def step_world_a(worlds, params, action):
     """run_action on a world held by Python (the Gymnasium environment); returns the action's ticks."""
-    return run_action(worlds[0], params[0], action)
+    return run_action(worlds[0], params[0], action, params[0])

@@ -149,15 +149,15 @@ def params_b(cfg: ScenarioBConfig) -> np.ndarray:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def new_world_b(p, arena_key):
+def new_world_b(p, arena_key, features):
     """A 1-element WORLD_B array at the start of tick 0 (init_world_b)."""
     worlds = np.zeros(1, dtype=WORLD_B)
-    init_world_b(worlds[0], p, arena_key)
+    init_world_b(worlds[0], p, arena_key, features)
     return worlds  # the caller keeps `worlds` alive while it uses the record
 
 
 @nb.njit(cache=True, error_model="numpy")
-def init_world_b(w, p, arena_key):
+def init_world_b(w, p, arena_key, features):
     """Fill the zeroed record `w` at the start of tick 0: jittered (or drawn) ColorBots, random start pose.
 
     Draw order on the arena stream: (dx, dy) per ColorBot in layout order, then x, y, heading; with
@@ -175,22 +175,23 @@ def init_world_b(w, p, arena_key):
         place_robot(w, p, state)
     for k in range(p.n_bots):
         w.bot_active[k] = 1
-    start_options(w, p, arena_key, p.n_bots)
-    start_obstacles(w, p, arena_key, w.bot_x, w.bot_y, p.n_bots)
+    if features is not None:
+        start_options(w, p, arena_key, p.n_bots)
+        start_obstacles(w, p, arena_key, w.bot_x, w.bot_y, p.n_bots)
     w.bots_changed = True  # nothing sensed yet
-    enter_tick(w, p, NO_ROBOTS, 0)
-    sense(w, p)
+    enter_tick(w, p, NO_ROBOTS, 0, features)
+    sense(w, p, features)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def enter_tick(w, p, robots, me):
+def enter_tick(w, p, robots, me, features):
     """Phase switch at the start of tick w.tick: only the rewarded colour changes. With [wander],
     every ColorBot first takes its step of the tick; with moving discs, the discs theirs, and one
     stepped into the body shoves it (`robots`, `me`: as act_tick_b)."""
-    if p.wander_on and w.tick > 0:
+    if features is not None and p.wander_on and w.tick > 0:
         wander(w, p, w.bot_x, w.bot_y, p.n_bots)
         w.bots_changed = True
-    if p.discs_move and w.tick > 0:
+    if features is not None and p.discs_move and w.tick > 0:
         move_discs_and_shove(w, p, robots, me)
         w.bots_changed = w.bots_changed or p.occlude  # what they hide has changed
     if w.tick >= w.next_phase_tick:
@@ -198,7 +199,7 @@ def enter_tick(w, p, robots, me):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def sense(w, p):
+def sense(w, p, features):
     """Reactivation, the nearest visible ColorBot, and the nearest of each colour, at tick w.tick.
 
     The readings depend only on the pose and on which ColorBots are active, so while the robot
@@ -225,7 +226,7 @@ def sense(w, p):
                 continue
             w.bot_active[k] = 1  # reactivation delay over
         d2 = visible_d2(w.bot_x[k] - x, w.bot_y[k] - y, cos_h, sin_h, p.range_sq, p.cone_cos_sq)
-        if p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.bot_x[k], w.bot_y[k]):
+        if features is not None and p.occlude and d2 >= 0.0 and sight_blocked(w, p, x, y, w.bot_x[k], w.bot_y[k]):
             d2 = -1.0  # [obstacles]: hidden behind one
         if d2 >= 0.0:
             c = p.bot_colour[k]
@@ -238,7 +239,7 @@ def sense(w, p):
     w.nearest = nearest
     w.nearest_d2 = nearest_d2
     w.next_ready_tick = next_ready
-    if p.noise_on:
+    if features is not None and p.noise_on:
         perceive_b(w, p)
 
 
@@ -313,7 +314,7 @@ def capture_target(w, p, target):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def run_action_b(w, p, action, target):
+def run_action_b(w, p, action, target, features):
     """Execute (`action`, `target` colour) from the current tick to its end; returns its ticks.
 
     `w.energy_flow` sums the decision's energy terms before the clamp at capacity.
@@ -323,10 +324,10 @@ def run_action_b(w, p, action, target):
     ticks_done = 0
     while True:
         ticks_done += 1
-        ended = act_tick_b(w, p, action, target, ticks_done, NO_ROBOTS, 0)
+        ended = act_tick_b(w, p, action, target, ticks_done, NO_ROBOTS, 0, features)
         if close_tick(w, p):  # Alg. 2 l.32
             break
-        if next_tick_b(w, p, action, target, ended, NO_ROBOTS, 0):
+        if next_tick_b(w, p, action, target, ended, NO_ROBOTS, 0, features):
             break
     w.counts[start_phase, COUNT_TICKS + action] += ticks_done
     return ticks_done
@@ -340,7 +341,7 @@ def begin_action_b(w, action, target):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def act_tick_b(w, p, action, target, ticks_done, robots, me):
+def act_tick_b(w, p, action, target, ticks_done, robots, me, features):
     """Tick w.tick of (`action`, `target`), its `ticks_done`-th: the controller's step, physics and
     energy; True when the action ended. `robots`, `me`: as scenario_a.act_tick."""
     t = w.tick
@@ -375,7 +376,7 @@ def act_tick_b(w, p, action, target, ticks_done, robots, me):
             ended = True
         else:  # differential steering towards it
             b = bearing(w.bot_x[k] - w.x, w.bot_y[k] - w.y, w.heading)
-            if p.noise_on:
+            if features is not None and p.noise_on:
                 b = perceived_bearing(w, target, b)
             turn = p.steering_gain_m_s_per_rad * b
             v_left = p.forward_speed_m_s - turn
@@ -383,15 +384,15 @@ def act_tick_b(w, p, action, target, ticks_done, robots, me):
             ended = ticks_done >= p.capture_timeout_ticks
     x0 = w.x
     y0 = w.y
-    if p.fault_on:
+    if features is not None and p.fault_on:
         v_left, v_right = faulty_wheels(w, p, v_left, v_right)
     footbot_step(w, v_left, v_right, p)
     if w.x != x0 or w.y != y0:  # only a moving body can run into a ColorBot
         push_out_of_bots(w, p, x0, y0)
-    if p.obstacles_on and (w.x != x0 or w.y != y0):
+    if features is not None and p.obstacles_on and (w.x != x0 or w.y != y0):
         push_out_of_obstacles(w, p, x0, y0)
     slipped = -1.0
-    if robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
+    if features is not None and robots.shape[0] > 1 and (w.x != x0 or w.y != y0):
         slipped = stay_clear_of_robots(w, robots, me, p.robot_contact_m, x0, y0)
     if action == CAPTURE:  # movement cost per metre actually driven in this tick
         dx = w.x - x0
@@ -405,10 +406,10 @@ def act_tick_b(w, p, action, target, ticks_done, robots, me):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def next_tick_b(w, p, action, target, ended, robots, me):
+def next_tick_b(w, p, action, target, ended, robots, me, features):
     """The start of the next tick (phase switch, sensing); True when the action has ended."""
-    enter_tick(w, p, robots, me)
-    sense(w, p)
+    enter_tick(w, p, robots, me, features)
+    sense(w, p, features)
     if action == SEARCH and p.search_turns_first and w.colour_d2[target] < math.inf:
         ended = True  # the turn brought (or kept) the prioritised colour in the cone
     return ended
@@ -431,6 +432,12 @@ def bot_taken(w, k, ready_tick):
 
 
 @nb.njit(cache=True)
+def start_world_b(params, arena_key):
+    """new_world_b for a world held by Python (the Gymnasium environments), which may have any feature."""
+    return new_world_b(params[0], arena_key, params[0])
+
+
+@nb.njit(cache=True)
 def step_world_b(worlds, params, action, target):
     """run_action_b on a world held by Python (the Gymnasium environment); returns its ticks."""
-    return run_action_b(worlds[0], params[0], action, target)
+    return run_action_b(worlds[0], params[0], action, target, params[0])

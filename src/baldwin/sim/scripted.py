@@ -42,9 +42,9 @@ def _random_index(state, n):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def scripted_a(p, strategy, env_strategy, give_up_ticks, arena_key, policy_key, counts):
-    """One Scenario A lifetime of `strategy`; returns (ticks, died, battery_sum)."""
-    worlds = new_world_a(p, arena_key)
+def scripted_a(p, strategy, env_strategy, give_up_ticks, arena_key, policy_key, counts, features):
+    """One Scenario A lifetime of `strategy`; returns (ticks, died, battery_sum). `features`: as live_a's."""
+    worlds = new_world_a(p, arena_key, features)
     w = worlds[0]
     state = np.empty(1, dtype=np.uint64)
     state[0] = policy_key
@@ -61,7 +61,7 @@ def scripted_a(p, strategy, env_strategy, give_up_ticks, arena_key, policy_key, 
         else:
             action = SEARCH
         captured_before = w.counts[:, COUNT_CAPTURED].sum()
-        ticks = run_action(w, p, action)
+        ticks = run_action(w, p, action, features)
         if lifetime_over(w, p):
             break
         if action == CAPTURE:
@@ -77,9 +77,9 @@ def scripted_a(p, strategy, env_strategy, give_up_ticks, arena_key, policy_key, 
 
 
 @nb.njit(cache=True, error_model="numpy")
-def scripted_b(p, strategy, arena_key, policy_key, counts, phase_battery):
-    """One Scenario B lifetime of `strategy`; returns (ticks, died, battery_sum)."""
-    worlds = sb.new_world_b(p, arena_key)
+def scripted_b(p, strategy, arena_key, policy_key, counts, phase_battery, features):
+    """One Scenario B lifetime of `strategy`; returns (ticks, died, battery_sum). `features`: as live_b's."""
+    worlds = sb.new_world_b(p, arena_key, features)
     w = worlds[0]
     state = np.empty(1, dtype=np.uint64)
     state[0] = policy_key
@@ -105,7 +105,7 @@ def scripted_b(p, strategy, arena_key, policy_key, counts, phase_battery):
                 action = sb.CAPTURE
             else:
                 target = first if _random_index(state, 2) == 0 else second
-        sb.run_action_b(w, p, action, target)
+        sb.run_action_b(w, p, action, target, features)
         if lifetime_over(w, p):
             break
     end = worlds[0]
@@ -114,12 +114,23 @@ def scripted_b(p, strategy, arena_key, policy_key, counts, phase_battery):
     return end.tick, end.died, end.battery_sum
 
 
+# the population kernels, in the two builds of the learners' (sim/lifetime_a.py)
+
+
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def scripted_population_a(params, strategy, env_strategy, give_up_ticks, arena_keys, policy_keys,
                           ticks, died, non_finite, battery_sum, counts):
     for i in range(arena_keys.shape[0]):
         ticks[i], died[i], battery_sum[i] = scripted_a(params[0], strategy, env_strategy, give_up_ticks,
-                                                       arena_keys[i], policy_keys[i], counts[i])
+                                                       arena_keys[i], policy_keys[i], counts[i], params[0])
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def scripted_population_a_plain(params, strategy, env_strategy, give_up_ticks, arena_keys, policy_keys,
+                                ticks, died, non_finite, battery_sum, counts):
+    for i in range(arena_keys.shape[0]):
+        ticks[i], died[i], battery_sum[i] = scripted_a(params[0], strategy, env_strategy, give_up_ticks,
+                                                       arena_keys[i], policy_keys[i], counts[i], None)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
@@ -127,4 +138,12 @@ def scripted_population_b(params, strategy, arena_keys, policy_keys, ticks, died
                           counts, phase_battery):
     for i in range(arena_keys.shape[0]):
         ticks[i], died[i], battery_sum[i] = scripted_b(params[0], strategy, arena_keys[i], policy_keys[i],
-                                                       counts[i], phase_battery[i])
+                                                       counts[i], phase_battery[i], params[0])
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def scripted_population_b_plain(params, strategy, arena_keys, policy_keys, ticks, died, non_finite, battery_sum,
+                                counts, phase_battery):
+    for i in range(arena_keys.shape[0]):
+        ticks[i], died[i], battery_sum[i] = scripted_b(params[0], strategy, arena_keys[i], policy_keys[i],
+                                                       counts[i], phase_battery[i], None)

@@ -29,7 +29,7 @@ def step_worlds_a(worlds, params, actions, active, obs, rewards, ticks):
             continue
         w = worlds[i]
         before = w.battery
-        ticks[i] = run_action(w, p, actions[i])
+        ticks[i] = run_action(w, p, actions[i], p)
         rewards[i] = reward_a(p, before, w.battery, ticks[i])
         observe_a(w, p, obs[i])
 
@@ -49,7 +49,7 @@ def step_worlds_b(worlds, params, actions, active, average, obs, rewards, ticks)
             continue
         w = worlds[i]
         before = w.battery
-        ticks[i] = run_action_b(w, p, actions[i, 0], actions[i, 1])
+        ticks[i] = run_action_b(w, p, actions[i, 0], actions[i, 1], p)
         energy = w.energy_flow if p.reward_from_outcome else w.battery - before
         rewards[i] = energy / p.reward_scale
         average[i] += p.average_rate * (rewards[i] - average[i])

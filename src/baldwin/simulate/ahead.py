@@ -42,7 +42,7 @@ def population_job(cfg: ScenarioConfig) -> Job:
 def scripted_job(cfg: ScenarioConfig) -> Job:
     """The kernel of the scripted strategies (`run_scripted`), which play alone: the first, on seed 0."""
     lone = cfg.model_copy(update={"robots": None})
-    return Job(world(lone).scripted_kernel, functools.partial(run_scripted, lone, 0, None, np.array([0]), False))
+    return Job(world(lone).kernels(lone).scripted, functools.partial(run_scripted, lone, 0, None, np.array([0]), False))
 
 
 def compile_ahead(jobs: list[Job]) -> None:

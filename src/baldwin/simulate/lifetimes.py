@@ -160,9 +160,9 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
 
 def population_kernel(cfg: ScenarioConfig):
     """The kernel `run_population` calls: with companions in each arena under `[robots]`, else the lone
-    learner's."""
+    learner's of the build that runs `cfg` (WorldKind.kernels)."""
     kind = world(cfg)
-    return kind.arena if robot_count(cfg) > 1 else kind.population
+    return kind.arena if robot_count(cfg) > 1 else kind.kernels(cfg).population
 
 
 def run_scripted(cfg: ScenarioConfig, strategy: int, env_strategy: dict[str, str] | None, seeds: np.ndarray,
@@ -171,7 +171,7 @@ def run_scripted(cfg: ScenarioConfig, strategy: int, env_strategy: dict[str, str
     seeds already checked; `env_strategy` as the world's `scripted_args` take it."""
     kind = world(cfg)
     outputs = lifetime_outputs(cfg, len(seeds))
-    run_rows(kind.scripted_kernel, kind.scripted_args(cfg, strategy, env_strategy), (*seed_keys(seeds), *outputs),
+    run_rows(kind.kernels(cfg).scripted, kind.scripted_args(cfg, strategy, env_strategy), (*seed_keys(seeds), *outputs),
              parallel)
     return population_result(cfg, *outputs)
 
@@ -214,7 +214,7 @@ def single_lifetime(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> Popul
     the plain-Python reference: the same result bit for bit (the equivalence tests hold the two
     together) in about a second, where the kernel's first compile takes tens of seconds."""
     kind = world(cfg)
-    if robot_count(cfg) > 1 or kernel_ready(kind.population):
+    if robot_count(cfg) > 1 or kernel_ready(kind.kernels(cfg).population):
         return run_population(cfg, genome[None, :], seed, parallel=False)
     genome = layout_for(cfg).check(np.asarray(genome, dtype=np.float64))
     ref = kind.reference_module().run_lifetime(cfg, genome, check_seed(seed))
@@ -291,7 +291,7 @@ def decision_log(cfg: ScenarioConfig, genome: np.ndarray, seed: int, max_decisio
     counts = np.zeros((n_phases, kind.n_counts), dtype=np.int64)
     log = np.zeros((max_decisions, kind.decision_width), dtype=np.int64)
     extra = {"phase_battery": np.zeros(n_phases)} if kind.per_phase_battery else {}
-    out = kind.lifetime(kind.params(cfg)[0], genomes[0], arena_keys[0], policy_keys[0], counts, *extra.values(), log)
+    out = kind.kernels(cfg).lifetime(kind.params(cfg)[0], genomes[0], arena_keys[0], policy_keys[0], counts, *extra.values(), log)
     ticks, died, non_finite, battery_sum, n = out
     return {
         "ticks": int(ticks),

@@ -258,7 +258,7 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
                    "record a shorter lifetime")
     recorder.snapshot(start)
     result = reference.run_lifetime(scenario, genome, seed, recorder=recorder)
-    if kernel_ready(kind.lifetime):  # cross-checked where that costs no compile (the equivalence tests always do)
+    if kernel_ready(kind.kernels(scenario).lifetime):  # cross-checked where that costs no compile (the equivalence tests always do)
         kernel = decision_log(scenario, genome, seed)
         same = (kernel["ticks"] == result.ticks and kernel["decisions"].tolist() == [list(d) for d in result.decisions]
                 and kernel["battery_sum"] == result.battery_sum)
