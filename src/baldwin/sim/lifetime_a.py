@@ -91,20 +91,19 @@ def lifetime_a_plain(p, genome, arena_key, policy_key, counts, decision_log):
     return live_a(p, genome, arena_key, policy_key, counts, decision_log, None)
 
 
-# the population kernels call their build's lifetime kernel, which so is compiled (and cached) with them
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, features):
+    no_log = np.empty((0, 2), dtype=np.int64)
+    for i in range(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = live_a(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log, features)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
-    no_log = np.empty((0, 2), dtype=np.int64)
-    for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log)
+    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, params[0])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
-    no_log = np.empty((0, 2), dtype=np.int64)
-    for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_a_plain(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log)
+    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, None)

@@ -111,21 +111,23 @@ def lifetime_b_plain(p, genome, arena_key, policy_key, counts, phase_battery, de
     return live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, None)
 
 
-# the population kernels call their build's lifetime kernel, which so is compiled (and cached) with them
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
+                    features):
+    no_log = np.empty((0, 3), dtype=np.int64)
+    for i in range(genomes.shape[0]):
+        ticks[i], died[i], non_finite[i], battery_sum[i], _ = live_b(
+            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log, features)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
-    no_log = np.empty((0, 3), dtype=np.int64)
-    for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log)
+    each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
+                    params[0])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
                        phase_battery):
-    no_log = np.empty((0, 3), dtype=np.int64)
-    for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = lifetime_b_plain(
-            params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log)
+    each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
+                    None)

@@ -217,7 +217,12 @@ def single_lifetime(cfg: ScenarioConfig, genome: np.ndarray, seed: int) -> Popul
     if robot_count(cfg) > 1 or kernel_ready(kind.kernels(cfg).population):
         return run_population(cfg, genome[None, :], seed, parallel=False)
     genome = layout_for(cfg).check(np.asarray(genome, dtype=np.float64))
-    ref = kind.reference_module().run_lifetime(cfg, genome, check_seed(seed))
+    return reference_result(cfg, kind.reference_module().run_lifetime(cfg, genome, check_seed(seed)))
+
+
+def reference_result(cfg: ScenarioConfig, ref) -> PopulationResult:
+    """A lifetime of the reference (its `run_lifetime`'s result) as the kernels' PopulationResult."""
+    kind = world(cfg)
     counts = np.array([[ref.counts[name][phase] for name in kind.count_names] for phase in range(len(cfg.time.phases))],
                       dtype=np.int64)
     phase_battery = np.array([ref.phase_battery]) if kind.per_phase_battery else None

@@ -24,7 +24,8 @@ from baldwin.errors import BaldwinError, os_problem
 from baldwin.store.files import write_atomically
 from baldwin.store.limits import require_memory
 from baldwin.sim.registry import world
-from baldwin.simulate import check_seed, decision_log, kernel_ready, layout_for
+from baldwin.simulate import check_seed, kernel_ready, layout_for, run_population
+from baldwin.simulate.lifetimes import reference_result
 
 TICK_FIELDS = ("x", "y", "heading", "battery", "phase", "action", "target", "active")
 DECISION_FIELDS = ("tick", "action", "target", "beta", "value", "delta", "reward")
@@ -258,11 +259,9 @@ def record(scenario: ScenarioConfig, genome: np.ndarray, seed: int) -> Trace:
                    "record a shorter lifetime")
     recorder.snapshot(start)
     result = reference.run_lifetime(scenario, genome, seed, recorder=recorder)
-    if kernel_ready(kind.kernels(scenario).lifetime):  # cross-checked where that costs no compile (the equivalence tests always do)
-        kernel = decision_log(scenario, genome, seed)
-        same = (kernel["ticks"] == result.ticks and kernel["decisions"].tolist() == [list(d) for d in result.decisions]
-                and kernel["battery_sum"] == result.battery_sum)
-        if not same:  # pragma: no cover - the equivalence tests guard against it
+    if kernel_ready(kind.kernels(scenario).population):  # cross-checked where that costs no compile
+        kernel = run_population(scenario, genome[None, :], seed, parallel=False).lifetime(0)
+        if repr(kernel) != repr(reference_result(scenario, result).lifetime(0)):  # pragma: no cover - equivalence tests
             raise RuntimeError("the reference and the kernel disagree on this lifetime: please report it")
     targets = start.target_marks()
     ticks = {name: np.array(values) for name, values in recorder.ticks.items()}
