@@ -148,3 +148,19 @@ def close_tick(w, p):
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def lifetime_over(w, p):
     return w.died or w.tick >= p.lifetime_ticks
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def copy_table(out, kept):
+    """out[:] = kept[: len(out)] for a per-phase table, element by element: numba's slice assignment
+    compiles a shape check whose error message alone takes seconds to compile."""
+    for i in range(out.shape[0]):
+        for j in range(out.shape[1]):
+            out[i, j] = kept[i, j]
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def copy_row(out, kept):
+    """copy_table for one value per phase."""
+    for i in range(out.shape[0]):
+        out[i] = kept[i]

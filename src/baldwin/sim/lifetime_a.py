@@ -16,7 +16,7 @@ from baldwin import rng
 from baldwin.learn.learner import advance_state
 from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
 from baldwin.learn.policy import beta_zone
-from baldwin.sim.common import lifetime_over
+from baldwin.sim.common import copy_table, lifetime_over
 from baldwin.sim.scenario_a import COUNT_BETA, new_world_a, observe_a, reward_a, run_action
 
 
@@ -74,8 +74,8 @@ def live_a(p, genome, arena_key, policy_key, counts, decision_log, features):
             non_finite = True
             break
     end = worlds[0]
-    counts[:] = end.counts[: counts.shape[0]]
-    learners[0].s[:] = 0.0  # keeps `learners` alive through the loop
+    copy_table(counts, end.counts)
+    learners[0].s[0] = 0.0  # keeps `learners` alive through the loop
     return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 

@@ -10,7 +10,7 @@ from baldwin import rng
 from baldwin.learn.learner import advance_state
 from baldwin.learn.model_b import learn_b, new_learner_b, normalised_performance, performance_metric, select_b
 from baldwin.learn.policy import beta_zone
-from baldwin.sim.common import lifetime_over
+from baldwin.sim.common import copy_row, copy_table, lifetime_over
 from baldwin.sim.scenario_b import (
     BETA_ENERGY,
     BETA_PERFORMANCE_NORM,
@@ -93,9 +93,9 @@ def live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log
             non_finite = True
             break
     end = worlds[0]
-    counts[:] = end.counts[: counts.shape[0]]
-    phase_battery[:] = end.phase_battery_sum[: phase_battery.shape[0]]
-    learners[0].s[:] = 0.0  # keeps `learners` alive through the loop
+    copy_table(counts, end.counts)
+    copy_row(phase_battery, end.phase_battery_sum)
+    learners[0].s[0] = 0.0  # keeps `learners` alive through the loop
     return end.tick, end.died, non_finite, end.battery_sum, decisions
 
 

@@ -26,7 +26,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.sim.common import lifetime_over
+from baldwin.sim.common import copy_row, copy_table, lifetime_over
 from baldwin.sim.scenario_a import CAPTURE, COUNT_CAPTURED, SEARCH, WAIT, new_world_a, run_action
 from baldwin.sim import scenario_b as sb
 
@@ -72,7 +72,7 @@ def scripted_a(p, strategy, env_strategy, give_up_ticks, arena_key, policy_key, 
         else:
             by_pack = False
     end = worlds[0]
-    counts[:] = end.counts[: counts.shape[0]]
+    copy_table(counts, end.counts)
     return end.tick, end.died, end.battery_sum
 
 
@@ -109,8 +109,8 @@ def scripted_b(p, strategy, arena_key, policy_key, counts, phase_battery, featur
         if lifetime_over(w, p):
             break
     end = worlds[0]
-    counts[:] = end.counts[: counts.shape[0]]
-    phase_battery[:] = end.phase_battery_sum[: phase_battery.shape[0]]
+    copy_table(counts, end.counts)
+    copy_row(phase_battery, end.phase_battery_sum)
     return end.tick, end.died, end.battery_sum
 
 
