@@ -71,19 +71,19 @@ class Replays:
     def __init__(self, pages: list[Page]):
         self._pool = None
         self._pending = {}
+        for directory in sorted({page.path.parent for page in pages}):  # made here: a failed command removes them
+            make_directory(directory)
         ticks = sum(p.scenario.time.lifetime_ticks for p in pages)
         workers = min(numba.get_num_threads(), len(pages))
         if workers > 1 and ticks >= PARALLEL_FROM_TICKS:
             self._pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupts)
             for page in pages:
-                make_directory(page.path.parent)
                 self._pending[page.path] = self._pool.apply_async(record_page, (page,))
 
     def wait(self, pages: list[Page]) -> None:
         """Block until `pages` are written (recording here those no worker took); a worker's error
         is raised here."""
         for page in pages:
-            make_directory(page.path.parent)
             result = self._pending.pop(page.path, None)
             if result is None:
                 record_page(page)

@@ -13,7 +13,6 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig
-from baldwin.config.sections import OPTION_SECTIONS
 from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world as world_kind
 
@@ -37,7 +36,7 @@ def default_occlusions(cfg: ScenarioConfig) -> bool:
 def check_supported(cfg: ScenarioConfig) -> None:
     """Refuse a scenario the ARGoS3 worlds do not model: they are the thesis's two worlds."""
     kind = argos_world(cfg)
-    extras = [name for name in OPTION_SECTIONS if getattr(cfg, name, None) is not None]
+    extras = cfg.present_options
     if getattr(cfg, kind.targets).random_positions is not None:
         extras.append(f"{kind.targets}.random_positions")
     if extras:

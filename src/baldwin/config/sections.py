@@ -374,6 +374,11 @@ class OptionalFeatures(Section):
 
     LEFT_OUT: ClassVar[dict[str, Any]] = {name: None for name in OPTION_SECTIONS}  # an absent option
 
+    @property
+    def present_options(self) -> list[str]:
+        """The optional sections this scenario has, in OPTION_SECTIONS order."""
+        return [name for name in OPTION_SECTIONS if getattr(self, name) is not None]
+
 
 MAX_PLACEMENT_ATTEMPTS = 100_000
 HEX_PACKING = math.pi / (2 * math.sqrt(3))

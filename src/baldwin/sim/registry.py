@@ -14,7 +14,6 @@ from typing import Any, Callable
 import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig
-from baldwin.config.sections import OPTION_SECTIONS
 from baldwin.config.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
 from baldwin.sim import arena_a, arena_b, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
@@ -147,7 +146,7 @@ class WorldKind:
 
     def kernels(self, cfg: ScenarioConfig) -> Kernels:
         """The build that runs `cfg`: plain unless it has a section of an optional feature."""
-        return self.full if any(getattr(cfg, name, None) is not None for name in OPTION_SECTIONS) else self.plain
+        return self.full if cfg.present_options else self.plain
 
     def reference_module(self):
         import importlib
