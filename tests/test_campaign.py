@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import sqlite3
@@ -95,6 +96,26 @@ def test_resume_after_sigkill_is_bit_identical(tmp_path):
     assert done.returncode == 0, done.stderr
     assert dump(killed) == dump(tmp_path / "ref")
     assert (killed / "generations.csv").read_bytes() == (tmp_path / "ref" / "generations.csv").read_bytes()
+
+
+def test_cmaes_resumes_after_sigkill_to_the_same_bytes(tmp_path):
+    """CMA-ES's state is rebuilt from the stored generations on resume (evolve/optimizers.py): a run
+    killed mid-generation and resumed ends with an uninterrupted run's store."""
+    args = ["a", "--optimizer", "cmaes", "--trials", "2", "--generations", "6", "--population", "20", "--seed", "5"]
+    assert evolve(*args, "--out", str(tmp_path / "ref")).returncode == 0
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "baldwin", "evolve", *args, "--quiet", "--out", str(killed)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    while committed_generations(killed) < 3 and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 0 < committed_generations(killed) < 12
+    done = evolve(*args, "--out", str(killed))
+    assert done.returncode == 0, done.stderr
+    assert dump(killed) == dump(tmp_path / "ref")
+    assert json.loads(dict(dump(killed)["meta"])["config"])["ga"]["optimizer"] == "cmaes"
 
 
 def test_rerun_of_a_finished_run_changes_nothing(tmp_path):

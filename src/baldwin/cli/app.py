@@ -20,6 +20,7 @@ from baldwin.cli.options import (BackendOpt, CohortOpt, Command, GenomeSeedOpt, 
                                  TrialOpt, WorkersOpt, choice, field_option, running_backend, shown)
 from baldwin.errors import BaldwinError, os_problem
 from baldwin.evolve.campaign import TRAINING_MODES, CampaignConfig
+from baldwin.config.evolution import OPTIMIZERS
 from baldwin.evolve.ga import GAConfig
 from baldwin.evolve.display import CampaignDisplay
 from baldwin.experiments.scales import SCALES
@@ -185,7 +186,11 @@ def evolve(
     out: Path = typer.Option(..., "--out", help="Run directory (SQLite store + generations.csv); rerun to resume."),
     trials: int = field_option(CampaignConfig, "trials"),
     generations: int = field_option(CampaignConfig, "generations"),
-    population: int = field_option(GAConfig, "population"),
+    population: Optional[int] = typer.Option(None, "--population", help="Individuals per generation (default: the "
+                                             "scenario's [evolution] population, the thesis's 100)."),
+    optimizer: Optional[choice(OPTIMIZERS)] = typer.Option(
+        None, "--optimizer", metavar=shown(OPTIMIZERS), help="Who proposes each generation: the thesis's GA, CMA-ES or "
+        "random search (default: the scenario's [evolution] optimizer, ga)."),
     seed: int = field_option(CampaignConfig, "seed"),
     backend: BackendOpt = "threads",
     workers: WorkersOpt = None,
@@ -194,14 +199,14 @@ def evolve(
     training_seeds: int = field_option(CampaignConfig, "training_seeds"),
     quiet: QuietOpt = False,
 ):
-    """Evolve learners with the thesis's GA: independent trials, each a population over generations."""
+    """Evolve learners (the thesis's GA by default): independent trials, each a population over generations."""
     from baldwin.config import load_scenario
     from baldwin.evolve.campaign import check_request, run_campaign
 
     cfg = load_scenario(scenario)
     campaign = CampaignConfig(trials=trials, generations=generations, seed=seed, training=training,
                               training_seeds=training_seeds)
-    ga = GAConfig(population=population)
+    ga = GAConfig.from_evolution(cfg.evolution, population, optimizer)
     check_request(cfg, campaign, ga)  # before a backend (a Ray cluster, say) starts
     with running_backend(backend, workers, ray_address) as runner:
         display = CampaignDisplay(trials, generations, enabled=not quiet)
@@ -324,7 +329,7 @@ def _reproduce_into(out: Path, chosen, names, seed: int, runner, quiet: bool) ->
         for name, scenario_cfg in names:
             display = CampaignDisplay(chosen.trials, chosen.generations, enabled=not quiet, label=f"scenario {name}")
             with display:
-                run_campaign(scenario_cfg, campaign, chosen.ga(), out / name, runner, display.update).close()
+                run_campaign(scenario_cfg, campaign, chosen.ga(scenario_cfg), out / name, runner, display.update).close()
             run_tests(out / name, parse_seeds(chosen.test_seeds), runner).store.close()
             _note(f"scenario {name}: evolved and tested in {out / name}")
         return [write_report(out)]

@@ -18,7 +18,8 @@ floats. Genomes travel as JSON with gene names (`to_json` / `from_json`), never 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,27 +49,53 @@ class Block:
     """s of eq. 2.6: sigma = s * (high - low). For integer genes: probability of a +-1 step."""
     integer: bool = False
     doc: str = ""
+    domain: tuple[float, float] = (-math.inf, math.inf)
+    """Where a range of this block may lie at all ([evolution.genes.NAME] low / high): where the
+    learner means something (a discount in [0, 1], hidden units 0 to MAX_HIDDEN)."""
 
     @property
     def size(self) -> int:
         return int(np.prod(self.shape)) if self.shape else 1
 
 
+RATE, DISCOUNT, THRESHOLD = (0.0, 10.0), (0.0, 1.0), (0.0, 10.0)
+INVERSE_TEMPERATURE, UNITS, WEIGHT = (0.0, 1000.0), (0.0, float(MAX_HIDDEN)), (-1000.0, 1000.0)
+"""The domains of the blocks' ranges: learning rates, the discount, the beta schedule's thresholds,
+its inverse temperatures, hidden-unit counts and weights."""
+
+
 def _meta_blocks() -> list[Block]:
     return [  # Table 4.5 ranges; mutation scales from 2.3.4 (gamma 5 %, learning rates and beta 20 %)
-        Block("alpha1", (), 0.0, 1.0, 0.20, doc="actor learning rate, input->hidden layer"),
-        Block("alpha2", (), 0.0, 1.0, 0.20, doc="actor learning rate, output heads"),
-        Block("p1", (), 0.0, 1.0, 0.20, doc="critic learning rate, input->hidden layer"),
-        Block("p2", (), 0.0, 1.0, 0.20, doc="critic learning rate, output"),
-        Block("gamma", (), 0.0, 1.0, 0.05, doc="critic discount per second"),
-        Block("en1", (), 0.1, 0.6, 0.10, doc="low threshold of the beta schedule"),
-        Block("en2", (), 0.6, 0.9, 0.10, doc="high threshold of the beta schedule"),
-        Block("beta1", (), 1.0, 10.0, 0.20, doc="inverse temperature at input 0"),
-        Block("beta2", (), 1.0, 10.0, 0.20, doc="inverse temperature at en1"),
-        Block("beta3", (), 1.0, 15.0, 0.20, doc="inverse temperature from en2 on"),
-        Block("actor_hidden", (), 0, MAX_HIDDEN, 0.20, integer=True, doc="actor tanh hidden units (0 = linear)"),
-        Block("critic_hidden", (), 0, MAX_HIDDEN, 0.20, integer=True, doc="critic tanh hidden units (0 = linear)"),
+        Block("alpha1", (), 0.0, 1.0, 0.20, doc="actor learning rate, input->hidden layer", domain=RATE),
+        Block("alpha2", (), 0.0, 1.0, 0.20, doc="actor learning rate, output heads", domain=RATE),
+        Block("p1", (), 0.0, 1.0, 0.20, doc="critic learning rate, input->hidden layer", domain=RATE),
+        Block("p2", (), 0.0, 1.0, 0.20, doc="critic learning rate, output", domain=RATE),
+        Block("gamma", (), 0.0, 1.0, 0.05, doc="critic discount per second", domain=DISCOUNT),
+        Block("en1", (), 0.1, 0.6, 0.10, doc="low threshold of the beta schedule", domain=THRESHOLD),
+        Block("en2", (), 0.6, 0.9, 0.10, doc="high threshold of the beta schedule", domain=THRESHOLD),
+        Block("beta1", (), 1.0, 10.0, 0.20, doc="inverse temperature at input 0", domain=INVERSE_TEMPERATURE),
+        Block("beta2", (), 1.0, 10.0, 0.20, doc="inverse temperature at en1", domain=INVERSE_TEMPERATURE),
+        Block("beta3", (), 1.0, 15.0, 0.20, doc="inverse temperature from en2 on", domain=INVERSE_TEMPERATURE),
+        Block("actor_hidden", (), 0, MAX_HIDDEN, 0.20, integer=True, doc="actor tanh hidden units (0 = linear)",
+              domain=UNITS),
+        Block("critic_hidden", (), 0, MAX_HIDDEN, 0.20, integer=True, doc="critic tanh hidden units (0 = linear)",
+              domain=UNITS),
     ]
+
+
+WEIGHT_BLOCKS = {
+    "actor_linear": "actor weights, linear model",
+    "actor_w1": "actor input->hidden weights",
+    "actor_w2": "actor hidden->logit weights",
+    "critic_linear": "critic weights, linear model",
+    "critic_w1": "critic input->hidden weights",
+    "critic_w2": "critic hidden->value weights",
+}
+"""The weight blocks, in genome order, with what they hold."""
+THESIS_BLOCKS = {block.name: block for block in _meta_blocks()}
+"""The meta-gene blocks as the thesis states them (Table 4.5, 2.3.4)."""
+BLOCK_NAMES = (*THESIS_BLOCKS, *WEIGHT_BLOCKS)
+"""Every block's name, in genome order: the names [evolution.genes.NAME] takes."""
 
 
 class GenomeLayout:
@@ -76,23 +103,24 @@ class GenomeLayout:
 
     WEIGHT_LOW, WEIGHT_HIGH, WEIGHT_MUTATION_SCALE = -0.5, 0.5, 0.10
 
-    def __init__(self, scenario: str, n_state: int, n_actor_out: int):
+    def __init__(self, scenario: str, n_state: int, n_actor_out: int,
+                 ranges: tuple[tuple[str, float | None, float | None, float | None], ...] = ()):
+        """`ranges`: (block, low, high, mutation_scale) that replace the thesis's values, None
+        keeping one ([evolution.genes.NAME] of a scenario; `layout_for` builds the layout)."""
         self.scenario = scenario
         self.n_state = n_state
         self.n_actor_out = n_actor_out
+        self.ranges = ranges
         h = MAX_HIDDEN
         w = (self.WEIGHT_LOW, self.WEIGHT_HIGH, self.WEIGHT_MUTATION_SCALE)
-        self.blocks: tuple[Block, ...] = tuple(
-            _meta_blocks()
-            + [
-                Block("actor_linear", (n_actor_out, n_state), *w, doc="actor weights, linear model"),
-                Block("actor_w1", (h, n_state), *w, doc="actor input->hidden weights"),
-                Block("actor_w2", (n_actor_out, h), *w, doc="actor hidden->logit weights"),
-                Block("critic_linear", (n_state,), *w, doc="critic weights, linear model"),
-                Block("critic_w1", (h, n_state), *w, doc="critic input->hidden weights"),
-                Block("critic_w2", (h,), *w, doc="critic hidden->value weights"),
-            ]
-        )
+        shapes = {"actor_linear": (n_actor_out, n_state), "actor_w1": (h, n_state), "actor_w2": (n_actor_out, h),
+                  "critic_linear": (n_state,), "critic_w1": (h, n_state), "critic_w2": (h,)}
+        blocks = {**THESIS_BLOCKS, **{name: Block(name, shapes[name], *w, doc=doc, domain=WEIGHT)
+                                      for name, doc in WEIGHT_BLOCKS.items()}}
+        for name, low, high, scale in ranges:
+            given = {k: v for k, v in (("low", low), ("high", high), ("mutation_scale", scale)) if v is not None}
+            blocks[name] = replace(blocks[name], **given)
+        self.blocks: tuple[Block, ...] = tuple(blocks.values())
         self.slices: dict[str, slice] = {}
         start = 0
         for block in self.blocks:
@@ -106,6 +134,10 @@ class GenomeLayout:
 
     def offset(self, name: str) -> int:
         return self.slices[name].start
+
+    def with_ranges(self, ranges: tuple[tuple[str, float | None, float | None, float | None], ...]) -> "GenomeLayout":
+        """This layout with other gene ranges (see `__init__`); the same object when there are none."""
+        return GenomeLayout(self.scenario, self.n_state, self.n_actor_out, ranges) if ranges else self
 
     # --- creation -------------------------------------------------------------------------
 

@@ -25,6 +25,7 @@ from pydantic import BaseModel, Field, ValidationError, model_validator
 from baldwin.errors import BaldwinError, ConfigError, brief
 from baldwin.store.files import read_bounded
 from baldwin.config.ranges import number
+from baldwin.config.evolution import EvolutionConfig, GeneRange  # noqa: F401 - re-exported
 from baldwin.config.sections import (  # noqa: F401 - re-exported: baldwin.config is where users look
     MAX_PHASES, MAX_ENVS, MAX_PACKS, MAX_BOTS, MAX_ACTION_TICKS, COLOURS,
     MAX_LIFETIME_TICKS, MAX_METRES, MAX_UNITS, Positive, NonNegative, PositiveInt,
@@ -141,6 +142,10 @@ class ScenarioBase(OptionalFeatures):
     sensor: SensorConfig
     battery: BatteryConfig
     motion: MotionConfig
+    evolution: EvolutionConfig = EvolutionConfig()
+    """How learners of this scenario are evolved (the thesis's GA by default)."""
+
+    LEFT_OUT: ClassVar[dict[str, Any]] = {**OptionalFeatures.LEFT_OUT, "evolution": {}}  # evolution at every default
 
     @model_validator(mode="before")
     @classmethod

@@ -20,7 +20,9 @@ from baldwin import rng
 from baldwin.backends import Backend
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
-from baldwin.evolve.ga import GAConfig, next_population, ranking
+from baldwin.config.evolution import MIN_POPULATION
+from baldwin.evolve.ga import GAConfig, ranking
+from baldwin.evolve.optimizers import optimizer_for
 from baldwin.sim.registry import world
 from baldwin.simulate import MAX_SEED, PopulationResult, count_names, layout_for, require_lifetimes, run_population
 from baldwin.store import Evaluated, Store
@@ -28,7 +30,6 @@ from baldwin.store import Evaluated, Store
 TRAINING_MODES = ("fixed", "per-generation", "fresh-actions")
 MAX_TRIALS = 10_000
 MAX_GENERATIONS = 1_000_000
-MIN_POPULATION = 5
 CSV_EVERY_S = 2.0
 """generations.csv is rewritten after a trial's last generation and otherwise at most this often."""
 
@@ -68,6 +69,7 @@ def check_request(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConf
     campaign.check()
     if not isinstance(ga.population, int) or ga.population < MIN_POPULATION:
         raise BaldwinError(f"--population must be an integer of at least {MIN_POPULATION}, got {ga.population!r}")
+    optimizer_for(layout_for(scenario), ga)  # refuses an unknown optimizer, or one the population cannot feed
     robots = scenario.robots
     if robots is not None and robots.companions == "population" and robots.count > ga.population:
         raise BaldwinError(f"robots.count = {robots.count} with companions drawn from the population needs "
@@ -79,7 +81,7 @@ def check_request(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConf
 
 def run_config(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfig) -> dict:
     """Everything a run's results depend on (compared on resume)."""
-    return {"scenario": scenario.model_dump(mode="json"), "campaign": asdict(campaign), "ga": asdict(ga),
+    return {"scenario": scenario.model_dump(mode="json"), "campaign": asdict(campaign), "ga": ga.stored(),
             "code_version": baldwin.__version__}
 
 
@@ -237,25 +239,30 @@ def run_campaign(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConfi
 
 def _run_trials(store, scenario, campaign, ga, directory, backend, on_generation) -> None:
     layout = layout_for(scenario)
+    optimizer = optimizer_for(layout, ga)
     counts_shape = (len(scenario.time.phases), len(count_names(scenario)))
+    stored = lambda trial, g: store.generation(trial, g, layout.size, counts_shape, extra_width(scenario))  # noqa: E731
     store.write_generations_csv(directory)
     csv_written = time.perf_counter()
     for trial in range(campaign.trials):
         generation, population = store.resume_point(trial, (ga.population, layout.size))
-        previous = None
+        previous = state = None
         if population is None and generation == 0:
             population = initial_population(campaign, scenario, ga, trial)
         elif generation < campaign.generations:
             if population is None:
                 raise BaldwinError(f"{store.path}: trial {trial + 1} lacks its GA state (a corrupt store?)")
-            _, previous = store.generation(trial, generation - 1, layout.size, counts_shape, extra_width(scenario))
+            _, previous = stored(trial, generation - 1)
+            history = ((genomes, result.fitness) for genomes, result in (stored(trial, g) for g in range(generation)))
+            keys = [ga_key(campaign, scenario.scenario, trial, g) for g in range(generation)]
+            state = optimizer.restore(history, keys, population)
         while generation < campaign.generations:
             started = time.perf_counter()
             result = _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend)
             kernel_s = time.perf_counter() - started
             last = generation + 1 == campaign.generations
-            following = None if last else next_population(
-                layout, ga, population, result.fitness, ga_key(campaign, scenario.scenario, trial, generation))
+            state = optimizer.tell(state, population, result.fitness)
+            following = None if last else optimizer.ask(state, ga_key(campaign, scenario.scenario, trial, generation))
             store.commit_generation(trial, generation, population, result, following)
             if last or time.perf_counter() - csv_written > CSV_EVERY_S:  # the store is the record; the
                 store.write_generations_csv(directory)  # CSV view follows it at most every CSV_EVERY_S
@@ -268,7 +275,8 @@ def _run_trials(store, scenario, campaign, ga, directory, backend, on_generation
 
 
 def _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend) -> Evaluated:
-    """With a fixed training arena an elite's lifetime repeats exactly: reuse it instead of rerunning."""
+    """With a fixed training arena an elite's lifetime repeats exactly: reuse it instead of rerunning
+    (every optimizer puts the previous generation's elites, best first, in its first rows)."""
     seeds = training_seeds(campaign, scenario.scenario, trial, generation)
     companions = population_companions(campaign, scenario, trial, generation, population, len(seeds))
     reuse = campaign.training == "fixed" and previous is not None and ga.n_elite > 0 and companions is None

@@ -15,18 +15,20 @@ ties keep index order, so the result is a pure function of (population, fitness,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from baldwin import rng
+from baldwin.config import EvolutionConfig
 from baldwin.config.genome import GenomeLayout
 
 
 @dataclass(frozen=True)
 class GAConfig:
-    """Population structure of 2.3.1: each generation keeps its elites, breeds children of the
-    best parents and takes in random immigrants."""
+    """How a campaign evolves: its optimizer and the population structure of 2.3.1 (each generation
+    keeps its elites, breeds children of the best parents and takes in random immigrants). A
+    scenario's [evolution] section gives every value (`from_evolution`)."""
 
     population: int = 100
     """Individuals per generation."""
@@ -36,6 +38,29 @@ class GAConfig:
     """Best share that parents are drawn from."""
     immigrant_fraction: float = 0.20
     """Share of fresh random genomes."""
+    crossover: str = "uniform"
+    """'uniform' (2.3.4) or 'none'."""
+    optimizer: str = "ga"
+    """Who proposes each generation: ga, cmaes or random-search."""
+    cmaes_sigma: float = 0.1
+    """CMA-ES's initial step size, a fraction of every gene's range."""
+
+    ADDED = ("crossover", "optimizer", "cmaes_sigma")
+    """Fields added after runs were stored: kept out of the stored config at their defaults."""
+
+    @classmethod
+    def from_evolution(cls, evolution: EvolutionConfig, population: int | None = None,
+                       optimizer: str | None = None) -> "GAConfig":
+        """A scenario's [evolution] settings, with a population or optimizer the command line chose."""
+        values = {f.name: getattr(evolution, f.name) for f in fields(cls)}
+        values["population"] = evolution.population if population is None else population
+        values["optimizer"] = evolution.optimizer if optimizer is None else optimizer
+        return cls(**values)
+
+    def stored(self) -> dict:
+        """The record as a run's config keeps it (the added fields only where they are not the default)."""
+        values = asdict(self)
+        return {k: v for k, v in values.items() if not (k in self.ADDED and v == getattr(GAConfig, k))}
 
     @property
     def n_elite(self) -> int:
@@ -71,8 +96,10 @@ def mutate(layout: GenomeLayout, genomes: np.ndarray, key: int) -> np.ndarray:
     return np.clip(mutated, layout.low, layout.high)
 
 
-def crossover(parents_a: np.ndarray, parents_b: np.ndarray, key: int) -> np.ndarray:
-    """Uniform crossover: each gene from either parent with probability 1/2 (2.3.4)."""
+def crossover(parents_a: np.ndarray, parents_b: np.ndarray, key: int, kind: str = "uniform") -> np.ndarray:
+    """Uniform crossover: each gene from either parent with probability 1/2 (2.3.4); 'none': the first parent."""
+    if kind == "none":
+        return parents_a.copy()
     take_a = rng.uniforms(key, parents_a.size).reshape(parents_a.shape) < 0.5
     return np.where(take_a, parents_a, parents_b)
 
@@ -87,7 +114,7 @@ def next_population(layout: GenomeLayout, ga: GAConfig, population: np.ndarray, 
     pool = population[order[: ga.n_parents]]
     picks = rng.uniforms(rng.derive_key(key, "parents"), 2 * ga.n_offspring)
     index = np.minimum((picks * len(pool)).astype(np.int64), len(pool) - 1).reshape(2, ga.n_offspring)
-    children = crossover(pool[index[0]], pool[index[1]], rng.derive_key(key, "crossover"))
+    children = crossover(pool[index[0]], pool[index[1]], rng.derive_key(key, "crossover"), ga.crossover)
     offspring = mutate(layout, children, rng.derive_key(key, "mutation"))
     immigrants = layout.random(rng.derive_key(key, "immigrants"), ga.n_immigrants)
     return np.concatenate([elite, offspring, immigrants])

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from baldwin.config import ScenarioConfig, load_scenario
+from baldwin.config import EvolutionConfig, ScenarioConfig, load_scenario
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig
 from baldwin.evolve.ga import GAConfig
@@ -23,8 +23,11 @@ class Scale:
     def campaign(self, seed: int) -> CampaignConfig:
         return CampaignConfig(trials=self.trials, generations=self.generations, seed=seed)
 
-    def ga(self) -> GAConfig:
-        return GAConfig(population=self.population)
+    def ga(self, scenario: ScenarioConfig | None = None) -> GAConfig:
+        """The GA of this scale: the scenario's [evolution] settings (the thesis's without one) at this
+        scale's population."""
+        evolution = scenario.evolution if scenario is not None else EvolutionConfig()
+        return GAConfig.from_evolution(evolution, population=self.population)
 
 
 SCALES = {

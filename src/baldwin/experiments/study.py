@@ -192,10 +192,10 @@ def run_study(out: Path, study: Study, backend, regimes: tuple[str, ...] = REGIM
             campaign = study.campaign(cell)
             cfg = study.scenario_config(cell.layout)
             if display is None:
-                run_campaign(cfg, campaign, study.size.ga(), out / cell.name, backend).close()
+                run_campaign(cfg, campaign, study.size.ga(cfg), out / cell.name, backend).close()
             else:
                 with display(cell, campaign) as shown:
-                    run_campaign(cfg, campaign, study.size.ga(), out / cell.name, backend, shown.update).close()
+                    run_campaign(cfg, campaign, study.size.ga(cfg), out / cell.name, backend, shown.update).close()
             run_tests(out / cell.name, parse_seeds(study.size.test_seeds), backend).store.close()
             elapsed = time.perf_counter() - started
             _add_wall_time(out, cell, elapsed)

@@ -75,7 +75,13 @@ class PopulationResult:
 
 
 def layout_for(cfg: ScenarioConfig) -> GenomeLayout:
-    return world(cfg).layout
+    """The genome layout of `cfg`'s learner, with the gene ranges of its [evolution.genes]."""
+    return _layout(cfg.scenario, cfg.evolution.ranges)
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(kind: str, ranges: tuple) -> GenomeLayout:
+    return world(kind).layout.with_ranges(ranges)
 
 
 def count_names(cfg: ScenarioConfig) -> list[str]:
