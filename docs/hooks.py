@@ -4,7 +4,8 @@ A page holding the marker `<!-- generated: cli -->` gets every `baldwin` command
 and options (from the typer app); `<!-- generated: scenario-keys -->` gets every scenario TOML key of
 both world kinds with its type, default, shipped values, unit and docstring (from the config
 records); `<!-- generated: store-schema -->` gets the SQLite schema of a run's store;
-`<!-- generated: arenas -->` gets drawings of both shipped arenas, made by the environments'
+`<!-- generated: gene-blocks -->` gets every gene block with its thesis range, mutation scale and
+domain (from the genome layout); `<!-- generated: arenas -->` gets drawings of both shipped arenas, made by the environments'
 renderer (`baldwin.envs.render`) while the site is built.
 """
 
@@ -220,6 +221,8 @@ def _shipped(record, key: str) -> str:
         numbers = sorted(float(v.strip("`")) for v in values)
         return f"`{numbers[0]:g}` to `{numbers[-1]:g}` ({len(values)} entries)"
     if head == "NAME":
+        if not record:
+            return "none"
         values = {name: _shipped(table, rest) for name, table in record.items()}
         if len(set(values.values())) == 1 and len(values) > 1:
             return f"{next(iter(values.values()))} in every environment"
@@ -282,6 +285,19 @@ def scenario_keys() -> str:
             parts.append(f"| `{key}` | {_cell(takes)} | {_cell(default)} | {values} | {_unit(key, takes)} | {_cell(doc)} |")
         parts.append("")
     return "\n".join(parts)
+
+
+@_marker("gene-blocks")
+def gene_blocks() -> str:
+    from baldwin.config.genome import LAYOUT_A, LAYOUT_B
+
+    rows = ["| block (`[evolution.genes.NAME]`) | genes in A / B | low | high | mutation_scale | domain | what it is |",
+            "|---|---|---|---|---|---|---|"]
+    for a, b in zip(LAYOUT_A.blocks, LAYOUT_B.blocks):
+        kind = "integer, " if a.integer else ""
+        rows.append(f"| `{a.name}` | {a.size} / {b.size} | `{a.low:g}` | `{a.high:g}` | `{a.mutation_scale:g}` | "
+                    f"{kind}[{a.domain[0]:g}, {a.domain[1]:g}] | {_cell(a.doc)} |")
+    return "\n".join(rows)
 
 
 @_marker("store-schema")

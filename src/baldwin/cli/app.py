@@ -20,7 +20,7 @@ from baldwin.cli.options import (BackendOpt, CohortOpt, Command, GenomeSeedOpt, 
                                  TrialOpt, WorkersOpt, choice, field_option, running_backend, shown)
 from baldwin.errors import BaldwinError, os_problem
 from baldwin.evolve.campaign import TRAINING_MODES, CampaignConfig
-from baldwin.config.evolution import OPTIMIZERS
+from baldwin.config.evolution import LEARNING, OPTIMIZERS
 from baldwin.evolve.ga import GAConfig
 from baldwin.evolve.display import CampaignDisplay
 from baldwin.experiments.scales import SCALES
@@ -191,6 +191,10 @@ def evolve(
     optimizer: Optional[choice(OPTIMIZERS)] = typer.Option(
         None, "--optimizer", metavar=shown(OPTIMIZERS), help="Who proposes each generation: the thesis's GA, CMA-ES or "
         "random search (default: the scenario's [evolution] optimizer, ga)."),
+    learning: Optional[choice(LEARNING)] = typer.Option(
+        None, "--learning", metavar=shown(LEARNING), help="Lifetime learning: on (the thesis's), off (learning rates "
+        "held at 0) or lamarckian (learned weights written back into the genome; the GA only) (default: the "
+        "scenario's [evolution] learning, on)."),
     seed: int = field_option(CampaignConfig, "seed"),
     backend: BackendOpt = "threads",
     workers: WorkersOpt = None,
@@ -206,7 +210,7 @@ def evolve(
     cfg = load_scenario(scenario)
     campaign = CampaignConfig(trials=trials, generations=generations, seed=seed, training=training,
                               training_seeds=training_seeds)
-    ga = GAConfig.from_evolution(cfg.evolution, population, optimizer)
+    ga = GAConfig.from_evolution(cfg.evolution, population, optimizer, learning)
     check_request(cfg, campaign, ga)  # before a backend (a Ray cluster, say) starts
     with running_backend(backend, workers, ray_address) as runner:
         display = CampaignDisplay(trials, generations, enabled=not quiet)

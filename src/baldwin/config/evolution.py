@@ -16,6 +16,8 @@ from baldwin.config.sections import Name, Section
 OPTIMIZERS = ("ga", "cmaes", "random-search")
 """The optimizers `[evolution] optimizer` and `baldwin evolve --optimizer` take (evolve/optimizers.py)."""
 CROSSOVERS = ("uniform", "none")
+LEARNING = ("on", "off", "lamarckian")
+"""What lifetime learning does (`[evolution] learning`, `baldwin evolve --learning`)."""
 MIN_POPULATION = 5
 MAX_POPULATION = 1_000_000
 MAX_RANGE = 1000.0
@@ -45,32 +47,42 @@ class EvolutionConfig(Section):
     """`[evolution]`: the optimizer and the GA's settings (2.3.1, 2.3.4), each defaulting to the thesis's."""
 
     optimizer: Literal[OPTIMIZERS] = "ga"
-    """Who proposes each generation: 'ga', the thesis's genetic algorithm; 'cmaes', CMA-ES with
+    """Who proposes each generation: 'ga', the thesis's genetic algorithm (2.3); 'cmaes', CMA-ES with
     margin (the cmaes package's CMAwM) on the genes scaled to their ranges; 'random-search', fresh
     random genomes (docs/optimizers.md). Every optimizer keeps the best elite_fraction of a generation
     unchanged in the next."""
+    learning: Literal[LEARNING] = "on"
+    """Lifetime learning: 'on', the thesis's hybrid (learning changes a lifetime's copy of the weights,
+    never the genome: Baldwinian); 'off', the four learning rates held at 0 in every lifetime (the
+    evolved initial weights are the policy); 'lamarckian', on, and the weights a training lifetime
+    ends with are written back into the genome before selection (the GA only; docs/assumptions.md
+    [learning-arms])."""
     population: number(MIN_POPULATION, MAX_POPULATION, integer=True) = 100
-    """Individuals per generation (`--population` and `reproduce --scale` set their own)."""
+    """Individuals per generation (thesis, 2.3.1: 100; `--population` and `reproduce --scale` set their own)."""
     elite_fraction: number(0, 1) = 0.10
-    """Share of a generation copied unchanged into the next, best first."""
+    """Share of a generation copied unchanged into the next, best first (thesis, 2.3.1: 10 %)."""
     parent_fraction: number(0, 1, low_open=True) = 0.40
-    """With the GA: the best share that parents are drawn from."""
+    """With the GA: the best share that parents are drawn from (thesis, 2.3.1: 40 %)."""
     immigrant_fraction: number(0, 1) = 0.20
-    """With the GA: the share of fresh random genomes."""
+    """With the GA: the share of fresh random genomes (thesis, 2.3.1: 20 %)."""
     crossover: Literal[CROSSOVERS] = "uniform"
     """With the GA: 'uniform' takes each gene from either parent with probability 1/2 (2.3.4);
     'none' makes a child a copy of its first parent before mutation."""
     cmaes_sigma: number(0, 1, low_open=True) = 0.1
-    """With CMA-ES: the initial step size, as a fraction of every gene's range."""
+    """With CMA-ES: the initial step size, as a fraction of every gene's range (not in the thesis:
+    docs/assumptions.md [cmaes])."""
     genes: dict[Name, GeneRange] = Field(default_factory=dict)
     """Per gene block, its range and mutation scale."""
 
     LEFT_OUT: ClassVar[dict[str, Any]] = {
-        "optimizer": "ga", "population": 100, "elite_fraction": 0.10, "parent_fraction": 0.40,
+        "optimizer": "ga", "learning": "on", "population": 100, "elite_fraction": 0.10, "parent_fraction": 0.40,
         "immigrant_fraction": 0.20, "crossover": "uniform", "cmaes_sigma": 0.1, "genes": {}}
 
     @model_validator(mode="after")
     def _consistent(self) -> EvolutionConfig:
+        if self.learning == "lamarckian" and self.optimizer != "ga":
+            raise ValueError(f"evolution: learning = 'lamarckian' writes learned weights back for the GA to breed "
+                             f"from; it does not combine with optimizer = {self.optimizer!r}")
         if self.elite_fraction + self.immigrant_fraction > 1:
             raise ValueError(f"evolution: elite_fraction + immigrant_fraction = "
                              f"{self.elite_fraction + self.immigrant_fraction:g} leaves no room for offspring: "

@@ -20,7 +20,8 @@ from baldwin import rng
 from baldwin.backends import Backend
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
-from baldwin.config.evolution import MIN_POPULATION
+from baldwin.config.evolution import LEARNING, MIN_POPULATION
+from baldwin.config.genome import ALPHA1, P2
 from baldwin.evolve.ga import GAConfig, ranking
 from baldwin.evolve.optimizers import optimizer_for
 from baldwin.sim.registry import world
@@ -70,6 +71,16 @@ def check_request(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConf
     if not isinstance(ga.population, int) or ga.population < MIN_POPULATION:
         raise BaldwinError(f"--population must be an integer of at least {MIN_POPULATION}, got {ga.population!r}")
     optimizer_for(layout_for(scenario), ga)  # refuses an unknown optimizer, or one the population cannot feed
+    if ga.learning not in LEARNING:
+        raise BaldwinError(f"--learning must be one of {', '.join(LEARNING)}, got {ga.learning!r}")
+    if ga.learning == "lamarckian":
+        robots = scenario.robots
+        for refused, why in ((ga.optimizer != "ga", f"--optimizer {ga.optimizer}: the GA breeds from the written-back genomes"),
+                             (campaign.training_seeds > 1, f"--training-seeds {campaign.training_seeds}: one training "
+                                                           "lifetime writes its weights back"),
+                             (robots is not None and robots.on, "[robots]: a lone learner's weights are written back")):
+            if refused:
+                raise BaldwinError(f"--learning lamarckian does not combine with {why}")
     robots = scenario.robots
     if robots is not None and robots.companions == "population" and robots.count > ga.population:
         raise BaldwinError(f"robots.count = {robots.count} with companions drawn from the population needs "
@@ -141,22 +152,39 @@ def extra_columns(result: PopulationResult) -> np.ndarray:
     return world(result.scenario).extra.pack(result.extra, len(result.fitness))
 
 
-def evaluate_chunk(chunk: tuple, parallel: bool) -> PopulationResult:
+def without_learning(genomes: np.ndarray) -> np.ndarray:
+    """The genomes with their four learning rates at 0 (alpha1, alpha2, p1, p2): lifetimes in which the
+    weights never change, so the evolved initial weights are the policy (the softmax and the beta
+    schedule still act)."""
+    frozen = np.array(genomes, dtype=np.float64, copy=True)
+    frozen[..., ALPHA1 : P2 + 1] = 0.0
+    return frozen
+
+
+def lived_genomes(ga: GAConfig, genomes: np.ndarray) -> np.ndarray:
+    """The genomes as a run's lifetimes live them: rates at 0 with learning off, else as they are."""
+    return without_learning(genomes) if ga.learning == "off" else genomes
+
+
+def evaluate_chunk(chunk: tuple, parallel: bool, learned: bool = False) -> PopulationResult:
     """One task: (scenario config, genome rows, simulation seeds, policy seeds or None, companions or
-    None) -> their lifetimes."""
+    None) -> their lifetimes (with `learned`, also the weights each ended with)."""
     scenario, genomes, seeds, policy, companions = chunk
-    return run_population(scenario, genomes, seeds, parallel=parallel, policy_seeds=policy, companions=companions)
+    return run_population(scenario, genomes, seeds, parallel=parallel, policy_seeds=policy, companions=companions,
+                          learned=learned)
 
 
 def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend,
-                   policy: np.ndarray | None = None, companions: np.ndarray | None = None) -> Evaluated:
+                   policy: np.ndarray | None = None, companions: np.ndarray | None = None,
+                   learned: bool = False) -> Evaluated:
     """One lifetime per (genome row, seed) pair, through the backend; `policy`: per pair, the seed of
     the action-sampling stream (default: the seed's own); `companions`: per pair, the genomes of the
-    other learners in its arena ([robots]; default: clones)."""
+    other learners in its arena ([robots]; default: clones); `learned`: also each genome with the
+    weights its lifetime ended with (a lone learner)."""
     part_of = lambda a, part: None if a is None else a[part]  # noqa: E731
     tasks = [(scenario, genomes[part], seeds[part], part_of(policy, part), part_of(companions, part))
              for part in backend.chunks(len(genomes))]
-    parts = backend.map(functools.partial(evaluate_chunk, parallel=backend.kernel_parallel), tasks)
+    parts = backend.map(functools.partial(evaluate_chunk, parallel=backend.kernel_parallel, learned=learned), tasks)
     cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
     ticks = cat("ticks")
     return Evaluated(
@@ -168,18 +196,20 @@ def evaluate_pairs(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndar
         counts=cat("counts"),
         extra=np.concatenate([extra_columns(p) for p in parts]),
         robot_ticks=int(ticks.sum()),
+        learned=cat("learned") if learned else None,
     )
 
 
 def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, backend: Backend,
-             policy: np.ndarray | None = None, companions: np.ndarray | None = None) -> Evaluated:
+             policy: np.ndarray | None = None, companions: np.ndarray | None = None, learned: bool = False) -> Evaluated:
     """Every genome on every seed; per genome, the means over its seeds (counts summed). `policy`:
     (genomes, seeds) seeds of the action-sampling streams (default: each seed's own); `companions`:
-    (genomes, seeds, robots - 1, genes), the other learners of each lifetime's arena (default: clones)."""
+    (genomes, seeds, robots - 1, genes), the other learners of each lifetime's arena (default: clones);
+    `learned`: also each genome with the weights its lifetime ended with (one seed only)."""
     n, k = len(genomes), len(seeds)
     each = evaluate_pairs(scenario, np.repeat(genomes, k, axis=0), np.tile(seeds, n), backend,
                           None if policy is None else policy.reshape(n * k),
-                          None if companions is None else companions.reshape(n * k, *companions.shape[2:]))
+                          None if companions is None else companions.reshape(n * k, *companions.shape[2:]), learned)
     per = lambda a: a.reshape(n, k, *a.shape[1:])  # noqa: E731
     return Evaluated(
         fitness=per(each.fitness).mean(axis=1),
@@ -190,6 +220,7 @@ def evaluate(scenario: ScenarioConfig, genomes: np.ndarray, seeds: np.ndarray, b
         counts=per(each.counts).sum(axis=1),
         extra=per(each.extra).mean(axis=1),
         robot_ticks=each.robot_ticks,
+        learned=each.learned,
     )
 
 
@@ -261,7 +292,7 @@ def _run_trials(store, scenario, campaign, ga, directory, backend, on_generation
             result = _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend)
             kernel_s = time.perf_counter() - started
             last = generation + 1 == campaign.generations
-            state = optimizer.tell(state, population, result.fitness)
+            state = optimizer.tell(state, inherited(layout, ga, population, result), result.fitness)
             following = None if last else optimizer.ask(state, ga_key(campaign, scenario.scenario, trial, generation))
             store.commit_generation(trial, generation, population, result, following)
             if last or time.perf_counter() - csv_written > CSV_EVERY_S:  # the store is the record; the
@@ -274,17 +305,31 @@ def _run_trials(store, scenario, campaign, ga, directory, backend, on_generation
             population, previous, generation = following, result, generation + 1
 
 
+def inherited(layout, ga: GAConfig, population: np.ndarray, result: Evaluated) -> np.ndarray:
+    """What selection and breeding see of an evaluated generation: the genomes themselves, or, with
+    lamarckian learning, each with the weights its lifetime ended with, clamped to the gene ranges
+    (kept as born where a weight went non-finite; docs/assumptions.md [learning-arms])."""
+    if ga.learning != "lamarckian":
+        return population
+    learned = np.clip(result.learned, layout.low, layout.high)
+    return np.where(np.isfinite(learned).all(axis=1, keepdims=True), learned, population)
+
+
 def _evaluate_generation(scenario, campaign, ga, population, previous, trial, generation, backend) -> Evaluated:
     """With a fixed training arena an elite's lifetime repeats exactly: reuse it instead of rerunning
-    (every optimizer puts the previous generation's elites, best first, in its first rows)."""
+    (every optimizer puts the previous generation's elites, best first, in its first rows). A
+    lamarckian elite is not the genome it was (its weights were written back), so it is rerun."""
     seeds = training_seeds(campaign, scenario.scenario, trial, generation)
     companions = population_companions(campaign, scenario, trial, generation, population, len(seeds))
-    reuse = campaign.training == "fixed" and previous is not None and ga.n_elite > 0 and companions is None
+    lived = lived_genomes(ga, population)
+    learned = ga.learning == "lamarckian"
+    reuse = (campaign.training == "fixed" and previous is not None and ga.n_elite > 0 and companions is None
+             and not learned)
     if not reuse:
         policy = policy_seeds(campaign, scenario.scenario, trial, generation, len(population))
-        return evaluate(scenario, population, seeds, backend, policy, companions)
+        return evaluate(scenario, lived, seeds, backend, policy, companions, learned)
     elite_results = previous.rows(ranking(previous.fitness)[: ga.n_elite])
-    fresh = evaluate(scenario, population[ga.n_elite :], seeds, backend)
+    fresh = evaluate(scenario, lived[ga.n_elite :], seeds, backend)
     joined = [np.concatenate([getattr(elite_results, f), getattr(fresh, f)])
               for f in ("fitness", "survived", "non_finite", "ticks", "mean_energy", "counts", "extra")]
     return Evaluated(*joined, robot_ticks=fresh.robot_ticks)

@@ -42,19 +42,21 @@ class GAConfig:
     """'uniform' (2.3.4) or 'none'."""
     optimizer: str = "ga"
     """Who proposes each generation: ga, cmaes or random-search."""
+    learning: str = "on"
+    """Lifetime learning: on (the thesis's), off (learning rates held at 0) or lamarckian."""
     cmaes_sigma: float = 0.1
     """CMA-ES's initial step size, a fraction of every gene's range."""
 
-    ADDED = ("crossover", "optimizer", "cmaes_sigma")
+    ADDED = ("crossover", "optimizer", "learning", "cmaes_sigma")
     """Fields added after runs were stored: kept out of the stored config at their defaults."""
 
     @classmethod
     def from_evolution(cls, evolution: EvolutionConfig, population: int | None = None,
-                       optimizer: str | None = None) -> "GAConfig":
-        """A scenario's [evolution] settings, with a population or optimizer the command line chose."""
+                       optimizer: str | None = None, learning: str | None = None) -> "GAConfig":
+        """A scenario's [evolution] settings, with what the command line chose instead (None: the section's)."""
         values = {f.name: getattr(evolution, f.name) for f in fields(cls)}
-        values["population"] = evolution.population if population is None else population
-        values["optimizer"] = evolution.optimizer if optimizer is None else optimizer
+        chosen = {"population": population, "optimizer": optimizer, "learning": learning}
+        values.update({k: v for k, v in chosen.items() if v is not None})
         return cls(**values)
 
     def stored(self) -> dict:

@@ -16,7 +16,7 @@ import numpy as np
 
 from baldwin.backends import Backend
 from baldwin.errors import BaldwinError, brief
-from baldwin.evolve.campaign import Run, evaluate_pairs, load_run
+from baldwin.evolve.campaign import Run, evaluate_pairs, lived_genomes, load_run
 from baldwin.evolve.ga import ranking
 from baldwin.experiments.seeds import PROTOCOL, span
 from baldwin.store.database import seed_text
@@ -100,7 +100,7 @@ def run_tests(directory: Path, seeds: list[int], backend: Backend) -> Run:
         seeds = run.store.test_seeds(seeds)
         for (trial, cohort), todo in untested(run, seeds).items():
             generation, genome = elite(run, trial, cohort)
-            rows = np.repeat(genome[None, :], len(todo), axis=0)
+            rows = np.repeat(lived_genomes(run.ga, genome[None, :]), len(todo), axis=0)  # learning off: rates at 0
             result = evaluate_pairs(run.scenario, rows, np.array(todo), backend)
             run.store.commit_tests(trial, cohort, generation, genome, todo, result)
         write_tests_csv(run)

@@ -86,6 +86,29 @@ def init_learner(m, genome, max_action_ticks, ticks_per_second, policy_key):
     m.rng[0] = policy_key
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _store_block(block, out, offset):
+    for i in range(block.shape[0]):
+        for j in range(block.shape[1]):
+            out[offset] = block[i, j]
+            offset += 1
+    return offset
+
+
+@nb.njit(cache=True, error_model="numpy")
+def learned_genome(m, genome, out):
+    """`genome` with learner `m`'s weights as they are now, into `out` (the inverse of init_learner's
+    copy; the meta-genes are the genome's): what a lifetime learned, in the genome's layout."""
+    for k in range(g.N_META):
+        out[k] = genome[k]
+    o = _store_block(m.actor_linear, out, g.N_META)
+    o = _store_block(m.actor_w1, out, o)
+    o = _store_block(m.actor_w2, out, o)
+    o = _store_block(m.critic_linear, out, o)
+    o = _store_block(m.critic_w1, out, o)
+    _store_block(m.critic_w2, out, o)
+
+
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def actor_forward(m):
     """Logits at m.s; the activations stay in m.hidden for the actor's update."""

@@ -13,7 +13,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.learn.learner import advance_state
+from baldwin.learn.learner import advance_state, learned_genome
 from baldwin.learn.model_a import learn_a, new_learner_a, select_action_a
 from baldwin.learn.policy import beta_zone
 from baldwin.sim.common import copy_table, lifetime_over
@@ -41,7 +41,8 @@ def learn_after_a(w, p, m, action, battery_before, ticks):
 
 @nb.njit(cache=True, error_model="numpy")
 def live_a(p, genome, arena_key, policy_key, counts, decision_log, features):
-    """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
+    """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions, learners): `learners`
+    holds the learner as the lifetime left it.
 
     Copies the per-phase counts into `counts`; records (start tick, action) of the first
     len(decision_log) decisions into `decision_log` (pass a (0, 2) array to record none).
@@ -75,35 +76,57 @@ def live_a(p, genome, arena_key, policy_key, counts, decision_log, features):
             break
     end = worlds[0]
     copy_table(counts, end.counts)
-    learners[0].s[0] = 0.0  # keeps `learners` alive through the loop
-    return end.tick, end.died, non_finite, end.battery_sum, decisions
+    return end.tick, end.died, non_finite, end.battery_sum, decisions, learners
 
 
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_a(p, genome, arena_key, policy_key, counts, decision_log):
     """One lifetime in any world (live_a)."""
-    return live_a(p, genome, arena_key, policy_key, counts, decision_log, p)
+    ticks, died, non_finite, battery_sum, decisions, _ = live_a(p, genome, arena_key, policy_key, counts, decision_log, p)
+    return ticks, died, non_finite, battery_sum, decisions
 
 
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_a_plain(p, genome, arena_key, policy_key, counts, decision_log):
     """One lifetime in a world without the optional features (live_a)."""
-    return live_a(p, genome, arena_key, policy_key, counts, decision_log, None)
+    ticks, died, non_finite, battery_sum, decisions, _ = live_a(p, genome, arena_key, policy_key, counts, decision_log,
+                                                                None)
+    return ticks, died, non_finite, battery_sum, decisions
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, features):
+def each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, learned,
+                    features):
+    """Every row's lifetime; with rows in `learned`, also the genome with the weights it ended with."""
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = live_a(
+        ticks[i], died[i], non_finite[i], battery_sum[i], _, learners = live_a(
             params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], no_log, features)
+        if learned.shape[0] > 0:
+            learned_genome(learners[0], genomes[i], learned[i])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
-    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, params[0])
+    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                    genomes[:0], params[0])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
-    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, None)
+    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                    genomes[:0], None)
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def learned_population_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                         learned):
+    """population_a, and into `learned` each genome with the weights its lifetime ended with."""
+    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, learned,
+                    params[0])
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def learned_population_a_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                               learned):
+    each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, learned, None)

@@ -7,7 +7,7 @@ import numba as nb
 import numpy as np
 
 from baldwin import rng
-from baldwin.learn.learner import advance_state
+from baldwin.learn.learner import advance_state, learned_genome
 from baldwin.learn.model_b import learn_b, new_learner_b, normalised_performance, performance_metric, select_b
 from baldwin.learn.policy import beta_zone
 from baldwin.sim.common import copy_row, copy_table, lifetime_over
@@ -60,7 +60,8 @@ def learn_after_b(w, p, m, action, target, battery_before, ticks):
 
 @nb.njit(cache=True, error_model="numpy")
 def live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, features):
-    """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions).
+    """One lifetime. Returns (ticks, died, non_finite, battery_sum, decisions, learners): `learners`
+    holds the learner as the lifetime left it.
 
     Copies the per-phase counts and battery sums; records (start tick, action, target) of the first
     len(decision_log) decisions into `decision_log` (pass a (0, 3) array to record none).
@@ -95,39 +96,60 @@ def live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log
     end = worlds[0]
     copy_table(counts, end.counts)
     copy_row(phase_battery, end.phase_battery_sum)
-    learners[0].s[0] = 0.0  # keeps `learners` alive through the loop
-    return end.tick, end.died, non_finite, end.battery_sum, decisions
+    return end.tick, end.died, non_finite, end.battery_sum, decisions, learners
 
 
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
     """One lifetime in any world (live_b)."""
-    return live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, p)
+    ticks, died, non_finite, battery_sum, decisions, _ = live_b(p, genome, arena_key, policy_key, counts, phase_battery,
+                                                                decision_log, p)
+    return ticks, died, non_finite, battery_sum, decisions
 
 
 @nb.njit(cache=True, error_model="numpy")
 def lifetime_b_plain(p, genome, arena_key, policy_key, counts, phase_battery, decision_log):
     """One lifetime in a world without the optional features (live_b)."""
-    return live_b(p, genome, arena_key, policy_key, counts, phase_battery, decision_log, None)
+    ticks, died, non_finite, battery_sum, decisions, _ = live_b(p, genome, arena_key, policy_key, counts, phase_battery,
+                                                                decision_log, None)
+    return ticks, died, non_finite, battery_sum, decisions
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
-                    features):
+                    learned, features):
+    """Every row's lifetime; with rows in `learned`, also the genome with the weights it ended with."""
     no_log = np.empty((0, 3), dtype=np.int64)
     for i in range(genomes.shape[0]):
-        ticks[i], died[i], non_finite[i], battery_sum[i], _ = live_b(
+        ticks[i], died[i], non_finite[i], battery_sum[i], _, learners = live_b(
             params[0], genomes[i], arena_keys[i], policy_keys[i], counts[i], phase_battery[i], no_log, features)
+        if learned.shape[0] > 0:
+            learned_genome(learners[0], genomes[i], learned[i])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
     each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
-                    params[0])
+                    genomes[:0], params[0])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
                        phase_battery):
     each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
-                    None)
+                    genomes[:0], None)
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def learned_population_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                         phase_battery, learned):
+    """population_b, and into `learned` each genome with the weights its lifetime ended with."""
+    each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
+                    learned, params[0])
+
+
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def learned_population_b_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
+                               phase_battery, learned):
+    each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
+                    learned, None)

@@ -76,6 +76,8 @@ class Kernels:
     """One lifetime with its decision log (equivalence tests, traces)."""
     scripted: Callable
     """The scripted strategies' population kernel: (*scripted_args, arena keys, policy keys, *outputs)."""
+    learned: Callable
+    """`population`, with one more output: each genome with the weights its lifetime ended with."""
 
 
 @dataclass(frozen=True)
@@ -222,8 +224,10 @@ def _rewarded_b(cfg: ScenarioConfig) -> list[str]:
 WORLDS: dict[str, WorldKind] = {
     "a": WorldKind(
         id="a", title="Scenario A: energy survival foraging", layout=LAYOUT_A, params=scenario_a.params_a,
-        full=Kernels(lifetime_a.population_a, lifetime_a.lifetime_a, scripted.scripted_population_a),
-        plain=Kernels(lifetime_a.population_a_plain, lifetime_a.lifetime_a_plain, scripted.scripted_population_a_plain),
+        full=Kernels(lifetime_a.population_a, lifetime_a.lifetime_a, scripted.scripted_population_a,
+                     lifetime_a.learned_population_a),
+        plain=Kernels(lifetime_a.population_a_plain, lifetime_a.lifetime_a_plain, scripted.scripted_population_a_plain,
+                      lifetime_a.learned_population_a_plain),
         arena=arena_a.arena_population_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
         count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
         finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
@@ -233,8 +237,10 @@ WORLDS: dict[str, WorldKind] = {
         reference="baldwin.reference.scenario_a", env_id="baldwin/ForagingA-v0"),
     "b": WorldKind(
         id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
-        full=Kernels(lifetime_b.population_b, lifetime_b.lifetime_b, scripted.scripted_population_b),
-        plain=Kernels(lifetime_b.population_b_plain, lifetime_b.lifetime_b_plain, scripted.scripted_population_b_plain),
+        full=Kernels(lifetime_b.population_b, lifetime_b.lifetime_b, scripted.scripted_population_b,
+                     lifetime_b.learned_population_b),
+        plain=Kernels(lifetime_b.population_b_plain, lifetime_b.lifetime_b_plain, scripted.scripted_population_b_plain,
+                      lifetime_b.learned_population_b_plain),
         arena=arena_b.arena_population_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
         count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
         extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),

@@ -48,6 +48,8 @@ class PopulationResult:
     """(n, phases, len(count_names)) int: per-phase counters (decisions, ticks per action, captures, ...)."""
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     """The world's own per-lifetime arrays by name (its `ExtraColumns`), e.g. B's score."""
+    learned: np.ndarray | None = None
+    """(n, genes): each genome with the weights its lifetime ended with (`run_population(learned=True)`)."""
 
     def per_phase(self, i: int, name: str) -> list[int]:
         return [int(v) for v in self.counts[i, :, self.count_names.index(name)]]
@@ -134,7 +136,7 @@ def _checked(cfg: ScenarioConfig, genomes: np.ndarray, seeds, policy_seeds=None)
 
 
 def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bool = True,
-                   policy_seeds=None, companions: np.ndarray | None = None) -> PopulationResult:
+                   policy_seeds=None, companions: np.ndarray | None = None, learned: bool = False) -> PopulationResult:
     """Run one lifetime per genome through the compiled kernels.
 
     Args:
@@ -147,6 +149,8 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
             these seeds and the arena from `seeds` (`--training fresh-actions`).
         companions: with `[robots]`, row i's learner shares its arena with the genomes
             `companions[i]` (default: clones of genome i); only its own lifetime is reported.
+        learned: also return, in `result.learned`, each genome with the weights its lifetime
+            ended with (a lone learner only).
 
     Returns:
         One row per genome; a lifetime here is bit-identical to the same lifetime run by
@@ -160,6 +164,16 @@ def run_population(cfg: ScenarioConfig, genomes: np.ndarray, seeds, parallel: bo
     genomes, arena_keys, policy_keys = _checked(cfg, genomes, seeds, policy_seeds)
     outputs = lifetime_outputs(cfg, genomes.shape[0])
     inputs = (genomes, _companions(cfg, genomes, companions)) if robot_count(cfg) > 1 else (genomes,)
+    if learned:
+        if robot_count(cfg) > 1:
+            raise BaldwinError("the weights a lifetime ends with are kept for a lone learner only: use a scenario "
+                               "without [robots]")
+        final = np.empty_like(genomes)
+        run_rows(world(cfg).kernels(cfg).learned, (world(cfg).params(cfg),),
+                 (genomes, arena_keys, policy_keys, *outputs, final), parallel)
+        result = population_result(cfg, *outputs)
+        result.learned = final
+        return result
     run_rows(population_kernel(cfg), (world(cfg).params(cfg),), (*inputs, arena_keys, policy_keys, *outputs), parallel)
     return population_result(cfg, *outputs)
 

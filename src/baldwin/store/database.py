@@ -72,6 +72,7 @@ class Evaluated:
     counts: np.ndarray  # (n, phases, columns), summed over the training seeds
     extra: np.ndarray  # (n, k) scenario-specific floats (see campaign.EXTRA_COLUMNS)
     robot_ticks: int  # simulated ticks this generation actually cost
+    learned: np.ndarray | None = None  # (n, genes): each genome with the weights its lifetime ended with, if asked
 
     def rows(self, index: np.ndarray) -> "Evaluated":
         return Evaluated(self.fitness[index], self.survived[index], self.non_finite[index], self.ticks[index],

@@ -1,0 +1,123 @@
+"""Optimizers on the same protocol: each one's last elites against the GA's, pooled over campaign seeds,
+and the best-so-far fitness per generation (docs/optimizers.md).
+
+    python scripts/optimizer_comparison.py runs/a_cmaes runs/b_cmaes ... --base runs/base --out docs/optimizers
+
+Each positional directory is the --out of `baldwin reproduce --scenario TOML --campaign-seeds ...`
+with a TOML whose `[evolution] optimizer` names the optimizer; `--base` is the --out of
+`baldwin reproduce --campaign-seeds ...` (the thesis's GA on `a` and `b`). Writes into --out:
+comparison.md and .csv (analysis/replication.py: last against first elites, and each run's last
+elites against the GA's of its scenario, Holm per measure over the table), trials.csv (every trial's
+first and last elite on the test seeds, the data behind the table) and best_so_far.csv / .png (the
+best training fitness of each trial up to each generation, its mean over the trials with a 95 %
+normal interval).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+
+from baldwin.analysis.replication import collect, pooled_table
+from baldwin.analysis.tables import TRIAL_MEASURES
+from baldwin.evolve.campaign import load_run
+from baldwin.store import STORE_NAME
+from baldwin.store.files import write_atomically
+
+
+def seeds_in(out: Path) -> dict[int, Path]:
+    found = {int(m.group(1)): d for d in sorted(Path(out).iterdir()) if (m := re.fullmatch(r"seed-([0-9]+)", d.name))}
+    if not found:
+        raise SystemExit(f"{out}: no seed-N directories (the --out of a --campaign-seeds command)")
+    return found
+
+
+def best_so_far(outs: list[Path]) -> list[list]:
+    """(scenario, optimizer, campaign seed, trial, generation, best fitness so far) of every run."""
+    rows = []
+    for out in outs:
+        for seed, directory in seeds_in(out).items():
+            for store in sorted(directory.glob(f"*/{STORE_NAME}")):
+                run = load_run(store.parent)
+                with run.store:
+                    table = np.zeros((run.campaign.trials, run.campaign.generations))
+                    for trial, generation, best, *_ in run.store.generation_rows():
+                        table[trial, generation] = best
+                for trial, values in enumerate(np.maximum.accumulate(table, axis=1)):
+                    rows += [[run.scenario.scenario, run.ga.optimizer, seed, trial + 1, g + 1, repr(float(v))]
+                             for g, v in enumerate(values)]
+    return rows
+
+
+def figure(rows: list[list], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = sorted({r[0] for r in rows})
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(5.2 * len(scenarios), 3.6), squeeze=False)
+    for ax, scenario in zip(axes[0], scenarios):
+        for optimizer in ("ga", "cmaes", "random-search"):
+            mine = [r for r in rows if r[0] == scenario and r[1] == optimizer]
+            if not mine:
+                continue
+            generations = max(r[4] for r in mine)
+            values = np.array([float(r[5]) for r in mine]).reshape(-1, generations)
+            mean, half = values.mean(axis=0), 1.96 * values.std(axis=0, ddof=1) / np.sqrt(len(values))
+            x = np.arange(1, generations + 1)
+            ax.plot(x, mean, label=f"{optimizer} ({len(values)} trials)")
+            ax.fill_between(x, mean - half, mean + half, alpha=0.2)
+        ax.set_title(f"Scenario {scenario.upper()}")
+        ax.set_xlabel("generation")
+        ax.set_ylabel("best training fitness so far")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs="+", type=Path)
+    parser.add_argument("--base", type=Path, required=True)
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args()
+    base = collect(seeds_in(args.base))
+    runs = {}
+    for out in args.runs:
+        runs.update(collect(seeds_in(out)))
+    runs.update(base)
+    kind = {name: next(iter(by_seed.values())).scenario for name, by_seed in runs.items()}
+    bases = {name: (kind[name], base[kind[name]]) for name in runs if name not in base and kind[name] in base}
+    table = pooled_table(runs, bases, key="comparison", title="Optimizers against the thesis's GA")
+    args.out.mkdir(parents=True, exist_ok=True)
+    table.write_csv(args.out)
+    write_atomically(args.out / "comparison.md", f"{table.sentence}\n\n{table.to_markdown()}\n")
+    trials = io.StringIO()
+    writer = csv.writer(trials, lineterminator="\n")
+    writer.writerow(["run", "campaign_seed", "trial", "cohort", *TRIAL_MEASURES])
+    for name, by_seed in runs.items():
+        for seed, found in sorted(by_seed.items()):
+            for cohort in ("first", "last"):
+                values = getattr(found, cohort)
+                for trial in range(len(values[TRIAL_MEASURES[0]])):
+                    writer.writerow([name, seed, trial + 1, cohort, *(repr(float(values[m][trial])) for m in TRIAL_MEASURES)])
+    write_atomically(args.out / "trials.csv", trials.getvalue())
+    rows = best_so_far([args.base, *args.runs])
+    progress = io.StringIO()
+    writer = csv.writer(progress, lineterminator="\n")
+    writer.writerow(["scenario", "optimizer", "campaign_seed", "trial", "generation", "best_fitness"])
+    writer.writerows(rows)
+    write_atomically(args.out / "best_so_far.csv", progress.getvalue())
+    figure(rows, args.out / "best_so_far.png")
+    print(f"wrote {args.out}/comparison.md, comparison.csv, trials.csv, best_so_far.csv, best_so_far.png")
+
+
+if __name__ == "__main__":
+    main()
