@@ -206,6 +206,7 @@ class ActorCritic:
 
     def __init__(self, layout: GenomeLayout, genome):
         genome = [float(v) for v in genome]
+        self.born = genome
         block = {b.name: genome[layout.slices[b.name]] for b in layout.blocks}
         n_s = layout.n_state
         rows = lambda v, n: [list(v[i * n : (i + 1) * n]) for i in range(len(v) // n)]  # noqa: E731
@@ -214,6 +215,13 @@ class ActorCritic:
                              rows(block["actor_w2"], MAX_HIDDEN), int(self.meta["actor_hidden"]))
         self.critic = TanhNet([block["critic_linear"]], rows(block["critic_w1"], n_s), [block["critic_w2"]],
                               int(self.meta["critic_hidden"]))
+
+    def genome(self) -> list[float]:
+        """The genome with the weights as they are now: the meta-genes as born, then the actor's and
+        the critic's blocks in genome order (what a lifetime learned)."""
+        flat = lambda rows: [v for row in rows for v in row]  # noqa: E731
+        return (self.born[:N_META] + flat(self.actor.linear) + flat(self.actor.w1) + flat(self.actor.w2)
+                + flat(self.critic.linear) + flat(self.critic.w1) + flat(self.critic.w2))
 
     def beta(self, x: float) -> float:
         """beta1 at 0, beta2 at en1, beta3 from en2, linear in between (3.1.1, 3.2)."""

@@ -256,6 +256,7 @@ class ReferenceResult:
     battery: float
     counts: dict[str, list[int]]
     decisions: list[tuple[int, int]]  # (start tick, action)
+    learned: list[float] | None = None  # the genome with the weights the lifetime ended with
 
 
 class LearnerA:
@@ -308,7 +309,7 @@ class LearnerA:
 
     def result(self, world: World) -> ReferenceResult:
         return ReferenceResult(world.tick, world.died, self.non_finite, world.battery_sum, world.battery, world.counts,
-                               self.decisions)
+                               self.decisions, self.agent.genome())
 
 
 def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:

@@ -295,6 +295,7 @@ class ReferenceResult:
     phase_battery: list[float]
     counts: dict[str, list[int]]
     decisions: list[tuple[int, int, int]]  # (start tick, action, target)
+    learned: list[float] | None = None  # the genome with the weights the lifetime ended with
 
 
 class LearnerB:
@@ -345,7 +346,7 @@ class LearnerB:
 
     def result(self, world: World) -> ReferenceResult:
         return ReferenceResult(world.tick, world.died, self.non_finite, world.battery_sum, world.phase_battery,
-                               world.counts, self.decisions)
+                               world.counts, self.decisions, self.agent.genome())
 
 
 def run_lifetime(cfg: ScenarioBConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
