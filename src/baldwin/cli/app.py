@@ -25,6 +25,7 @@ from baldwin.evolve.ga import GAConfig
 from baldwin.evolve.display import CampaignDisplay
 from baldwin.experiments.scales import SCALES
 from baldwin.experiments.protocol import TEST_SEEDS
+from baldwin.experiments.baldwin_effect import ARM_NAMES
 from baldwin.experiments.study import REGIME_NAMES, STUDY_SCALES
 
 try:  # typer vendors click from 0.2x on; older releases use click itself
@@ -375,6 +376,39 @@ def reproduce(
 
 study_app = typer.Typer(cls=Group, no_args_is_help=True, help="Studies made of many runs (resumable).")
 app.add_typer(study_app, name="study")
+
+
+@study_app.command("baldwin-effect", cls=Command)
+def study_baldwin_effect(
+    ctx: typer.Context,
+    scenario: str = typer.Option(..., "--scenario", help="a, b, a shipped task's name or a scenario TOML file."),
+    out: Path = typer.Option(..., "--out", help="Study directory: OUT/seed-N/ARM/ run directories; rerun to resume."),
+    scale: choice(tuple(STUDY_SCALES)) = typer.Option("full", "--scale", metavar=shown(STUDY_SCALES),
+                                                      help="full: 10 x 50 x 100 and 30 test seeds; quick: 5 x 20 x 40; tiny: 2 x 5 x 10, 5 test seeds."),
+    arms: Optional[str] = typer.Option(None, "--arms", help=f"Only these arms, comma-separated, hybrid among them (default: all: {', '.join(ARM_NAMES)})."),
+    seed: int = field_option(CampaignConfig, "seed"),
+    campaign_seeds: Optional[str] = typer.Option(None, "--campaign-seeds", help="Instead of --seed, several campaign "
+                                                 "seeds: a range (0-2) or a list (0,1,4); each seed's arms go to OUT/seed-N."),
+    backend: BackendOpt = "threads",
+    workers: WorkersOpt = None,
+    ray_address: RayAddressOpt = None,
+    quiet: QuietOpt = False,
+):
+    """Hybrid, innate, lamarckian and random-search arms, evolved and tested, and every generation's elites with learning on and off: tables, figures and a page."""
+    from baldwin.analysis.baldwin_effect import write_outputs
+    from baldwin.experiments.baldwin_effect import BaldwinStudy, chosen_arms, run_baldwin_study
+
+    seeds = _campaign_seeds(ctx, seed, campaign_seeds)
+    study = BaldwinStudy(scenario, scale, chosen_arms(arms), tuple(seeds))
+    study.check()  # before a backend (a Ray cluster, say) starts or anything is written
+
+    def display(each, arm, campaign):
+        return CampaignDisplay(campaign.trials, campaign.generations, enabled=not quiet, label=f"seed {each} {arm}")
+
+    with running_backend(backend, workers, ray_address) as runner:
+        written = run_baldwin_study(out, study, runner, display=display, write=write_outputs,
+                                    on_arm=lambda each, arm, s: _note(f"campaign seed {each}, {arm}: evolved and tested ({s:.0f} s)"))
+    _note(f"study: {', '.join(str(p) for p in written[:1] + written[-1:])}")
 
 
 @study_app.command("generalisation", cls=Command)
