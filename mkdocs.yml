@@ -70,3 +70,5 @@ nav:
       - Results of a full reproduction: explanation/results.md
       - "The future work, built and measured": future-work.md
       - "Generalisation: training regimes against overfitting": generalisation.md
+      - "Optimizers: CMA-ES and random search against the GA": optimizers.md
+      - "The Baldwin effect, measured": baldwin-effect.md

@@ -134,7 +134,7 @@ class CMAES(Optimizer):
         bounds = np.tile([0.0, 1.0], (len(self.free), 1))
         steps = np.where(self.layout.integer[self.free], 1.0 / self.span, 0.0)
         return CMAwM(mean=best, sigma=self.ga.cmaes_sigma, bounds=bounds, steps=steps, seed=0,
-                     population_size=self.n_samples)
+                     population_size=self.n_samples, n_max_resampling=0)  # a sample out of bounds is clipped
 
     def tell(self, state: _CMAState | None, population: np.ndarray, fitness: np.ndarray) -> _CMAState:
         told = Told(population, fitness)
