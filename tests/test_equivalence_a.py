@@ -7,10 +7,12 @@ import pytest
 
 from baldwin import rng
 from baldwin.evolve import genome as g
+from baldwin.config import load_scenario
+from baldwin.config.genome import LAYOUT_A_BEARING
 from baldwin.evolve.genome import LAYOUT_A
 from baldwin.reference.scenario_a import run_lifetime
 from baldwin.sim.scenario_a import COUNT_NAMES
-from baldwin.simulate import decision_log
+from baldwin.simulate import decision_log, run_population
 from conftest import scenario_with
 
 
@@ -122,3 +124,32 @@ def test_every_option(option):
     cfg = scenario_with(**option, **{"time.lifetime_ticks": 2400, "time.phase_ticks": 600})
     for i, genome in enumerate(MANY[:12]):
         assert_same_lifetime(cfg, genome, seed=i)
+
+
+BEARING = load_scenario("a_bearing")
+BEARING_GENOMES = LAYOUT_A_BEARING.random(rng.derive_key("equivalence", "a_bearing"), 6)
+
+
+@pytest.mark.parametrize("i", range(len(BEARING_GENOMES)))
+def test_the_bearing_learner_lives_the_references_lifetimes(i):
+    """The learner of the how-to (learn/registry.py: a_bearing): decisions, ticks, counts and the
+    weights the lifetime ends with, as the reference's LearnerABearing."""
+    assert_same_lifetime(BEARING, BEARING_GENOMES[i], seed=1000 + i)
+    kernel = run_population(BEARING, BEARING_GENOMES[i : i + 1], 1000 + i, parallel=False, learned=True)
+    assert kernel.learned[0].tolist() == run_lifetime(BEARING, BEARING_GENOMES[i], 1000 + i).learned
+
+
+def test_the_bearing_input_is_read():
+    """A genome whose actor reads only the bearing input behaves otherwise than with that input's
+    weights at 0: the fourth input reaches the policy."""
+    genome = BEARING_GENOMES[0].copy()
+    genome[LAYOUT_A_BEARING.offset("actor_hidden")] = 0
+    block = LAYOUT_A_BEARING.slices["actor_linear"]
+    weights = np.zeros((3, 4))
+    weights[:, 3] = [2.0, -2.0, 0.0]
+    genome[block] = weights.ravel()
+    flat = genome.copy()
+    flat[block] = 0.0
+    seeing = [d[1] for d in run_lifetime(BEARING, genome, 1001).decisions]
+    blind = [d[1] for d in run_lifetime(BEARING, flat, 1001).decisions]
+    assert seeing != blind

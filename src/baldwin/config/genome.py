@@ -300,4 +300,6 @@ def load_genome(path: str | Path) -> tuple[str, np.ndarray]:
 
 LAYOUT_A = GenomeLayout("a", n_state=3, n_actor_out=3)
 LAYOUT_B = GenomeLayout("b", n_state=5, n_actor_out=5)  # logits: SEARCH CAPTURE | YELLOW RED GREEN
-LAYOUTS = {"a": LAYOUT_A, "b": LAYOUT_B}
+LAYOUT_A_BEARING = GenomeLayout("a_bearing", n_state=4, n_actor_out=3)  # Model A with the bearing as a 4th input
+LAYOUTS = {"a": LAYOUT_A, "b": LAYOUT_B, "a_bearing": LAYOUT_A_BEARING}
+"""Every learner's layout by its id: a genome file's "scenario" key names one."""

@@ -287,6 +287,15 @@ class FitnessAConfig(Section):
     LEFT_OUT: ClassVar[dict[str, Any]] = {"energy_over": "lived_ticks"}
 
 
+class LearnerAConfig(Section):
+    model: Literal["a", "a_bearing"] = "a"
+    """The learner (learn/registry.py): 'a', the thesis's Model A (3.1); 'a_bearing', Model A with a
+    fourth input, the bearing of the nearest available pack in view / the cone's half-angle (0 when
+    none is; not in the thesis: the how-to's example, docs/howto/new-learner.md)."""
+
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"model": "a"}
+
+
 class ScenarioAConfig(ScenarioBase):
     scenario: Literal["a"]
     """The world kind: energy-survival foraging (2.1.1)."""
@@ -297,11 +306,17 @@ class ScenarioAConfig(ScenarioBase):
     start: StartConfig
     reward: RewardAConfig
     fitness: FitnessAConfig = FitnessAConfig()
+    learner: LearnerAConfig = LearnerAConfig()
 
-    LEFT_OUT: ClassVar[dict[str, Any]] = {**ScenarioBase.LEFT_OUT, "fitness": {}}  # fitness at every default
+    LEFT_OUT: ClassVar[dict[str, Any]] = {**ScenarioBase.LEFT_OUT, "fitness": {}, "learner": {}}  # at every default
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioAConfig:
+        if self.learner.model == "a_bearing":
+            for section in ("noise", "robots"):
+                if getattr(self, section) is not None:
+                    raise ValueError(f"learner.model = 'a_bearing' reads the true bearing of a lone learner: it does "
+                                     f"not combine with [{section}]")
         self._check_phases(self.envs)
         self._check_options(self.envs)
         self._check_inside_arena(self.packs.layout, "packs.layout")
@@ -393,10 +408,14 @@ class ScenarioBReward(RewardConfig):
 
 
 class LearnerBConfig(Section):
+    model: Literal["b"] = "b"
+    """The learner (learn/registry.py): 'b', the thesis's multi-head Model B (3.2)."""
     beta_input: Literal["performance", "performance_norm", "energy"]
     """What the thresholds en1, en2 of the beta schedule compare with: the performance metric
     P in [0.01, 10] of eq. 3.2 ('performance', literally), the normalised performance in [0, 1]
     that eq. 3.2 maps to P ('performance_norm'), or the normalised battery as in Model A ('energy')."""
+
+    LEFT_OUT: ClassVar[dict[str, Any]] = {"model": "b"}
 
 
 class FitnessBConfig(Section):

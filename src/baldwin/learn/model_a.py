@@ -19,12 +19,18 @@ from baldwin.learn.policy import modulated_beta, sample, softmax
 N_STATE_A = 3
 N_ACTIONS_A = 3
 LEARNER_A = np.dtype(learner_fields(N_STATE_A, N_ACTIONS_A), align=True)
+LEARNER_A_BEARING = np.dtype(learner_fields(N_STATE_A + 1, N_ACTIONS_A), align=True)
+"""Model A with one more input: the bearing of the nearest available pack in view (learn/registry.py)."""
+TEMPLATE_A = np.zeros(1, dtype=LEARNER_A)
+TEMPLATE_A_BEARING = np.zeros(1, dtype=LEARNER_A_BEARING)
+"""The learners' records as kernel constants: a kernel compiles for the record of the template it passes."""
 
 
 @nb.njit(cache=True, error_model="numpy")
-def new_learner_a(genome, max_action_ticks, ticks_per_second, policy_key):
-    """A 1-element LEARNER_A array born from `genome` (LAYOUT_A), sampling from `policy_key`."""
-    learners = np.zeros(1, dtype=LEARNER_A)
+def new_learner_a(genome, max_action_ticks, ticks_per_second, policy_key, template):
+    """A 1-element array of `template`'s record (LEARNER_A or LEARNER_A_BEARING) born from `genome`,
+    sampling from `policy_key`."""
+    learners = np.zeros_like(template)
     init_learner(learners[0], genome, max_action_ticks, ticks_per_second, policy_key)
     return learners
 

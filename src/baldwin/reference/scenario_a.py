@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from baldwin import rng
 from baldwin.config import ScenarioAConfig
-from baldwin.config.genome import LAYOUT_A
+from baldwin.config.genome import LAYOUT_A, LAYOUT_A_BEARING
 from baldwin.reference.common import (ActorCritic, LifetimeClock, SplitMix64, action_duration_s, run_lone, sample, softmax,
                                      start_pose)
 from baldwin.reference.options import WorldOptions
@@ -225,10 +225,10 @@ class World(LifetimeClock):
 
 
 class ActorCriticA(ActorCritic):
-    """Model A (3.1) built from a genome row."""
+    """Model A (3.1) built from a genome row (of LAYOUT_A, or LAYOUT_A_BEARING with the bearing input)."""
 
-    def __init__(self, genome):
-        super().__init__(LAYOUT_A, genome)
+    def __init__(self, genome, layout=LAYOUT_A):
+        super().__init__(layout, genome)
 
     def policy(self, s: list[float]) -> tuple[list[float], list[float]] | None:
         """(P(a|s), actor hidden activations), or None if not finite (eq. 3.1, beta from energy)."""
@@ -262,11 +262,13 @@ class ReferenceResult:
 class LearnerA:
     """One learner's side of Alg. 1: its actor-critic, action stream, state and decisions."""
 
+    layout = LAYOUT_A
+
     def __init__(self, genome, policy_key: int, world: World, recorder=None):
-        self.agent = ActorCriticA(genome)
+        self.agent = ActorCriticA(genome, self.layout)
         self.rng = SplitMix64(policy_key)
         self.recorder = recorder
-        self.s = world.observation()
+        self.s = self.observe(world)
         self.decisions: list[tuple[int, int]] = []
         self.non_finite = False
 
@@ -289,7 +291,7 @@ class LearnerA:
     def learn(self, world: World, ticks: int) -> bool:
         """The TD update of the action that just ended (Alg. 1 l.20-24); False when not finite."""
         cfg = world.cfg
-        s_next = world.observation()
+        s_next = self.observe(world)
         reward = self.reward(cfg, world.battery, ticks)
         if not self.agent.learn(self.s, self.action, self.probs, self.hidden, reward, action_duration_s(cfg, ticks),
                                 s_next):
@@ -299,6 +301,10 @@ class LearnerA:
             self.recorder.learned(self.agent.last_delta, reward)
         self.s = s_next
         return True
+
+    def observe(self, world: World) -> list[float]:
+        """The learner's state (3.1)."""
+        return world.observation()
 
     def reward(self, cfg, battery: float, ticks: int) -> float:
         """REGISTERREWARDANDUPDATEAGENT(duration, batteryLevel) of Alg. 1 l.23 (reward.signal)."""
@@ -312,9 +318,25 @@ class LearnerA:
                                self.decisions, self.agent.genome())
 
 
+class LearnerABearing(LearnerA):
+    """Model A with a fourth input (learn/registry.py: a_bearing): the bearing of the nearest available
+    pack in view / the cone's half-angle, in [-1, 1]; 0 when none is."""
+
+    layout = LAYOUT_A_BEARING
+
+    def observe(self, world: World) -> list[float]:
+        seen = world.sighting
+        half = math.radians(world.cfg.sensor.cone_half_angle_deg)
+        return world.observation() + [0.0 if seen is None else seen.bearing / half]
+
+
+LEARNERS = {"a": LearnerA, "a_bearing": LearnerABearing}
+"""The reference learner of each learner id (`[learner] model`)."""
+
+
 def run_lifetime(cfg: ScenarioAConfig, genome, seed: int, max_ticks: int | None = None, recorder=None) -> ReferenceResult:
     """One Scenario A lifetime (Alg. 1): reference/common.run_lone."""
-    return run_lone(World, LearnerA, cfg, genome, seed, max_ticks, recorder)
+    return run_lone(World, LEARNERS[cfg.learner.model], cfg, genome, seed, max_ticks, recorder)
 
 
 def run_arena(cfg: ScenarioAConfig, genomes, seed: int, recorder=None) -> list[ReferenceResult]:

@@ -60,6 +60,7 @@ COMMON_PARAM_FIELDS = [  # kernel units: m, m/s, s, ticks, energy units
     ("range_m", np.float64),
     ("range_sq", np.float64),
     ("cone_cos_sq", np.float64),
+    ("cone_half_rad", np.float64),
     ("capacity", np.float64),
     ("initial_battery", np.float64),
     ("search_speed_m_s", np.float64),
@@ -96,6 +97,7 @@ def fill_common_params(p, cfg, start_half_width_m: float, start_half_length_m: f
     p["range_m"] = cfg.sensor.range_m
     p["range_sq"] = cfg.sensor.range_m**2
     p["cone_cos_sq"] = math.cos(math.radians(cfg.sensor.cone_half_angle_deg)) ** 2
+    p["cone_half_rad"] = math.radians(cfg.sensor.cone_half_angle_deg)
     p["capacity"] = cfg.battery.capacity_units
     p["initial_battery"] = cfg.battery.initial_fraction * cfg.battery.capacity_units
     p["search_speed_m_s"] = cfg.motion.search_wheel_speed_cm_s / 100.0

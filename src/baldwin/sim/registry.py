@@ -14,8 +14,9 @@ from typing import Any, Callable
 import numpy as np
 
 from baldwin.config import COLOURS, ScenarioConfig
-from baldwin.config.genome import LAYOUT_A, LAYOUT_B, GenomeLayout
+from baldwin.config.genome import GenomeLayout
 from baldwin.fitness import capture_score, fitness_a, fitness_b, phase_energy
+from baldwin.learn.registry import MODEL_A, MODEL_A_BEARING, MODEL_B, LearnerKind
 from baldwin.sim import arena_a, arena_b, lifetime_a, lifetime_b, scenario_a, scenario_b, scripted
 
 PopulationResult = Any  # simulate.PopulationResult, which sits above this module
@@ -81,6 +82,15 @@ class Kernels:
 
 
 @dataclass(frozen=True)
+class LearnerBuild:
+    """A learner as one world kind runs it: the record and its kernels in both builds."""
+
+    learner: LearnerKind
+    full: Kernels
+    plain: Kernels
+
+
+@dataclass(frozen=True)
 class WorldKind:
     """One world kind: its genome, kernels, names and the rules that finish a lifetime's outputs."""
 
@@ -89,13 +99,14 @@ class WorldKind:
     title: str
     """Its name in reports."""
     layout: GenomeLayout
-    """The genome layout of its learner."""
+    """The genome layout of its default learner (a scenario's own: `simulate.layout_for`)."""
     params: Callable[[ScenarioConfig], np.ndarray]
     """The scenario record as the flat float array the kernels read."""
     full: Kernels
-    """Its kernels for any world."""
+    """Its default learner's kernels for any world."""
     plain: Kernels
-    """Its kernels for a world without the optional features: the same results, a shorter compile."""
+    """Its default learner's kernels for a world without the optional features: the same results, a
+    shorter compile."""
     arena: Callable
     """The population kernel with companions in each arena (`[robots]`, sim/arena_*.py)."""
     action_names: tuple[str, ...]
@@ -128,6 +139,8 @@ class WorldKind:
     """The module of its independent plain-Python implementation."""
     env_id: str
     """Its Gymnasium id."""
+    learners: tuple[LearnerBuild, ...] = ()
+    """The learners it runs besides the default one (`full`, `plain` and `layout` are that one's)."""
 
     @property
     def n_counts(self) -> int:
@@ -146,9 +159,14 @@ class WorldKind:
         rewarded = self.rewarded(cfg)
         return [f"{env} ({rewarded[i].lower()})" if rewarded else env for i, env in enumerate(cfg.time.phases)]
 
+    def learner_build(self, cfg: ScenarioConfig) -> LearnerBuild:
+        """The learner `cfg`'s `[learner] model` names, with its kernels."""
+        return next(b for b in self.learners if b.learner.id == cfg.learner.model)
+
     def kernels(self, cfg: ScenarioConfig) -> Kernels:
-        """The build that runs `cfg`: plain unless it has a section of an optional feature."""
-        return self.full if cfg.present_options else self.plain
+        """The build that runs `cfg`'s learner: plain unless `cfg` has a section of an optional feature."""
+        build = self.learner_build(cfg)
+        return build.full if cfg.present_options else build.plain
 
     def reference_module(self):
         import importlib
@@ -221,13 +239,29 @@ def _rewarded_b(cfg: ScenarioConfig) -> list[str]:
     return [cfg.envs[env].rewarded_colour for env in cfg.time.phases]
 
 
+MODEL_A_BUILD = LearnerBuild(
+    MODEL_A,
+    Kernels(lifetime_a.population_a, lifetime_a.lifetime_a, scripted.scripted_population_a,
+            lifetime_a.learned_population_a),
+    Kernels(lifetime_a.population_a_plain, lifetime_a.lifetime_a_plain, scripted.scripted_population_a_plain,
+            lifetime_a.learned_population_a_plain))
+MODEL_A_BEARING_BUILD = LearnerBuild(  # the scripted strategies have no learner: A's
+    MODEL_A_BEARING,
+    Kernels(lifetime_a.population_a_bearing, lifetime_a.lifetime_a_bearing, scripted.scripted_population_a,
+            lifetime_a.learned_population_a_bearing),
+    Kernels(lifetime_a.population_a_bearing_plain, lifetime_a.lifetime_a_bearing_plain,
+            scripted.scripted_population_a_plain, lifetime_a.learned_population_a_bearing_plain))
+MODEL_B_BUILD = LearnerBuild(
+    MODEL_B,
+    Kernels(lifetime_b.population_b, lifetime_b.lifetime_b, scripted.scripted_population_b,
+            lifetime_b.learned_population_b),
+    Kernels(lifetime_b.population_b_plain, lifetime_b.lifetime_b_plain, scripted.scripted_population_b_plain,
+            lifetime_b.learned_population_b_plain))
+
 WORLDS: dict[str, WorldKind] = {
     "a": WorldKind(
-        id="a", title="Scenario A: energy survival foraging", layout=LAYOUT_A, params=scenario_a.params_a,
-        full=Kernels(lifetime_a.population_a, lifetime_a.lifetime_a, scripted.scripted_population_a,
-                     lifetime_a.learned_population_a),
-        plain=Kernels(lifetime_a.population_a_plain, lifetime_a.lifetime_a_plain, scripted.scripted_population_a_plain,
-                      lifetime_a.learned_population_a_plain),
+        id="a", title="Scenario A: energy survival foraging", layout=MODEL_A.layout, params=scenario_a.params_a,
+        full=MODEL_A_BUILD.full, plain=MODEL_A_BUILD.plain, learners=(MODEL_A_BUILD, MODEL_A_BEARING_BUILD),
         arena=arena_a.arena_population_a, action_names=scenario_a.ACTION_NAMES, target_names=(),
         count_names=scenario_a.COUNT_NAMES, per_phase_battery=False, extra=ExtraColumns(),
         finish=_finish_a, describe=_describe_a, fitness_equations="eq. 2.1/2.2",
@@ -236,11 +270,8 @@ WORLDS: dict[str, WorldKind] = {
         drawn_target_radius_m=lambda cfg: 0.06,  # a battery pack of about 0.065 m [A-capture]
         reference="baldwin.reference.scenario_a", env_id="baldwin/ForagingA-v0"),
     "b": WorldKind(
-        id="b", title="Scenario B: multi-colour contextual task", layout=LAYOUT_B, params=scenario_b.params_b,
-        full=Kernels(lifetime_b.population_b, lifetime_b.lifetime_b, scripted.scripted_population_b,
-                     lifetime_b.learned_population_b),
-        plain=Kernels(lifetime_b.population_b_plain, lifetime_b.lifetime_b_plain, scripted.scripted_population_b_plain,
-                      lifetime_b.learned_population_b_plain),
+        id="b", title="Scenario B: multi-colour contextual task", layout=MODEL_B.layout, params=scenario_b.params_b,
+        full=MODEL_B_BUILD.full, plain=MODEL_B_BUILD.plain, learners=(MODEL_B_BUILD,),
         arena=arena_b.arena_population_b, action_names=scenario_b.ACTION_NAMES, target_names=COLOURS,
         count_names=scenario_b.COUNT_NAMES, per_phase_battery=True,
         extra=ExtraColumns((("score", False, False), ("phase_energy", True, False),

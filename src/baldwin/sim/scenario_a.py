@@ -253,10 +253,15 @@ def perceive_a(w, p):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def observe_a(w, p, s):
-    """Model A state (3.1): bias, battery / MAX, distance to the nearest pack in view / range (1 if none)."""
+    """Model A state (3.1): bias, battery / MAX, distance to the nearest pack in view / range (1 if none);
+    a learner with a fourth input (a_bearing) also gets the bearing of the nearest available pack in
+    view / the cone's half-angle, in [-1, 1] (0 if none)."""
     s[0] = 1.0
     s[1] = w.battery / p.capacity
     s[2] = math.sqrt(w.seen_d2) / p.range_m if w.seen_d2 < math.inf else 1.0
+    if s.shape[0] > 3:
+        k = w.nearest
+        s[3] = 0.0 if k < 0 else wrap_angle(math.atan2(w.pack_y[k] - w.y, w.pack_x[k] - w.x) - w.heading) / p.cone_half_rad
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -19,6 +19,7 @@ from baldwin.config.genome import GenomeLayout
 from baldwin.simulate import compiled
 from baldwin.simulate.compiled import kernel_ready
 from baldwin.store.limits import require_memory
+from baldwin.learn.registry import LEARNERS
 from baldwin.sim.registry import world
 
 MAX_SEED = 2**63 - 1
@@ -78,12 +79,12 @@ class PopulationResult:
 
 def layout_for(cfg: ScenarioConfig) -> GenomeLayout:
     """The genome layout of `cfg`'s learner, with the gene ranges of its [evolution.genes]."""
-    return _layout(cfg.scenario, cfg.evolution.ranges)
+    return _layout(cfg.learner.model, cfg.evolution.ranges)
 
 
 @functools.lru_cache(maxsize=64)
-def _layout(kind: str, ranges: tuple) -> GenomeLayout:
-    return world(kind).layout.with_ranges(ranges)
+def _layout(learner: str, ranges: tuple) -> GenomeLayout:
+    return LEARNERS[learner].layout.with_ranges(ranges)
 
 
 def count_names(cfg: ScenarioConfig) -> list[str]:
