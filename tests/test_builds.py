@@ -27,7 +27,9 @@ def test_a_task_runs_on_the_plain_build_only_without_the_optional_features(name)
     kind, p = world(cfg), world(cfg).params(cfg)[0]
     uses_features = any(bool(p[flag]) for flag in FEATURE_FLAGS) or p["n_robots"] > 1
     has_sections = any(getattr(cfg, section) is not None for section in OPTION_SECTIONS)
-    assert kind.kernels(cfg) is (kind.full if has_sections else kind.plain)
+    build = kind.learner_build(cfg)
+    assert kind.kernels(cfg) is (build.full if has_sections else build.plain)
+    assert build.learner.id == cfg.learner.model
     assert not uses_features or has_sections  # the plain build never meets a feature it left out
 
 
