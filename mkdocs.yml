@@ -56,6 +56,7 @@ nav:
       - Calibrate the open constants: calibration.md
       - Run evolved learners in ARGoS3: argos.md
       - Write a task, or a new world kind: scenarios.md
+      - Add a learner: howto/new-learner.md
   - Reference:
       - Command line: reference/cli.md
       - Scenario TOML keys: reference/scenario-keys.md
