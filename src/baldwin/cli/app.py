@@ -17,7 +17,7 @@ from rich.table import Table
 from baldwin.experiments.calibration.study import Budget
 from baldwin.cli.options import (BackendOpt, CohortOpt, Command, GenomeSeedOpt, Group, JsonOpt, QuietOpt, RayAddressOpt,
                                  ReplayGenomeSeedOpt, ReplaySeedOpt, RunArg, ScenarioArg, SimulationSeedOpt, SourceArg,
-                                 TrialOpt, WorkersOpt, choice, field_option, running_backend, shown)
+                                 TrialOpt, WorkersOpt, choice, field_option, help_of, running_backend, shown)
 from baldwin.errors import BaldwinError, os_problem
 from baldwin.evolve.campaign import TRAINING_MODES, CampaignConfig
 from baldwin.config.evolution import LEARNING, OPTIMIZERS
@@ -187,15 +187,12 @@ def evolve(
     out: Path = typer.Option(..., "--out", help="Run directory (SQLite store + generations.csv); rerun to resume."),
     trials: int = field_option(CampaignConfig, "trials"),
     generations: int = field_option(CampaignConfig, "generations"),
-    population: Optional[int] = typer.Option(None, "--population", help="Individuals per generation (default: the "
-                                             "scenario's [evolution] population, the thesis's 100)."),
-    optimizer: Optional[choice(OPTIMIZERS)] = typer.Option(
-        None, "--optimizer", metavar=shown(OPTIMIZERS), help="Who proposes each generation: the thesis's GA, CMA-ES or "
-        "random search (default: the scenario's [evolution] optimizer, ga)."),
-    learning: Optional[choice(LEARNING)] = typer.Option(
-        None, "--learning", metavar=shown(LEARNING), help="Lifetime learning: on (the thesis's), off (learning rates "
-        "held at 0) or lamarckian (learned weights written back into the genome; the GA only) (default: the "
-        "scenario's [evolution] learning, on)."),
+    population: Optional[int] = typer.Option(None, "--population", help=escape(
+        f"{help_of(GAConfig, 'population')} Default: the scenario's [evolution] population (the thesis's 100).")),
+    optimizer: Optional[choice(OPTIMIZERS)] = typer.Option(None, "--optimizer", metavar=shown(OPTIMIZERS), help=escape(
+        f"{help_of(GAConfig, 'optimizer')} Default: the scenario's [evolution] optimizer (ga; docs/optimizers.md).")),
+    learning: Optional[choice(LEARNING)] = typer.Option(None, "--learning", metavar=shown(LEARNING), help=escape(
+        f"{help_of(GAConfig, 'learning')} Default: the scenario's [evolution] learning (on; docs/baldwin-effect.md).")),
     seed: int = field_option(CampaignConfig, "seed"),
     backend: BackendOpt = "threads",
     workers: WorkersOpt = None,

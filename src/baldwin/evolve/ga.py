@@ -41,9 +41,10 @@ class GAConfig:
     crossover: str = "uniform"
     """'uniform' (2.3.4) or 'none'."""
     optimizer: str = "ga"
-    """Who proposes each generation: ga, cmaes or random-search."""
+    """Who proposes each generation: the thesis's GA, CMA-ES or random search."""
     learning: str = "on"
-    """Lifetime learning: on (the thesis's), off (learning rates held at 0) or lamarckian."""
+    """Lifetime learning: on (the thesis's), off (learning rates held at 0) or lamarckian (the weights a
+    training lifetime ends with written back into the genome; the GA only)."""
     cmaes_sigma: float = 0.1
     """CMA-ES's initial step size, a fraction of every gene's range."""
 
