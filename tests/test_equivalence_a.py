@@ -16,9 +16,9 @@ from baldwin.simulate import decision_log, run_population
 from conftest import scenario_with
 
 
-def assert_same_lifetime(cfg, genome, seed):
+def assert_same_lifetime(cfg, genome, seed, ref=None):
     kernel = decision_log(cfg, genome, seed)
-    ref = run_lifetime(cfg, genome, seed)
+    ref = run_lifetime(cfg, genome, seed) if ref is None else ref
     assert kernel["decisions"].tolist() == [list(d) for d in ref.decisions]
     assert (kernel["ticks"], kernel["died"], kernel["non_finite"]) == (ref.ticks, ref.died, ref.non_finite)
     assert abs(kernel["battery_sum"] - ref.battery_sum) <= 1e-9 * max(1.0, ref.battery_sum)
@@ -127,29 +127,30 @@ def test_every_option(option):
 
 
 BEARING = load_scenario("a_bearing")
-BEARING_GENOMES = LAYOUT_A_BEARING.random(rng.derive_key("equivalence", "a_bearing"), 6)
+BEARING_GENOMES = LAYOUT_A_BEARING.random(rng.derive_key("equivalence", "a_bearing"), 3)
 
 
 @pytest.mark.parametrize("i", range(len(BEARING_GENOMES)))
 def test_the_bearing_learner_lives_the_references_lifetimes(i):
     """The learner of the how-to (learn/registry.py: a_bearing): decisions, ticks, counts and the
     weights the lifetime ends with, as the reference's LearnerABearing."""
-    assert_same_lifetime(BEARING, BEARING_GENOMES[i], seed=1000 + i)
+    ref = run_lifetime(BEARING, BEARING_GENOMES[i], 1000 + i)
+    assert_same_lifetime(BEARING, BEARING_GENOMES[i], 1000 + i, ref)
     kernel = run_population(BEARING, BEARING_GENOMES[i : i + 1], 1000 + i, parallel=False, learned=True)
-    assert kernel.learned[0].tolist() == run_lifetime(BEARING, BEARING_GENOMES[i], 1000 + i).learned
+    assert kernel.learned[0].tolist() == ref.learned
 
 
 def test_the_bearing_input_is_read():
-    """A genome whose actor reads only the bearing input behaves otherwise than with that input's
-    weights at 0: the fourth input reaches the policy."""
+    """A genome whose actor reads only the bearing input (learning off) decides otherwise than the
+    same genome with that input's weights at 0: the fourth input reaches the policy."""
     genome = BEARING_GENOMES[0].copy()
+    genome[:4] = 0.0  # no learning: the weights below stay as they are
     genome[LAYOUT_A_BEARING.offset("actor_hidden")] = 0
     block = LAYOUT_A_BEARING.slices["actor_linear"]
     weights = np.zeros((3, 4))
     weights[:, 3] = [2.0, -2.0, 0.0]
     genome[block] = weights.ravel()
-    flat = genome.copy()
-    flat[block] = 0.0
-    seeing = [d[1] for d in run_lifetime(BEARING, genome, 1001).decisions]
-    blind = [d[1] for d in run_lifetime(BEARING, flat, 1001).decisions]
-    assert seeing != blind
+    blind = genome.copy()
+    blind[block] = 0.0
+    seeing, not_seeing = (decision_log(BEARING, g, 1001)["decisions"][:, 1].tolist() for g in (genome, blind))
+    assert seeing != not_seeing

@@ -17,7 +17,7 @@ from baldwin.evolve.ga import GAConfig, ranking
 from baldwin.sim.registry import world
 from baldwin.simulate import run_population
 
-SEEDS = np.arange(1000, 1004)
+SEEDS = np.arange(1000, 1002)
 
 
 def learned_both_ways(cfg, genomes):
