@@ -39,6 +39,7 @@ class Page:
 
 def run_pages(run, out: Path) -> list[Page] | str:
     """The replay pages of `run` (an evolved and tested run), or why it has none."""
+    from baldwin.evolve.campaign import lived_genomes
     from baldwin.experiments.protocol import elite
 
     cfg = run.scenario
@@ -46,7 +47,8 @@ def run_pages(run, out: Path) -> list[Page] | str:
         return ("None: a replay shows one lone learner, and this run's learners share their arena "
                 f"([robots] count = {cfg.robots.count}).")
     seed = run.store.test_seeds(None)[0]
-    return [Page(cfg, elite(run, trial, "last")[1], seed, out / "replays" / f"{cfg.scenario}_trial{trial + 1}.html",
+    lived = lambda trial: lived_genomes(run.ga, elite(run, trial, "last")[1])  # noqa: E731 - as the tests lived it
+    return [Page(cfg, lived(trial), seed, out / "replays" / f"{cfg.scenario}_trial{trial + 1}.html",
                  f"Scenario {cfg.scenario.upper()}, trial {trial + 1}: last-generation elite on test seed {seed}")
             for trial in range(run.campaign.trials)]
 

@@ -227,7 +227,7 @@ def export_genome(
     generation: Optional[int] = typer.Option(None, "--generation", help="Generation, from 1 (default: the last)."),
     rank: int = typer.Option(1, "--rank", help="1 for the generation's best individual, 2 for the next, ..."),
 ):
-    """Write one stored individual as genome JSON, for `simulate --genome` and `replay`."""
+    """Write one stored individual as genome JSON, for `simulate --genome` and `replay` (as its run lived it: with learning off, its rates at 0)."""
     from baldwin.store.files import write_atomically
     from baldwin.replay.source import stored_individual
 

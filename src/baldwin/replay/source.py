@@ -29,8 +29,9 @@ def _within(name: str, value: int, top: int, directory: Path) -> None:
 
 def stored_individual(directory: Path, trial: int, generation: int | None, rank: int):
     """(layout, genome, training fitness, generation) of the `rank`-th best individual (from 1) of a
-    run's `generation` (from 1; None: the last) in `trial` (from 1)."""
-    from baldwin.evolve.campaign import load_run
+    run's `generation` (from 1; None: the last) in `trial` (from 1), as the run lived it (a run with
+    learning off: its learning rates at 0)."""
+    from baldwin.evolve.campaign import lived_genomes, load_run
     from baldwin.evolve.ga import ranking
 
     run = load_run(directory)
@@ -41,7 +42,7 @@ def stored_individual(directory: Path, trial: int, generation: int | None, rank:
         _within("--rank", rank, run.ga.population, directory)
         genomes, result = run.generation(trial - 1, generation - 1)
     index = ranking(result.fitness)[rank - 1]
-    genome = run.layout.check(genomes[index], f"{directory}: stored genome (a corrupt store?)")
+    genome = run.layout.check(lived_genomes(run.ga, genomes[index]), f"{directory}: stored genome (a corrupt store?)")
     return run.layout, genome, float(result.fitness[index]), generation
 
 
