@@ -68,6 +68,7 @@ ASSIMILATION_SEEDS = {"tiny": 2, "quick": 10, "full": 10}
 DEVELOPMENT_FIRST = 7500
 """The assimilation tests' first seed: in the development range, never the protocol's or the
 confirmatory range (experiments/seeds.py)."""
+assert DEVELOPMENT_FIRST in DEVELOPMENT and DEVELOPMENT_FIRST + max(ASSIMILATION_SEEDS.values()) - 1 in DEVELOPMENT
 RATES = {"alpha1": ALPHA1, "alpha2": ALPHA2, "p1": P1, "p2": P2}
 ASSIMILATION_COLUMNS = ["arm", "campaign_seed", "trial", "generation", "learning", "success", "fitness", "mean_energy",
                         *RATES]

@@ -22,7 +22,7 @@ from baldwin.experiments.learnability import midpoint
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
 from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.sim.registry import world
-from baldwin.simulate import PopulationResult, check_seed, run_population, run_scripted
+from baldwin.simulate import PopulationResult, check_seed, layout_for, run_population, run_scripted
 
 DESIGN_MARGIN_B = 0.5
 """Fitness by which capture-rewarded must beat capture-any: the task design of 2.1.2 ([design])."""
@@ -55,7 +55,7 @@ NO_EVOLUTION = "no-evolution"
 
 def no_evolution(cfg: ScenarioConfig, seeds) -> PopulationResult:
     seeds = np.array([check_seed(int(s)) for s in seeds], dtype=np.int64)
-    return run_population(cfg, np.tile(midpoint(world(cfg).layout), (len(seeds), 1)), seeds)
+    return run_population(cfg, np.tile(midpoint(layout_for(cfg)), (len(seeds), 1)), seeds)
 
 
 def summary(result: PopulationResult) -> dict[str, float]:

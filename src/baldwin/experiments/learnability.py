@@ -96,8 +96,9 @@ def wait_rise(cfg: ScenarioConfig) -> tuple[float, float]:
 
 
 def learnability_violations(cfg: ScenarioConfig) -> list[str]:
-    """What of the module docstring's checks does not hold in `cfg`; empty when all does."""
-    return CHECKS.get(cfg.scenario, lambda cfg: [])(cfg)
+    """What of the module docstring's checks does not hold in `cfg`; empty when all does (the checks
+    are Model A's and Model B's, by the learner's id: another learner has none)."""
+    return CHECKS.get(cfg.learner.model, lambda cfg: [])(cfg)
 
 
 def _violations_a(cfg: ScenarioConfig) -> list[str]:

@@ -79,7 +79,7 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
         BaldwinError: the source is none of these, or names a trial or cohort the run does not have.
     """
     from baldwin.config import load_scenario
-    from baldwin.config.genome import LAYOUTS
+    from baldwin.simulate import layout_for
     from baldwin.simulate.trace import record
 
     text = str(source)
@@ -89,7 +89,7 @@ def trace_from(source: Path, seed: int, trial: int, cohort: str, genome_seed: in
         return Trace.load(source)
     if is_scenario(source):
         cfg = load_scenario(text)
-        return record(cfg, chosen_genome(LAYOUTS[cfg.scenario], "random", genome_seed), seed)
+        return record(cfg, chosen_genome(layout_for(cfg), "random", genome_seed), seed)
     return record(*chosen_source_genome(source, trial, cohort), seed)
 
 
