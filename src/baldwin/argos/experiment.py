@@ -42,6 +42,9 @@ def check_supported(cfg: ScenarioConfig) -> None:
     if extras:
         raise BaldwinError(f"ARGoS3 runs the thesis's worlds only; this scenario adds [{', '.join(extras)}]: "
                            f"use a scenario without them (for example '{cfg.scenario}')")
+    if cfg.learner.model != world_kind(cfg).learners[0].learner.id:
+        raise BaldwinError(f"ARGoS3's learner core is the thesis's Model {cfg.scenario.upper()}; this scenario's learner is "
+                           f"{cfg.learner.model!r}: use a scenario without [learner] model")
     for key, value in FOOT_BOT.items():
         if getattr(cfg.physics, key) != value:
             raise BaldwinError(f"physics.{key} = {getattr(cfg.physics, key)}, but ARGoS3's foot-bot has {value}: "
