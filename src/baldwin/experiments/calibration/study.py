@@ -148,13 +148,16 @@ class CalibrationStudy:
     """One study directory: the resolved scenario, search space, constraints and the Optuna study."""
 
     def campaign_of(self, repeat: int):
-        """(CampaignConfig, GAConfig) of an evaluation's campaign (`repeat`: its campaign seed's index)."""
+        """(CampaignConfig, GAConfig) of an evaluation's campaign (`repeat`: its campaign seed's index): the
+        scenario's [evolution] settings at the budget's population."""
+        from baldwin.config import EvolutionConfig
         from baldwin.evolve.campaign import CampaignConfig
         from baldwin.evolve.ga import GAConfig
 
         b = self.budget
+        evolution = EvolutionConfig.model_validate(self.base.get("evolution", {}))
         return (CampaignConfig(trials=b.campaign_trials, generations=b.generations, seed=self.campaign_seed(repeat)),
-                GAConfig(population=b.population))
+                GAConfig.from_evolution(evolution, population=b.population))
 
     def check_campaigns(self, scenario) -> None:
         """Refuse, before the study is opened, campaigns that `evolve` would refuse (counts past their
