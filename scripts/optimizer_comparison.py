@@ -10,7 +10,7 @@ comparison.md and .csv (analysis/replication.py: last against first elites, and 
 elites against the GA's of its scenario, Holm per measure over the table), trials.csv (every trial's
 first and last elite on the test seeds, the data behind the table) and best_so_far.csv / .png (the
 best training fitness of each trial up to each generation, its mean over the trials with a 95 %
-normal interval).
+normal interval) and robot_ticks.csv (what each run's evolution simulated).
 """
 
 from __future__ import annotations
@@ -37,9 +37,10 @@ def seeds_in(out: Path) -> dict[int, Path]:
     return found
 
 
-def best_so_far(outs: list[Path]) -> list[list]:
-    """(scenario, optimizer, campaign seed, trial, generation, best fitness so far) of every run."""
-    rows = []
+def best_so_far(outs: list[Path]) -> tuple[list[list], list[list]]:
+    """(scenario, optimizer, campaign seed, trial, generation, best fitness so far) of every run, and
+    (scenario, optimizer, campaign seed, robot-ticks its evolution simulated) of every run."""
+    rows, costs = [], []
     for out in outs:
         for seed, directory in seeds_in(out).items():
             for store in sorted(directory.glob(f"*/{STORE_NAME}")):
@@ -48,10 +49,12 @@ def best_so_far(outs: list[Path]) -> list[list]:
                     table = np.zeros((run.campaign.trials, run.campaign.generations))
                     for trial, generation, best, *_ in run.store.generation_rows():
                         table[trial, generation] = best
+                    ticks = run.store.db.execute("SELECT SUM(robot_ticks) FROM generations").fetchone()[0]
                 for trial, values in enumerate(np.maximum.accumulate(table, axis=1)):
                     rows += [[run.scenario.scenario, run.ga.optimizer, seed, trial + 1, g + 1, repr(float(v))]
                              for g, v in enumerate(values)]
-    return rows
+                costs.append([run.scenario.scenario, run.ga.optimizer, seed, int(ticks)])
+    return rows, costs
 
 
 def figure(rows: list[list], path: Path) -> None:
@@ -109,14 +112,17 @@ def main() -> None:
                 for trial in range(len(values[TRIAL_MEASURES[0]])):
                     writer.writerow([name, seed, trial + 1, cohort, *(repr(float(values[m][trial])) for m in TRIAL_MEASURES)])
     write_atomically(args.out / "trials.csv", trials.getvalue())
-    rows = best_so_far([args.base, *args.runs])
-    progress = io.StringIO()
-    writer = csv.writer(progress, lineterminator="\n")
-    writer.writerow(["scenario", "optimizer", "campaign_seed", "trial", "generation", "best_fitness"])
-    writer.writerows(rows)
-    write_atomically(args.out / "best_so_far.csv", progress.getvalue())
+    rows, costs = best_so_far([args.base, *args.runs])
+    for name, head, body in (("best_so_far.csv", ["scenario", "optimizer", "campaign_seed", "trial", "generation",
+                                                  "best_fitness"], rows),
+                             ("robot_ticks.csv", ["scenario", "optimizer", "campaign_seed", "robot_ticks"], costs)):
+        text = io.StringIO()
+        writer = csv.writer(text, lineterminator="\n")
+        writer.writerow(head)
+        writer.writerows(body)
+        write_atomically(args.out / name, text.getvalue())
     figure(rows, args.out / "best_so_far.png")
-    print(f"wrote {args.out}/comparison.md, comparison.csv, trials.csv, best_so_far.csv, best_so_far.png")
+    print(f"wrote {args.out}/comparison.md, comparison.csv, trials.csv, best_so_far.csv, robot_ticks.csv, best_so_far.png")
 
 
 if __name__ == "__main__":
