@@ -12,8 +12,9 @@ The trial is the unit, pooled over the campaign seeds (analysis/trials.py):
     assimilation_summary per arm, generation and quantity (innate: learning off; learned: on;
                          benefit: on - off, paired within the trial) the mean over the trials and a
                          bootstrap interval
-    assimilation_tests   per arm, the last generation against the first in innate competence and in
-                         the learning benefit (paired over trials, Wilcoxon p, Holm over the arms)
+    assimilation_tests   per arm, the last generation against the first in innate competence, in the
+                         learning benefit and in the four evolved learning rates (paired over trials,
+                         Wilcoxon p, Holm over the arms)
 """
 
 from __future__ import annotations
@@ -136,6 +137,10 @@ def _per_trial(rows: list[dict], arm: str, generation: int, mode: str, measure: 
 
 
 def _quantity(rows, arm, generation, quantity, measure) -> np.ndarray:
+    """Per trial: the elite's innate or learned competence, its learning benefit, or (quantity
+    'learning rate', measure a rate's name) its gene."""
+    if quantity == "learning rate":
+        return _per_trial(rows, arm, generation, "on", measure)
     if quantity == "benefit":
         return _per_trial(rows, arm, generation, "on", measure) - _per_trial(rows, arm, generation, "off", measure)
     return _per_trial(rows, arm, generation, "off" if quantity == "innate" else "on", measure)
@@ -161,7 +166,8 @@ def signature_table(study: BaldwinStudy, rows: list[dict]) -> Table:
     last = study.size.generations
     table = Table("assimilation_tests", "Does learned behaviour become innate?",
                   f"Per arm, quantity and measure, generation {last}'s elites against generation 1's on the "
-                  "development seeds, paired within the trial (pooled over the campaign seeds): the means, the "
+                  "development seeds (and their evolved learning rates), paired within the trial (pooled over the "
+                  "campaign seeds): the means, the "
                   "difference with its 95 % cluster-bootstrap interval, the paired Wilcoxon p and its Holm "
                   "adjustment per quantity and measure over the arms. The Baldwin effect's signature is innate "
                   "competence rising under the hybrid while the learning benefit shrinks or shifts.",
@@ -169,8 +175,9 @@ def signature_table(study: BaldwinStudy, rows: list[dict]) -> Table:
                    "ci95_low", "ci95_high", "wilcoxon_p", "holm_p"])
     tested = []
     for arm in study.arms:
-        for quantity in ("innate", "benefit"):
-            for measure in ("success", "fitness"):
+        for quantity, measures in (("innate", ("success", "fitness")), ("benefit", ("success", "fitness")),
+                                   ("learning rate", tuple(RATES))):
+            for measure in measures:
                 r = paired(_quantity(rows, arm, 1, quantity, measure), _quantity(rows, arm, last, quantity, measure),
                            f"assimilation {arm} {quantity} {measure}")
                 tested.append((len(table.rows), f"{quantity} {measure}", r.wilcoxon_p))
