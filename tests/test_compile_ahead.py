@@ -34,6 +34,7 @@ def warm():
 
 HELPED = """
 import json
+import baldwin  # first, as for baldwin's own kernels: the probe then caches where they do (kernel_cache.py)
 import probe
 from baldwin.simulate import compiled
 from baldwin.simulate.ahead import Job, compile_ahead

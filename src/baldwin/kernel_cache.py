@@ -9,6 +9,8 @@ starts an empty cache (the next run compiles) and the old directory is left for 
 The directory is `$NUMBA_CACHE_DIR/baldwin-kernels-<digest>` when NUMBA_CACHE_DIR is set, else
 `$XDG_CACHE_HOME/baldwin/numba/baldwin-kernels-<digest>` (`~/.cache` by default). It is exported in
 NUMBA_CACHE_DIR, so helper processes (compile-ahead, replay workers, Ray's local workers) share it.
+numba picks a function's cache directory when the function is defined: one defined before
+`import baldwin` keeps the directory it had.
 """
 
 from __future__ import annotations
