@@ -18,23 +18,15 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import re
 from pathlib import Path
 
 import numpy as np
 
-from baldwin.analysis.replication import collect, pooled_table
+from baldwin.analysis.replication import against_base, pooled_table, seeds_in
 from baldwin.analysis.tables import TRIAL_MEASURES
 from baldwin.evolve.campaign import load_run
 from baldwin.store import STORE_NAME
 from baldwin.store.files import write_atomically
-
-
-def seeds_in(out: Path) -> dict[int, Path]:
-    found = {int(m.group(1)): d for d in sorted(Path(out).iterdir()) if (m := re.fullmatch(r"seed-([0-9]+)", d.name))}
-    if not found:
-        raise SystemExit(f"{out}: no seed-N directories (the --out of a --campaign-seeds command)")
-    return found
 
 
 def best_so_far(outs: list[Path]) -> tuple[list[list], list[list]]:
@@ -91,13 +83,7 @@ def main() -> None:
     parser.add_argument("--base", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
-    base = collect(seeds_in(args.base))
-    runs = {}
-    for out in args.runs:
-        runs.update(collect(seeds_in(out)))
-    runs.update(base)
-    kind = {name: next(iter(by_seed.values())).scenario for name, by_seed in runs.items()}
-    bases = {name: (kind[name], base[kind[name]]) for name in runs if name not in base and kind[name] in base}
+    runs, bases = against_base(args.runs, args.base)
     table = pooled_table(runs, bases, key="comparison", title="Optimizers against the thesis's GA")
     args.out.mkdir(parents=True, exist_ok=True)
     table.write_csv(args.out)

@@ -12,6 +12,7 @@ across its table's family: one family per measure and kind of test.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,6 +59,26 @@ def collect(seed_directories: dict[int, Path]) -> dict[str, dict[int, SeedTrials
             if found is not None:
                 runs.setdefault(store.parent.name, {})[seed] = found
     return runs
+
+
+def seeds_in(out: Path) -> dict[int, Path]:
+    """Campaign seed -> its directory, of the --out of a `--campaign-seeds` command (OUT/seed-N)."""
+    found = {int(m.group(1)): d for d in sorted(Path(out).iterdir()) if (m := re.fullmatch(r"seed-([0-9]+)", d.name))}
+    if not found:
+        raise SystemExit(f"{out}: no seed-N directories (the --out of a --campaign-seeds command)")
+    return found
+
+
+def against_base(outs: list[Path], base_out: Path):
+    """The runs of several `--campaign-seeds` outs and of a base out (its runs named by their world
+    kind, `a`, `b`), each run with the base run of its kind: (runs, bases) for `pooled_table`."""
+    base = collect(seeds_in(base_out))
+    runs = {}
+    for out in outs:
+        runs.update(collect(seeds_in(out)))
+    runs.update(base)
+    kind = {name: next(iter(by_seed.values())).scenario for name, by_seed in runs.items()}
+    return runs, {name: (kind[name], base[kind[name]]) for name in runs if name not in base and kind[name] in base}
 
 
 def _pooled(by_seed: dict[int, SeedTrials], cohort: str, measure: str) -> np.ndarray:
