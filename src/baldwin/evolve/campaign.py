@@ -71,17 +71,16 @@ def check_request(scenario: ScenarioConfig, campaign: CampaignConfig, ga: GAConf
     if not isinstance(ga.population, int) or ga.population < MIN_POPULATION:
         raise BaldwinError(f"--population must be an integer of at least {MIN_POPULATION}, got {ga.population!r}")
     optimizer_for(layout_for(scenario), ga)  # refuses an unknown optimizer, or one the population cannot feed
+    robots = scenario.robots
     if ga.learning not in LEARNING:
         raise BaldwinError(f"--learning must be one of {', '.join(LEARNING)}, got {ga.learning!r}")
     if ga.learning == "lamarckian":
-        robots = scenario.robots
         for refused, why in ((ga.optimizer != "ga", f"--optimizer {ga.optimizer}: the GA breeds from the written-back genomes"),
                              (campaign.training_seeds > 1, f"--training-seeds {campaign.training_seeds}: one training "
                                                            "lifetime writes its weights back"),
                              (robots is not None and robots.on, "[robots]: a lone learner's weights are written back")):
             if refused:
                 raise BaldwinError(f"--learning lamarckian does not combine with {why}")
-    robots = scenario.robots
     if robots is not None and robots.companions == "population" and robots.count > ga.population:
         raise BaldwinError(f"robots.count = {robots.count} with companions drawn from the population needs "
                            f"--population {robots.count} or more, got {ga.population}")
