@@ -18,7 +18,8 @@ import pytest
 SOURCE = Path(__file__).resolve().parents[1] / "src" / "baldwin"
 
 LAYERS = [
-    {"errors", "rng", "fitness"},  # shared by every layer: the error type, the seed streams, eqs. 2.1-2.4
+    {"errors", "rng", "fitness", "kernel_cache"},  # shared by every layer: the error type, the seed streams,
+    # eqs. 2.1-2.4, where numba caches the kernels
     {"store"},  # storage: atomic files, limits, the directory lock, SQLite, the experiment store
     {"backends"},  # where lifetimes run: handed its functions (and its warm-up) from above
     {"config", "genome"},  # scenario records, sections, ranges, genome layouts, the thesis's numbers

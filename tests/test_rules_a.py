@@ -592,8 +592,8 @@ def test_action_durations_beyond_the_discount_table_are_rejected():
 
 def test_learner_rng_survives_the_longest_allowed_action():
     from baldwin.evolve.genome import LAYOUT_A
-    from baldwin.learn.model_a import new_learner_a
+    from baldwin.learn.model_a import TEMPLATE_A, new_learner_a
 
     genome = LAYOUT_A.random(7, 1)[0]
-    learners = new_learner_a(genome, 257, 2.0, np.uint64(12345))
+    learners = new_learner_a(genome, 257, 2.0, np.uint64(12345), TEMPLATE_A)
     assert learners[0]["rng"][0] == 12345

@@ -103,7 +103,8 @@ def _logged(outcome):
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, learned,
                     features, template):
-    """Every row's lifetime; with rows in `learned`, also the genome with the weights it ended with."""
+    """Every row's lifetime; with rows in `learned`, also the genome with the weights it ended with (the
+    plain population kernels pass an empty writable array: genomes may be read-only, as Ray hands them)."""
     no_log = np.empty((0, 2), dtype=np.int64)
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i], _, learners = live_a(
@@ -115,13 +116,13 @@ def each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_f
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
-                    genomes[:0], params[0], TEMPLATE_A)
+                    np.empty((0, 0)), params[0], TEMPLATE_A)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
-                    genomes[:0], None, TEMPLATE_A)
+                    np.empty((0, 0)), None, TEMPLATE_A)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
@@ -155,13 +156,13 @@ def lifetime_a_bearing_plain(p, genome, arena_key, policy_key, counts, decision_
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a_bearing(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
-                    genomes[:0], params[0], TEMPLATE_A_BEARING)
+                    np.empty((0, 0)), params[0], TEMPLATE_A_BEARING)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_a_bearing_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts):
     each_lifetime_a(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
-                    genomes[:0], None, TEMPLATE_A_BEARING)
+                    np.empty((0, 0)), None, TEMPLATE_A_BEARING)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)

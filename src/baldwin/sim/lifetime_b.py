@@ -118,7 +118,8 @@ def lifetime_b_plain(p, genome, arena_key, policy_key, counts, phase_battery, de
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
                     learned, features):
-    """Every row's lifetime; with rows in `learned`, also the genome with the weights it ended with."""
+    """Every row's lifetime; with rows in `learned`, also the genome with the weights it ended with (the
+    plain population kernels pass an empty writable array: genomes may be read-only, as Ray hands them)."""
     no_log = np.empty((0, 3), dtype=np.int64)
     for i in range(genomes.shape[0]):
         ticks[i], died[i], non_finite[i], battery_sum[i], _, learners = live_b(
@@ -130,14 +131,14 @@ def each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_f
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery):
     each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
-                    genomes[:0], params[0])
+                    np.empty((0, 0)), params[0])
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
 def population_b_plain(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts,
                        phase_battery):
     each_lifetime_b(params, genomes, arena_keys, policy_keys, ticks, died, non_finite, battery_sum, counts, phase_battery,
-                    genomes[:0], None)
+                    np.empty((0, 0)), None)
 
 
 @nb.njit(cache=True, error_model="numpy", nogil=True)
