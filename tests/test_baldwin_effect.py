@@ -16,8 +16,8 @@ from baldwin.errors import BaldwinError
 from baldwin.experiments import baldwin_effect as be
 from baldwin.experiments.baldwin_effect import ARM_NAMES, BaldwinStudy, chosen_arms, run_baldwin_study
 
-OUTPUTS = ("baldwin_effect.csv", "baldwin_effect.md", "assimilation.csv", "assimilation_summary.csv",
-           "assimilation_tests.csv", "assimilation_tests.md")
+OUTPUTS = ("baldwin_effect.csv", "baldwin_effect.md", "last_elites.csv", "assimilation.csv",
+           "assimilation_summary.csv", "assimilation_tests.csv", "assimilation_tests.md")
 
 
 def study_command(*args: str) -> subprocess.CompletedProcess:

@@ -253,15 +253,30 @@ def page(study: BaldwinStudy, tables: list[Table], pictures: list[Path]) -> str:
            f"</head><body>{''.join(parts)}</body></html>\n"
 
 
+def _last_elites_text(study: BaldwinStudy, elites) -> str:
+    """Every trial's last elite, its means over the protocol's seeds: the values `arms_table` pools."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["arm", "campaign_seed", "trial", *MEASURES])
+    for arm in study.arms:
+        for seed in study.campaign_seeds:
+            values = elites[arm][seed]
+            for trial in range(len(values["success"])):
+                writer.writerow([arm, seed, trial + 1, *(repr(float(values[m][trial])) for m in MEASURES)])
+    return buffer.getvalue()
+
+
 def write_outputs(out: Path, study: BaldwinStudy) -> list[Path]:
-    """OUT/baldwin_effect.{csv,md}, assimilation.csv, assimilation_summary.csv, assimilation_tests.csv
-    and .md, the figures and index.html."""
+    """OUT/baldwin_effect.{csv,md} (and last_elites.csv, the per-trial values it pools),
+    assimilation.csv, assimilation_summary.csv, assimilation_tests.csv and .md, the figures and index.html."""
     out = Path(out)
-    arms = arms_table(study, last_elites(study, out))
+    elites = last_elites(study, out)
+    arms = arms_table(study, elites)
     rows = assimilation_rows(study, out)
     summary, signature = summary_table(study, rows), signature_table(study, rows)
-    written = [arms.write_csv(out), write_atomically(out / "assimilation.csv", _csv_text(rows)),
-               summary.write_csv(out), signature.write_csv(out)]
+    written = [arms.write_csv(out), write_atomically(out / "last_elites.csv", _last_elites_text(study, elites)),
+               write_atomically(out / "assimilation.csv", _csv_text(rows)), summary.write_csv(out),
+               signature.write_csv(out)]
     for table in (arms, signature):
         text = f"# {table.title}\n\n{table.sentence}\n\n{table.to_markdown()}\n"
         written.append(write_atomically(out / f"{table.key}.md", text))
