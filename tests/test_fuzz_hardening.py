@@ -320,12 +320,14 @@ SAMPLES = st.lists(st.sampled_from([0.0, 1.0, 0.3, 1.7182818284590453]) | st.flo
 @example(a=[1.0] * 5, b=[1.0] * 5)
 @example(a=[0.0] * 5, b=[1.0] * 5)
 @example(a=[1.0] * 5, b=[0.0, 1.0, 1.0, 1.0, 1.0])
+@example(a=[0.0, 4.959207074330454e-279], b=[0.0, 4.959207074330454e-279])  # variances that underflow to 0
 def test_the_t_test_is_nan_exactly_where_undefined_and_nothing_warns(a, b):
     a, b = np.array(a), np.array(b)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         t, p, u, u_p = two_tests(a, b)
-    undefined = len(a) + len(b) < 3 or (np.ptp(a) == 0 and np.ptp(b) == 0)
+    without_spread = lambda v: bool(np.all(v == v[0])) or float(np.mean((v - np.mean(v)) ** 2)) == 0.0  # noqa: E731
+    undefined = len(a) + len(b) < 3 or (without_spread(a) and without_spread(b))
     event("t-test undefined" if undefined else "t-test")
     assert np.isnan(t) == np.isnan(p) == undefined
     assert 0 <= u_p <= 1 and u == stats.mannwhitneyu(b, a, alternative="two-sided").statistic

@@ -255,11 +255,12 @@ def two_tests(a: np.ndarray, b: np.ndarray) -> list[float]:
     """b against a: Student's independent t-test (statistic, p) and the two-sided Mann–Whitney U (U, p).
 
     The t-test is undefined, both numbers NaN, where no variance scales the difference: both samples
-    constant (every lifetime survives, say) or fewer than three lifetimes in all. A constant sample
-    beside a varying one is tested as usual (its variance is exactly 0, and scipy's notice that it
-    lost precision computing it is not shown)."""
+    without spread (constant, as when every lifetime survives, or spread so little that the variance
+    underflows to 0) or fewer than three lifetimes in all. A sample without spread beside a varying
+    one is tested as usual (scipy's notice that it lost precision computing it is not shown)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if len(a) + len(b) < 3 or (np.ptp(a) == 0 and np.ptp(b) == 0):
+    flat = lambda v: np.ptp(v) == 0 or np.var(v) == 0  # noqa: E731
+    if len(a) + len(b) < 3 or (flat(a) and flat(b)):
         statistic = p = float("nan")
     else:
         with warnings.catch_warnings():
