@@ -8,6 +8,7 @@ import shutil
 import sqlite3
 import subprocess
 import sys
+import threading
 import warnings
 
 import numpy as np
@@ -247,3 +248,38 @@ def test_replay_pages_are_the_same_from_worker_processes_and_from_this_one(runs,
         assert started == [way == "workers"]
         pages[way] = {p.name: p.read_bytes() for p in sorted((runs / "report" / "replays").iterdir())}
     assert len(pages["here"]) == 4 and pages["workers"] == pages["here"]
+
+
+def test_a_killed_replay_worker_loses_no_page(runs, monkeypatch):
+    """A worker killed by the OS (for memory, say) while the report waits: the report records the
+    pages it lost itself, the same bytes, instead of waiting for them forever."""
+    import os
+    import signal
+
+    from baldwin.analysis import replays
+    from baldwin.analysis.report import write_report
+
+    def pages():
+        return {p.name: p.read_bytes() for p in sorted((runs / "report" / "replays").iterdir())}
+
+    monkeypatch.setattr(replays, "PARALLEL_FROM_TICKS", 10**12)
+    write_report(runs)
+    here = pages()
+    monkeypatch.setattr(replays, "PARALLEL_FROM_TICKS", 0)
+    monkeypatch.setattr(replays.numba, "get_num_threads", lambda: 2)
+    start, killed = replays.Replays.__init__, []
+
+    def start_and_kill_a_worker(self, chosen):
+        start(self, chosen)
+        worker = next(iter(self._pool._processes.values()))
+        os.kill(worker.pid, signal.SIGKILL)
+        killed.append(worker.pid)
+
+    monkeypatch.setattr(replays.Replays, "__init__", start_and_kill_a_worker)
+    for page in (runs / "report" / "replays").iterdir():
+        page.unlink()
+    report = threading.Thread(target=write_report, args=(runs,), daemon=True)
+    report.start()
+    report.join(600)
+    assert not report.is_alive(), "the report still waits for the killed worker's pages"
+    assert killed and pages() == here

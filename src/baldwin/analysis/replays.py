@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -68,7 +70,8 @@ def _ignore_interrupts() -> None:
 class Replays:
     """Records pages in the background, on numba's thread count of worker processes (or in this
     process when that is one, or when the pages are short); a context manager that stops its
-    workers on the way out."""
+    workers on the way out. A worker that dies (killed by the OS for memory, or by hand) loses no
+    page: the pool reports it, and this process records what the workers did not."""
 
     def __init__(self, pages: list[Page]):
         self._pool = None
@@ -78,27 +81,31 @@ class Replays:
         ticks = sum(p.scenario.time.lifetime_ticks for p in pages)
         workers = min(numba.get_num_threads(), len(pages))
         if workers > 1 and ticks >= PARALLEL_FROM_TICKS:
-            self._pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupts)
+            self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_ignore_interrupts)
             for page in pages:
-                self._pending[page.path] = self._pool.apply_async(record_page, (page,))
+                self._pending[page.path] = self._pool.submit(record_page, page)
 
     def wait(self, pages: list[Page]) -> None:
-        """Block until `pages` are written (recording here those no worker took); a worker's error
-        is raised here."""
+        """Block until `pages` are written (recording here those no worker took, or whose worker
+        died); a worker's error is raised here."""
         for page in pages:
             result = self._pending.pop(page.path, None)
             if result is None:
                 record_page(page)
-            else:
-                result.get()
+                continue
+            try:
+                result.result()
+            except BrokenProcessPool:  # a worker died: every page not yet written is recorded here
+                record_page(page)
+                self._pending.clear()
 
     def __enter__(self) -> Replays:
         return self
 
     def __exit__(self, kind, *_) -> None:
         if self._pool is not None:
-            if kind is None and not self._pending:
-                self._pool.close()
-            else:  # an error or an interrupt: what is still recording is not wanted
-                self._pool.terminate()
-            self._pool.join()
+            if kind is not None or self._pending:  # an error or an interrupt: what is still recording is not wanted
+                for worker in list(getattr(self._pool, "_processes", {}).values()):
+                    worker.terminate()
+            self._pool.shutdown(wait=True, cancel_futures=True)
