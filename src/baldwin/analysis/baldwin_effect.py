@@ -31,8 +31,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from baldwin.analysis.figures import _save  # noqa: E402
+from baldwin.analysis.replication import holm_per_measure  # noqa: E402
 from baldwin.analysis.tables import Table  # noqa: E402
-from baldwin.analysis.trials import (bootstrap_key, holm, interval, mann_whitney_p, paired,  # noqa: E402
+from baldwin.analysis.trials import (bootstrap_key, interval, mann_whitney_p, paired,  # noqa: E402
                                      resampled_means, unpaired_difference)
 from baldwin.errors import BaldwinError  # noqa: E402
 from baldwin.evolve.campaign import load_run  # noqa: E402
@@ -100,19 +101,8 @@ def arms_table(study: BaldwinStudy, elites) -> Table:
                 row += [*difference, p, None, min(per_seed), max(per_seed)]
                 tested.append((len(table.rows), measure, p))
             table.rows.append(row)
-    _holm(table, tested, table.columns.index("holm_p"))
+    holm_per_measure(table.rows, tested, table.columns.index("holm_p"))
     return table
-
-
-def _holm(table: Table, tested: list[tuple[int, str, float]], column: int) -> None:
-    """Holm over each measure's p-values in `tested` (row, measure, p), into `column`; NaN elsewhere."""
-    for measure in {m for _, m, _ in tested}:
-        family = [(i, p) for i, m, p in tested if m == measure]
-        for (i, _), adjusted in zip(family, holm([p for _, p in family])):
-            table.rows[i][column] = float(adjusted)
-    for row in table.rows:
-        if row[column] is None:
-            row[column] = float("nan")
 
 
 def assimilation_rows(study: BaldwinStudy, out: Path) -> list[dict]:
@@ -183,7 +173,7 @@ def signature_table(study: BaldwinStudy, rows: list[dict]) -> Table:
                 tested.append((len(table.rows), f"{quantity} {measure}", r.wilcoxon_p))
                 table.rows.append([arm, quantity, measure, r.n, r.first, r.last, r.difference, r.ci_low, r.ci_high,
                                    r.wilcoxon_p, None])
-    _holm(table, tested, table.columns.index("holm_p"))
+    holm_per_measure(table.rows, tested, table.columns.index("holm_p"))
     return table
 
 

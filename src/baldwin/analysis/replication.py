@@ -125,16 +125,17 @@ def pooled_table(runs: dict[str, dict[int, SeedTrials]], bases: dict[str, tuple[
                     row += [base_name, difference, low, high, p, None]
                     p_base.append((len(rows), measure, p))
             rows.append(row)
-    _adjust(rows, p_first_last, COLUMNS.index("holm_p"))
+    holm_per_measure(rows, p_first_last, COLUMNS.index("holm_p"))
     if with_base:
-        _adjust(rows, p_base, len(COLUMNS) + BASE_COLUMNS.index("vs base holm_p"))
+        holm_per_measure(rows, p_base, len(COLUMNS) + BASE_COLUMNS.index("vs base holm_p"))
     table.rows = rows
     return table
 
 
-def _adjust(rows: list[list], tested: list[tuple[int, str, float]], column: int) -> None:
-    """Holm over each measure's p-values in `tested` (row index, measure, p), written to `column`."""
-    for measure in TRIAL_MEASURES:
+def holm_per_measure(rows: list[list], tested: list[tuple[int, str, float]], column: int) -> None:
+    """Holm over each measure's p-values in `tested` (row index, measure, p), written to `column`;
+    NaN in the rows no test wrote."""
+    for measure in dict.fromkeys(m for _, m, _ in tested):
         family = [(i, p) for i, m, p in tested if m == measure]
         for (i, _), adjusted in zip(family, holm([p for _, p in family])):
             rows[i][column] = float(adjusted)

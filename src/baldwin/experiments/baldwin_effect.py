@@ -17,7 +17,7 @@ import csv
 import io
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -33,13 +33,11 @@ from baldwin.evolve.ga import GAConfig, ranking
 from baldwin.experiments.campaign_seeds import seed_directory
 from baldwin.experiments.protocol import parse_seeds, run_tests
 from baldwin.experiments.seeds import DEVELOPMENT
-from baldwin.experiments.study import STUDY_SCALES
+from baldwin.experiments.study import STUDY_FILE, STUDY_SCALES, claim
 from baldwin.simulate import require_lifetimes
 from baldwin.store.files import make_directory, write_atomically
-from baldwin.store.lock import FILES as LOCK_FILES
 from baldwin.store.lock import RunLock
 
-STUDY_FILE = "study.json"
 WALL_TIMES = "wall_times.json"
 ASSIMILATION = "assimilation"
 
@@ -149,19 +147,6 @@ def read_study(directory: Path) -> BaldwinStudy | None:
         raise BaldwinError(f"{path} is unreadable: not a study directory written by `baldwin study baldwin-effect`") from None
 
 
-def _claim(directory: Path, study: BaldwinStudy) -> None:
-    """Record the study in OUT/study.json, or refuse a directory that holds another one."""
-    held = read_study(directory)
-    if held is not None:
-        if held != study:
-            raise BaldwinError(f"{directory} holds a study of {held}, not {study}: choose another --out or the same "
-                               "settings")
-        return
-    if any(entry.name not in LOCK_FILES for entry in directory.iterdir()):
-        raise BaldwinError(f"{directory} is not empty and holds no study: choose a new or empty --out")
-    write_atomically(directory / STUDY_FILE, json.dumps(asdict(study)))
-
-
 def assimilation_path(out: Path, seed: int, arm: str) -> Path:
     return seed_directory(out, seed) / ASSIMILATION / f"{arm}.csv"
 
@@ -222,7 +207,7 @@ def run_baldwin_study(out: Path, study: BaldwinStudy, backend: Backend, display=
     lock = RunLock(make_directory(out), "study baldwin-effect")
     lock.acquire()
     try:
-        _claim(out, study)
+        claim(out, study, read_study(out))
         protocol = parse_seeds(study.size.test_seeds)
         for seed in study.campaign_seeds:
             for arm in study.arms:

@@ -145,10 +145,10 @@ def read_study(directory: Path) -> Study:
     return study
 
 
-def _claim(directory: Path, study: Study) -> None:
-    """Record the study in DIR/study.json, or refuse a directory that holds another one."""
-    if is_study(directory):
-        held = read_study(directory)
+def claim(directory: Path, study, held) -> None:
+    """Record `study` (a dataclass) in DIR/study.json, or refuse a directory that holds another one:
+    `held` is the study the directory records already, or None."""
+    if held is not None:
         if held != study:
             raise BaldwinError(f"{directory} holds a study of {held}, not {study}: choose another --out or the same settings")
         return
@@ -185,7 +185,7 @@ def run_study(out: Path, study: Study, backend, regimes: tuple[str, ...] = REGIM
     lock = RunLock(make_directory(out), "study generalisation")
     lock.acquire()
     try:
-        _claim(out, study)
+        claim(out, study, read_study(out) if is_study(out) else None)
         chosen = cells(regimes)
         for cell in chosen:
             started = time.perf_counter()
