@@ -74,9 +74,8 @@ class EvolutionConfig(Section):
     genes: dict[Name, GeneRange] = Field(default_factory=dict)
     """Per gene block, its range and mutation scale."""
 
-    LEFT_OUT: ClassVar[dict[str, Any]] = {
-        "optimizer": "ga", "learning": "on", "population": 100, "elite_fraction": 0.10, "parent_fraction": 0.40,
-        "immigrant_fraction": 0.20, "crossover": "uniform", "cmaes_sigma": 0.1, "genes": {}}
+    LEFT_OUT: ClassVar[dict[str, Any]] = {}
+    """Every key at its default (set below, from the fields)."""
 
     @model_validator(mode="after")
     def _consistent(self) -> EvolutionConfig:
@@ -112,3 +111,7 @@ class EvolutionConfig(Section):
         """(block, low, high, mutation_scale) of every block given, in genome order (`GenomeLayout`)."""
         return tuple((name, g.low, g.high, g.mutation_scale) for name in BLOCK_NAMES
                      if (g := self.genes.get(name)) is not None)
+
+
+EvolutionConfig.LEFT_OUT = {name: field.get_default(call_default_factory=True)
+                            for name, field in EvolutionConfig.model_fields.items()}
