@@ -241,7 +241,7 @@ def test_replay_pages_are_the_same_from_worker_processes_and_from_this_one(runs,
     pages = {}
     for way, start_at in (("workers", 0), ("here", 10**12)):
         monkeypatch.setattr(replays, "PARALLEL_FROM_TICKS", start_at)
-        monkeypatch.setattr(replays.numba, "get_num_threads", lambda: 2)
+        monkeypatch.setattr(replays, "worker_threads", lambda: 2)
         started = []
         monkeypatch.setattr(replays.Replays, "__enter__", lambda self: started.append(self._pool is not None) or self)
         write_report(runs)
@@ -266,7 +266,7 @@ def test_a_killed_replay_worker_loses_no_page(runs, monkeypatch):
     write_report(runs)
     here = pages()
     monkeypatch.setattr(replays, "PARALLEL_FROM_TICKS", 0)
-    monkeypatch.setattr(replays.numba, "get_num_threads", lambda: 2)
+    monkeypatch.setattr(replays, "worker_threads", lambda: 2)
     start, killed = replays.Replays.__init__, []
 
     def start_and_kill_a_worker(self, chosen):

@@ -6,7 +6,6 @@ from __future__ import annotations
 import threading
 import time
 
-import numba
 import numpy as np
 import pytest
 
@@ -14,7 +13,7 @@ from baldwin import rng
 from baldwin.errors import BaldwinError
 from baldwin.evolve import genome as g
 from baldwin.evolve.genome import LAYOUT_A
-from baldwin.simulate import run_population, run_rows
+from baldwin.simulate import lifetimes, run_population, run_rows
 from conftest import scenario_with
 
 SHORT = scenario_with(**{"time.lifetime_ticks": 4000, "time.phase_ticks": 1000})
@@ -46,7 +45,7 @@ class SlowRows:
 
 @pytest.mark.parametrize("parallel", [True, False])
 def test_rows_are_spread_one_at_a_time_over_the_threads_or_run_in_one_call(parallel, monkeypatch):
-    monkeypatch.setattr(numba, "get_num_threads", lambda: 2)
+    monkeypatch.setattr(lifetimes, "worker_threads", lambda: 2)
     kernel, source = SlowRows(), np.arange(10.0)
     out = np.zeros(10)
     run_rows(kernel, (2.0,), (source, out), parallel)

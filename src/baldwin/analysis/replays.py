@@ -17,9 +17,9 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
-import numba
 import numpy as np
 
+from baldwin.backends.local import worker_threads
 from baldwin.config import ScenarioConfig
 from baldwin.store.files import make_directory
 
@@ -68,7 +68,7 @@ def _ignore_interrupts() -> None:
 
 
 class Replays:
-    """Records pages in the background, on numba's thread count of worker processes (or in this
+    """Records pages in the background, on `worker_threads()` worker processes (or in this
     process when that is one, or when the pages are short); a context manager that stops its
     workers on the way out. A worker that dies (killed by the OS for memory, or by hand) loses no
     page: the pool reports it, and this process records what the workers did not."""
@@ -79,7 +79,7 @@ class Replays:
         for directory in sorted({page.path.parent for page in pages}):  # made here: a failed command removes them
             make_directory(directory)
         ticks = sum(p.scenario.time.lifetime_ticks for p in pages)
-        workers = min(numba.get_num_threads(), len(pages))
+        workers = min(worker_threads(), len(pages))
         if workers > 1 and ticks >= PARALLEL_FROM_TICKS:
             self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_ignore_interrupts)

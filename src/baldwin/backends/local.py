@@ -9,6 +9,25 @@ import numba
 from baldwin.errors import BaldwinError
 
 
+_worker_threads = numba.config.NUMBA_NUM_THREADS
+
+
+def worker_threads() -> int:
+    """The threads a parallel run spreads its lifetimes over (default: every core numba sees).
+
+    Not `numba.get_num_threads()`: that call starts numba's threading layer, whose OpenMP runtime
+    is torch's too, and would change the caller's `torch.get_num_threads()`. The kernels have no
+    prange loop, so the layer is never needed.
+    """
+    return _worker_threads
+
+
+def set_worker_threads(n: int) -> None:
+    """`worker_threads()` from now on; `n` in [1, NUMBA_NUM_THREADS] (checked by the caller)."""
+    global _worker_threads
+    _worker_threads = n
+
+
 class SerialBackend:
     """The population kernel on one thread."""
 
@@ -35,4 +54,4 @@ class ThreadsBackend(SerialBackend):
         if workers is not None:
             if not 1 <= workers <= numba.config.NUMBA_NUM_THREADS:
                 raise BaldwinError(f"--workers must be in [1, {numba.config.NUMBA_NUM_THREADS}] on this machine, got {workers}")
-            numba.set_num_threads(workers)
+            set_worker_threads(workers)

@@ -101,8 +101,8 @@ def _duration_classes():
 def one_torch_thread():
     """Torch on one thread while PPO trains or acts, restored after. Its small MLP is slower on more
     threads (3.5-5.5 ms a `predict` on 2 busy cores against 0.2-0.5 ms on one), its results change
-    in the 4th decimal with the thread count, and numba's OpenMP threading layer resets torch's count
-    whenever a parallel kernel runs (it shares the OpenMP runtime), so the count is set at each entry."""
+    in the 4th decimal with the thread count, and a user's own prange kernel (numba's OpenMP layer
+    shares torch's OpenMP runtime) would reset torch's count, so the count is set at each entry."""
     import torch
 
     before = torch.get_num_threads()

@@ -11,13 +11,13 @@ import platform
 import time
 from dataclasses import asdict, dataclass
 
-import numba
 import numpy as np
 
 from baldwin import rng
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
+from baldwin.backends.local import worker_threads
 from baldwin.simulate import layout_for, require_lifetimes, run_population
 
 
@@ -102,7 +102,7 @@ def run_bench(cfg: ScenarioConfig, population: int | None = None, reference_life
     k_rate, s_rate, r_rate = kernel_ticks / t_par, kernel_ticks / t_ser, ref_ticks / t_ref
     return BenchResult(
         scenario=cfg.scenario,
-        threads=numba.get_num_threads(),
+        threads=worker_threads(),
         population=population,
         kernel_ticks_per_s=k_rate,
         kernel_1thread_ticks_per_s=s_rate,

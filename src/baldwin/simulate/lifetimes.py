@@ -13,6 +13,7 @@ import numba
 import numpy as np
 
 from baldwin import rng
+from baldwin.backends.local import worker_threads
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.config.genome import GenomeLayout
@@ -200,14 +201,14 @@ def run_scripted(cfg: ScenarioConfig, strategy: int, env_strategy: dict[str, str
 def run_rows(kernel, shared: tuple, rows: tuple, parallel: bool = True) -> None:
     """`kernel(*shared, *rows)`, where every array of `rows` holds one row per lifetime.
 
-    On one thread, one call. In parallel, numba's thread count (`numba.get_num_threads`, which
-    `--workers` sets) of threads take one lifetime at a time, since lifetimes differ in length
+    On one thread, one call. In parallel, `worker_threads()` (which `--workers` sets) threads take
+    one lifetime at a time, since lifetimes differ in length
     (early deaths) and one takes milliseconds where handing it out takes microseconds; the kernels
     release the GIL. Lifetimes are independent, so the rows come out the same either way.
     """
     compiled.wait(kernel)  # compiled by a helper process (simulate/ahead.py): load it from the cache instead
     n = rows[0].shape[0]
-    threads = min(numba.get_num_threads(), n) if parallel else 1
+    threads = min(worker_threads(), n) if parallel else 1
     if threads <= 1:
         kernel(*shared, *rows)
         return
