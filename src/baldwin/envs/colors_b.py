@@ -12,6 +12,7 @@ from baldwin import rng
 from baldwin.config import COLOURS, ScenarioBConfig
 from baldwin.envs import check_reset, env_scenario
 from baldwin.envs.episode import episode_end
+from baldwin.envs.first_use import WORLD_B
 from baldwin.envs.render import ArenaRendering, targets_b
 from baldwin.sim import scenario_b
 from baldwin.simulate import MAX_SEED
@@ -72,6 +73,7 @@ class ColorsBEnv(ArenaRendering, gym.Env):
         self.observation_space = spaces.Box(low=low, high=high, dtype=np.float64)
         self._worlds: np.ndarray | None = None
         self._average = 0.0
+        WORLD_B.prepare()
 
     def _reward_bound(self) -> float:
         """A bound on |reward| of one decision, hence on its running average."""
@@ -85,7 +87,7 @@ class ColorsBEnv(ArenaRendering, gym.Env):
 
     def _observation(self) -> np.ndarray:
         s = np.empty(5)
-        scenario_b.observe_b(self._worlds[0], self._params[0], self._average, s)
+        WORLD_B.observe(self._worlds[0], self._params[0], self._average, s)
         return s
 
     def _rewarded(self, phase: int) -> str:
@@ -112,7 +114,8 @@ class ColorsBEnv(ArenaRendering, gym.Env):
         seed = check_reset(seed, options)
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
-        self._worlds = scenario_b.start_world_b(self._params, np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))
+        WORLD_B.poll()
+        self._worlds = WORLD_B.start(self._params, np.uint64(rng.stream_key(sim_seed, rng.STREAM_ARENA)))
         self._average = 0.0
         return self._observation(), self._info()
 
@@ -128,7 +131,8 @@ class ColorsBEnv(ArenaRendering, gym.Env):
             raise RuntimeError("the episode is over: call reset()")
         before = float(w["battery"])
         counts_before = w["counts"].copy()
-        ticks = scenario_b.step_world_b(self._worlds, self._params, act, target)
+        WORLD_B.poll()
+        ticks = WORLD_B.step(self._worlds, self._params, act, target)
         w = self._worlds[0]
         gained = w["counts"] - counts_before
         first = scenario_b.COUNT_CAPTURED

@@ -12,6 +12,7 @@ from baldwin import rng
 from baldwin.config import ScenarioAConfig
 from baldwin.envs import check_reset, env_scenario
 from baldwin.envs.episode import episode_end
+from baldwin.envs.first_use import WORLD_A
 from baldwin.envs.render import ArenaRendering, targets_a
 from baldwin.sim import scenario_a
 from baldwin.simulate import MAX_SEED
@@ -69,10 +70,11 @@ class ForagingAEnv(ArenaRendering, gym.Env):
             low=np.zeros(3), high=np.ones(3), dtype=np.float64
         )
         self._worlds: np.ndarray | None = None
+        WORLD_A.prepare()
 
     def _observation(self) -> np.ndarray:
         s = np.empty(3)
-        scenario_a.observe_a(self._worlds[0], self._params[0], s)
+        WORLD_A.observe(self._worlds[0], self._params[0], s)
         return s
 
     def _info(self, ticks: int = 0, captured: int = 0, penalty: int = 0) -> dict[str, Any]:
@@ -98,7 +100,8 @@ class ForagingAEnv(ArenaRendering, gym.Env):
         super().reset(seed=seed)
         sim_seed = seed if seed is not None else int(self.np_random.integers(0, MAX_SEED))
         key = rng.stream_key(sim_seed, rng.STREAM_ARENA)
-        self._worlds = scenario_a.start_world_a(self._params, np.uint64(key))
+        WORLD_A.poll()
+        self._worlds = WORLD_A.start(self._params, np.uint64(key))
         return self._observation(), self._info()
 
     def step(self, action):
@@ -111,10 +114,11 @@ class ForagingAEnv(ArenaRendering, gym.Env):
             raise RuntimeError("the episode is over: call reset()")
         before = float(w["battery"])
         captured_before, penalties_before = self._totals()
-        ticks = scenario_a.step_world_a(self._worlds, self._params, int(action))
+        WORLD_A.poll()
+        ticks = WORLD_A.step(self._worlds, self._params, int(action))
         captured, penalties = self._totals()
         w = self._worlds[0]
-        reward = scenario_a.reward_a(self._params[0], before, float(w["battery"]), ticks)
+        reward = WORLD_A.reward(self._params[0], before, float(w["battery"]), ticks)
         terminated, truncated, end = episode_end(self.cfg, w)
         info = self._info(ticks, captured - captured_before, penalties - penalties_before)
         info.update(end)

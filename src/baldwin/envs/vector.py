@@ -21,9 +21,10 @@ from baldwin import rng
 from baldwin.envs import check_reset
 from baldwin.envs.colors_b import ColorsBEnv
 from baldwin.envs.episode import result_of
+from baldwin.envs.first_use import WORLD_A, WORLD_B
 from baldwin.envs.foraging_a import ForagingAEnv
 from baldwin.errors import brief
-from baldwin.sim import scenario_a, scenario_b, vector
+from baldwin.sim import scenario_a, scenario_b
 from baldwin.simulate import MAX_SEED
 
 MAX_NUM_ENVS = 1 << 20
@@ -32,7 +33,8 @@ FINAL_KEYS = ("survived", "fitness", "mean_energy")
 
 class _WorldsVectorEnv(VectorEnv):
     single_env_class: type
-    new_world: Any
+    functions: Any
+    """The world's kernels (envs/first_use.py)."""
     world_dtype: np.dtype
 
     def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None,
@@ -61,12 +63,13 @@ class _WorldsVectorEnv(VectorEnv):
         raise NotImplementedError
 
     def _reset_world(self, i: int, seed: int) -> None:
-        self._worlds[i] = self.new_world(self._params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
+        self._worlds[i] = self.functions.start(self._params, np.uint64(rng.stream_key(seed, rng.STREAM_ARENA)))[0]
 
     # ---- Gymnasium's VectorEnv
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         seeds = self._seeds(seed)
         check_reset(None, options)
+        self.functions.poll()
         super().reset(seed=None if seed is None else int(seeds[0]))
         for i in range(self.num_envs):
             self._reset_world(i, int(seeds[i]) if seeds is not None else self._fresh_seed())
@@ -99,6 +102,7 @@ class _WorldsVectorEnv(VectorEnv):
         if actions.dtype.kind not in "iu" or not self.action_space.contains(actions.astype(np.int64)):
             raise ValueError(f"actions must be a batch in {self.action_space}, got shape {actions.shape}")
         actions = np.ascontiguousarray(actions, dtype=np.int64)
+        self.functions.poll()
         resetting = self._needs_reset.copy()
         for i in np.flatnonzero(resetting):  # next-step autoreset
             self._reset_world(i, self._fresh_seed())
@@ -139,21 +143,21 @@ class ForagingAVectorEnv(_WorldsVectorEnv):
     """N `baldwin/ForagingA-v0` worlds stepped together; actions (N,) in 0-2."""
 
     single_env_class = ForagingAEnv
-    new_world = staticmethod(scenario_a.start_world_a)
+    functions = WORLD_A
     world_dtype = scenario_a.WORLD_A
 
     def _observe(self):
-        vector.observe_worlds_a(self._worlds, self._params, self._obs)
+        WORLD_A.observe_worlds(self._worlds, self._params, self._obs)
 
     def _step(self, actions, active, rewards, ticks):
-        vector.step_worlds_a(self._worlds, self._params, actions, active, self._obs, rewards, ticks)
+        WORLD_A.step_worlds(self._worlds, self._params, actions, active, self._obs, rewards, ticks)
 
 
 class ColorsBVectorEnv(_WorldsVectorEnv):
     """N `baldwin/ColorsB-v0` worlds stepped together; actions (N, 2): action head, target colour."""
 
     single_env_class = ColorsBEnv
-    new_world = staticmethod(scenario_b.start_world_b)
+    functions = WORLD_B
     world_dtype = scenario_b.WORLD_B
 
     def __init__(self, num_envs: int = 1, scenario: Any = None, render_mode: str | None = None,
@@ -166,10 +170,10 @@ class ColorsBVectorEnv(_WorldsVectorEnv):
         self._average[i] = 0.0
 
     def _observe(self):
-        vector.observe_worlds_b(self._worlds, self._params, self._average, self._obs)
+        WORLD_B.observe_worlds(self._worlds, self._params, self._average, self._obs)
 
     def _step(self, actions, active, rewards, ticks):
-        vector.step_worlds_b(self._worlds, self._params, actions, active, self._average, self._obs, rewards, ticks)
+        WORLD_B.step_worlds(self._worlds, self._params, actions, active, self._average, self._obs, rewards, ticks)
 
 
 VECTOR_ENVS = {"a": ForagingAVectorEnv, "b": ColorsBVectorEnv}

@@ -11,8 +11,13 @@ a cold run; only who compiles them changes.
 
 from __future__ import annotations
 
+import atexit
 import functools
 import multiprocessing
+import pickle
+import select
+import subprocess
+import sys
 from dataclasses import dataclass
 from typing import Callable
 
@@ -45,30 +50,68 @@ def scripted_job(cfg: ScenarioConfig) -> Job:
     return Job(world(lone).kernels(lone).scripted, functools.partial(run_scripted, lone, 0, None, np.array([0]), False))
 
 
-def compile_ahead(jobs: list[Job]) -> None:
-    """Start one process that compiles, in order, the kernels of `jobs` not yet cached.
+def compile_ahead(jobs: list[Job]) -> bool:
+    """Start one process that compiles, in order, the kernels of `jobs` not yet cached; whether it did.
 
-    Does nothing on one core, or when every kernel is cached already.
+    Does nothing on one core, or when every kernel is cached already. The helper is a fresh
+    interpreter (`python -c`), not a multiprocessing child: a spawned child would first run the
+    caller's own main script again, as Python's spawn does for a script without a `__main__` guard.
+    It is stopped when this process exits.
     """
     if (multiprocessing.cpu_count() or 1) < 2:
-        return
+        return False
     waiting = {kernel_name(job.kernel): job.run for job in jobs if not kernel_ready(job.kernel)}
     if not waiting:
-        return
-    context = multiprocessing.get_context("spawn")  # no fork of a process that may hold numba's threads
-    reports, sender = context.Pipe(duplex=False)
-    context.Process(target=_compile, args=(list(waiting.items()), sender), daemon=True,
-                    name="baldwin-compile-ahead").start()
-    sender.close()
-    expect(Helper(reports, set(waiting)))
+        return False
+    process = subprocess.Popen([sys.executable, "-c", HELPER], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                               stderr=subprocess.DEVNULL, bufsize=0)  # unbuffered: poll() sees every report
+    request = memoryview(pickle.dumps(sys.path) + pickle.dumps(list(waiting.items())))
+    try:
+        while request:
+            request = request[process.stdin.write(request):]
+        process.stdin.close()
+    except OSError:  # it died at once: the caller compiles for itself
+        process.kill()
+        return False
+    atexit.register(_stop, process)
+    expect(Helper(Reports(process.stdout), set(waiting)))
+    return True
 
 
-def _compile(jobs: list[tuple[str, Callable[[], None]]], sender) -> None:
-    """The helper: compile each kernel by running it once, and report its name."""
+HELPER = "import pickle, sys; sys.path[:0] = pickle.load(sys.stdin.buffer); " \
+         "from baldwin.simulate.ahead import serve; serve(pickle.load(sys.stdin.buffer))"
+"""The helper's program: the caller's import path, then its jobs, from its standard input."""
+
+
+def serve(jobs: list[tuple[str, Callable[[], None]]]) -> None:
+    """The helper: compile each kernel by running it once, and report its name on a line."""
     for name, run in jobs:
         run()
-        sender.send(name)
-    sender.close()
+        sys.stdout.write(name + "\n")
+        sys.stdout.flush()
+
+
+class Reports:
+    """The helper's reports, read as a pipe's end: `poll()` without waiting, `recv()` a kernel's name
+    (EOFError once the helper has stopped)."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def poll(self) -> bool:
+        return bool(select.select([self._stream], [], [], 0)[0])
+
+    def recv(self) -> str:
+        line = self._stream.readline()
+        if not line:
+            raise EOFError("the compile-ahead helper stopped")
+        return line.decode().strip()
+
+
+def _stop(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        process.kill()
+        process.wait()
 
 
 def _one_lifetime(cfg: ScenarioConfig) -> None:

@@ -42,12 +42,27 @@ def expect(helper: Helper) -> None:
     _helpers.append(helper)
 
 
+def pending(kernel: Callable) -> bool:
+    """Whether a helper asked for `kernel` has not reported it yet (without waiting for it)."""
+    name = kernel_name(kernel)
+    for helper in _helpers:
+        while name in helper.pending and helper.reports.poll():
+            _receive(helper)
+        if name in helper.pending:
+            return True
+    return False
+
+
+def _receive(helper: Helper) -> None:
+    try:
+        helper.pending.discard(helper.reports.recv())
+    except (EOFError, OSError):  # the helper stopped: whatever it has not compiled, compile here
+        helper.pending.clear()
+
+
 def wait(kernel: Callable) -> None:
     """Block until a helper that was asked for `kernel` has compiled it (or has stopped)."""
     name = kernel_name(kernel)
     for helper in _helpers:
         while name in helper.pending:
-            try:
-                helper.pending.discard(helper.reports.recv())
-            except (EOFError, OSError):  # the helper stopped: whatever it has not compiled, compile here
-                helper.pending.clear()
+            _receive(helper)
