@@ -41,17 +41,23 @@ def blocks(page: Path) -> list[dict]:
     return found
 
 
-def output_matches(expected: str, actual: str) -> bool:
-    """`expected` against what a block printed: the text must match, `...` stands for any text, and a
-    number for any number (the values move when the shipped scenarios do); runs of spaces and of a
-    table's rule characters count as one, so a table whose columns widen still matches."""
+NUMBERS_VARY = re.compile(r"^# numbers vary: \S", re.M)
+"""A line of a run block whose printed numbers are not deterministic (timings), with the reason: its
+output block's numbers then stand for any number."""
+
+
+def output_matches(expected: str, actual: str, exact_numbers: bool = True) -> bool:
+    """`expected` against what a block printed: the text must match, numbers included (every block
+    that runs is deterministic), and `...` stands for any text; with `exact_numbers` false (a block
+    marked `# numbers vary: REASON`) a number stands for any number. Runs of spaces and of a table's
+    rule characters count as one, so a table whose columns widen still matches."""
     def tidy(text):
         lines = (re.sub(r"([─━═])\1+", r"\1", re.sub(r"[ \t]+", " ", line)).strip() for line in text.strip().splitlines())
         return "\n".join(lines)
 
     pattern = ""
     for part in re.split(rf"(\.\.\.|{NUMBER})", tidy(expected)):
-        pattern += ".*?" if part == "..." else NUMBER if re.fullmatch(NUMBER, part) else re.escape(part)
+        pattern += ".*?" if part == "..." else NUMBER if not exact_numbers and re.fullmatch(NUMBER, part) else re.escape(part)
     return re.fullmatch(pattern, tidy(actual), re.S) is not None
 
 
@@ -97,7 +103,7 @@ def test_page_runs_as_written(page, tmp_path):
         code = block["body"]
         assert done.returncode == 0, f"{page.name}: block failed\n{code}\n{done.stdout[-3000:]}"
         if "output" in block:
-            assert output_matches(block["output"], done.stdout), \
+            assert output_matches(block["output"], done.stdout, exact_numbers=not NUMBERS_VARY.search(code)), \
                 f"{page.name}: the block\n{code}\nprinted\n{done.stdout}\nnot the output the page shows\n{block['output']}"
         for expected in re.findall(r"^# expect: (\S+)$", code, re.M):
             assert (tmp_path / expected).exists(), f"{page.name}: {expected} was not written"
@@ -120,11 +126,21 @@ def test_every_scenario_file_shown_loads():
 
 
 def test_the_output_matcher():
-    assert output_matches("best 1.856 after 3 generations\n", "best 0.2 after 12 generations  \n")
+    assert output_matches("best 1.856 after 3 generations\n", "best 1.856 after 3 generations  \n")
+    assert not output_matches("best 1.856 after 3 generations", "best 1.857 after 3 generations")
+    assert not output_matches("a fitness of 0.2457", "a fitness of 0.24570")
+    assert output_matches("best 1.856 after 3 generations", "best 0.2 after 12 generations", exact_numbers=False)
     assert output_matches("replay: ...\n", "replay: /tmp/x/r.html")
-    assert not output_matches("best 1.856 after 3 generations", "worst 1.856 after 3 generations")
-    assert not output_matches("ENV1 4 ticks", "ENV2 4 ticks")
-    assert output_matches("│ 1 ENV1 │ 2295   │\n└──────┴────┘", "│ 1 ENV1 │ 12 │\n└───┴──────┘")
+    assert not output_matches("best 1.856 after 3 generations", "worst 1.856 after 3 generations", exact_numbers=False)
+    assert not output_matches("ENV1 4 ticks", "ENV2 4 ticks", exact_numbers=False)
+    assert output_matches("│ 1 ENV1 │ 2295   │\n└──────┴────┘", "│ 1 ENV1 │ 2295 │\n└───┴──────┘")
+    assert not output_matches("│ 1 ENV1 │ 2295   │", "│ 1 ENV1 │ 12 │")
+
+
+def test_only_blocks_that_print_timings_may_vary():
+    """The opt-out names its reason, and no page uses it on a block without an output to compare."""
+    marked = [(page, b) for page in PAGES for b in blocks(page) if b["info"] in RUN and NUMBERS_VARY.search(b["body"])]
+    assert all("output" in b for _, b in marked), [str(p) for p, b in marked if "output" not in b]
 
 
 def hooks():
