@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from baldwin.analysis.page_data import write_trials
 from baldwin.analysis.replication import against_base, pooled_table, seeds_in
-from baldwin.analysis.tables import TRIAL_MEASURES
 from baldwin.evolve.campaign import load_run
 from baldwin.store import STORE_NAME
 from baldwin.store.files import write_atomically
@@ -88,16 +88,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     table.write_csv(args.out)
     write_atomically(args.out / "comparison.md", f"{table.sentence}\n\n{table.to_markdown()}\n")
-    trials = io.StringIO()
-    writer = csv.writer(trials, lineterminator="\n")
-    writer.writerow(["run", "campaign_seed", "trial", "cohort", *TRIAL_MEASURES])
-    for name, by_seed in runs.items():
-        for seed, found in sorted(by_seed.items()):
-            for cohort in ("first", "last"):
-                values = getattr(found, cohort)
-                for trial in range(len(values[TRIAL_MEASURES[0]])):
-                    writer.writerow([name, seed, trial + 1, cohort, *(repr(float(values[m][trial])) for m in TRIAL_MEASURES)])
-    write_atomically(args.out / "trials.csv", trials.getvalue())
+    write_trials(args.out / "trials.csv", runs)
     rows, costs = best_so_far([args.base, *args.runs])
     for name, head, body in (("best_so_far.csv", ["scenario", "optimizer", "campaign_seed", "trial", "generation",
                                                   "best_fitness"], rows),

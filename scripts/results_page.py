@@ -98,7 +98,10 @@ def replication(root: Path, seeds: list[int]) -> list[str]:
     out = ["## Replication over campaign seeds", "",
            f"The same reproduction at campaign seeds {', '.join(map(str, seeds))} (`baldwin reproduce --campaign-seeds "
            f"{seeds[0]}-{seeds[-1]}`): last against first elites with the trial as the unit, and how many of the "
-           "last generation's training rows agree with the thesis's:", "",
+           "last generation's training rows agree with the thesis's. Every trial's first and last elite, the "
+           "per-trial values these intervals are computed from, is in "
+           "[`optimizers/trials.csv`](../optimizers/trials.csv) (runs `a` and `b`: this reproduction is the GA of "
+           "[Optimizers](../optimizers.md)):", "",
            "| scenario | campaign seed | success difference [95 % CI] | Wilcoxon p | fitness difference [95 % CI] "
            "| Wilcoxon p | generation-50 rows that agree |", "|---|---|---|---|---|---|---|"]
     for scenario in ("a", "b"):
