@@ -10,6 +10,8 @@ import sys
 import numpy as np
 import pytest
 
+from baldwin.analysis.page_data import read_trials
+from baldwin.analysis.replication import pooled_table
 from baldwin.cli.app import main
 from baldwin.errors import BaldwinError
 from baldwin.experiments.campaign_seeds import check_holder, parse_campaign_seeds
@@ -73,6 +75,8 @@ def test_two_seeds_reproduce_into_their_own_directories_and_are_summarised(tmp_p
     assert "| short | last-elite test success | 2 |" in (tmp_path / "two" / "campaign_seeds.md").read_text()
     pooled = {r["measure"]: r for r in csv.DictReader((tmp_path / "two" / "campaign_seeds_pooled.csv").open())}
     assert pooled["fitness"]["trials"] == str(2 * 5) and float(pooled["fitness"]["last"]) == pytest.approx(np.mean(last))
+    again = pooled_table(read_trials(tmp_path / "two" / "campaign_seeds_trials.csv"))  # the values it pooled, shipped
+    assert again.write_csv(tmp_path).read_bytes() == (tmp_path / "two" / "campaign_seeds_pooled.csv").read_bytes()
 
 
 def test_two_seeds_of_a_tiny_study_are_two_studies_and_a_summary(tmp_path):

@@ -13,10 +13,11 @@ from typing import Callable
 
 import numpy as np
 
+from baldwin.analysis.page_data import write_trials
 from baldwin.analysis.replication import SeedTrials, collect, pooled_table
 from baldwin.analysis.tables import Table
 from baldwin.errors import BaldwinError
-from baldwin.experiments.campaign_seeds import SUMMARY
+from baldwin.experiments.campaign_seeds import SUMMARY, TRIALS
 from baldwin.store.files import write_atomically
 
 COLUMNS = ["run", "measure", "campaign seeds", "mean", "std", "min", "max"]
@@ -50,10 +51,11 @@ def summary_table(seed_directories: dict[int, Path], runs: dict[str, dict[int, S
 
 
 def write_summary(out: Path, seed_directories: dict[int, Path], base_of: Callable[[str], str | None] | None = None) -> list[Path]:
-    """OUT/campaign_seeds.csv and .md, and the trials pooled over the seeds (analysis/replication.py)
-    in OUT/campaign_seeds_pooled.csv and .md; `base_of(run name)` names the run each is compared with."""
-    written = []
+    """OUT/campaign_seeds.csv and .md, the trials pooled over the seeds (analysis/replication.py)
+    in OUT/campaign_seeds_pooled.csv and .md, and the per-trial values they pool in
+    OUT/campaign_seeds_trials.csv; `base_of(run name)` names the run each is compared with."""
     runs = collect(seed_directories)
+    written = [write_trials(Path(out) / TRIALS, runs)]
     bases = None if base_of is None else {name: (base_of(name), runs[base_of(name)]) for name in runs
                                            if base_of(name) in runs and base_of(name) != name}
     for table in (summary_table(seed_directories, runs), pooled_table(runs, bases)):

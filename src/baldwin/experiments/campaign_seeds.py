@@ -19,6 +19,9 @@ SUMMARY = "campaign_seeds"
 """File stem of the summary over the seeds (OUT/campaign_seeds.csv, .md)."""
 POOLED = "campaign_seeds_pooled"
 """File stem of the trials pooled over the seeds (OUT/campaign_seeds_pooled.csv, .md)."""
+TRIALS = "campaign_seeds_trials.csv"
+"""Every run's first and last elites, trial by trial and seed by seed: the values the pooled table
+pools (OUT/campaign_seeds_trials.csv, analysis/page_data.py reads it back)."""
 _SEED_DIRECTORY = re.compile(r"seed-[0-9]+")
 
 
@@ -37,7 +40,7 @@ def check_holder(out: Path) -> None:
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
-    own = {*LOCK_FILES, *(f"{stem}.{ext}" for stem in (SUMMARY, POOLED) for ext in ("csv", "md"))}
+    own = {*LOCK_FILES, TRIALS, *(f"{stem}.{ext}" for stem in (SUMMARY, POOLED) for ext in ("csv", "md"))}
     other = [e.name for e in out.iterdir() if e.name not in own and not (_SEED_DIRECTORY.fullmatch(e.name) and e.is_dir())] if out.exists() else []
     if other:
         raise BaldwinError(f"{out} holds {sorted(other)[0]}, which is not a campaign seed's directory: give "
