@@ -54,11 +54,11 @@ def write_summary(out: Path, seed_directories: dict[int, Path], base_of: Callabl
     """OUT/campaign_seeds.csv and .md, the trials pooled over the seeds (analysis/replication.py)
     in OUT/campaign_seeds_pooled.csv and .md, and the per-trial values they pool in
     OUT/campaign_seeds_trials.csv; `base_of(run name)` names the run each is compared with."""
+    written = []
     runs = collect(seed_directories)
-    written = [write_trials(Path(out) / TRIALS, runs)]
     bases = None if base_of is None else {name: (base_of(name), runs[base_of(name)]) for name in runs
                                            if base_of(name) in runs and base_of(name) != name}
-    for table in (summary_table(seed_directories, runs), pooled_table(runs, bases)):
+    for table in (summary_table(seed_directories, runs), pooled_table(runs, bases)):  # refuses before writing
         text = f"# {table.title}\n\n{table.sentence}\n\n{table.to_markdown()}\n"
         written += [table.write_csv(out), write_atomically(Path(out) / f"{table.key}.md", text)]
-    return written
+    return written + [write_trials(Path(out) / TRIALS, runs)]
