@@ -1,8 +1,8 @@
 """The numbers a page quotes are its data's (docs/guarantees.md, "The numbers on the pages"): every
 summary table shipped under docs/ recomputes byte for byte from the per-trial file beside it, and every
 interval ("CI a to b", "CI [a, b]", a table cell "(a to b)" or "[a, b]") and every Holm p a page
-quotes is, at the precision quoted, one that a CSV the page links gives, or a table the page shows
-from its script's output."""
+quotes is, at the precision quoted, one that a CSV the page links gives (for a table shipped beside
+its CSV, that CSV), or a table the page shows from its script's output."""
 
 from __future__ import annotations
 
@@ -17,9 +17,6 @@ from baldwin.analysis import page_data
 from baldwin.analysis.replication import pooled_table
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
-CHECKED = ["generalisation.md", "future-work.md", "optimizers.md", "baldwin-effect.md", "explanation/results.md",
-           "howto/new-learner.md"]
-"""The pages that quote intervals and Holm p-values."""
 NOT_SHIPPED = "per-trial data is not shipped"
 """What a page says where some of its numbers rest on runs whose per-trial values are not in docs/."""
 SUMMARIES = sorted(p for name in page_data.RECOMPUTED for p in DOCS.rglob(name))
@@ -112,6 +109,11 @@ def linked_csvs(page: Path) -> list[Path]:
     return [(page.parent / link).resolve() for link in re.findall(r"\]\(([^)\s]+\.csv)\)", page.read_text())]
 
 
+def data_of(page: Path) -> list[Path]:
+    """The CSVs a page links, and for a table written beside its CSV (`x.md` by `x.csv`) that CSV."""
+    return linked_csvs(page) + [page.with_suffix(".csv")] * page.with_suffix(".csv").exists()
+
+
 def quoted(text: str) -> tuple[list[tuple[str, str, str]], list[tuple[str, str]]]:
     """(low, high, where) of every interval and (p, where) of every Holm p the page quotes."""
     intervals, holm = [], []
@@ -147,7 +149,7 @@ def csv_source(path: Path) -> Source:
 @functools.cache
 def sources_of(page: Path) -> Source:
     source = Source()
-    for path in linked_csvs(page):
+    for path in data_of(page):
         source.intervals |= csv_source(path).intervals
         source.holm |= csv_source(path).holm
     for head, rows in markdown_tables(page.read_text()):
@@ -164,6 +166,17 @@ def mismatches(page: Path, text: str | None = None) -> list[str]:
     return bad + [f"Holm p {p} in '{where}'" for p, where in holm if not source.has_holm(p)]
 
 
+CHECKED = [str(p.relative_to(DOCS)) for p in sorted(DOCS.rglob("*.md")) if any(quoted(p.read_text()))]
+"""Every page that quotes an interval or a Holm p."""
+PAGES = [name for name in CHECKED if not (DOCS / name).with_suffix(".csv").exists()]
+"""Those that are pages, not a table shipped beside its CSV."""
+
+
+def test_the_pages_that_quote_numbers_are_found():
+    assert {"generalisation.md", "future-work.md", "optimizers.md", "baldwin-effect.md", "explanation/results.md",
+            "howto/new-learner.md"} <= set(PAGES)
+
+
 @pytest.mark.parametrize("summary", SUMMARIES, ids=lambda p: str(p.relative_to(DOCS)))
 def test_a_shipped_summary_recomputes_from_its_per_trial_file(summary, tmp_path):
     """The bootstrap keys, labels and Holm families of the study or script that wrote it, run afresh."""
@@ -173,8 +186,6 @@ def test_a_shipped_summary_recomputes_from_its_per_trial_file(summary, tmp_path)
 @pytest.mark.parametrize("name", CHECKED)
 def test_every_quoted_interval_and_holm_p_is_the_pages_data(name):
     page = DOCS / name
-    intervals, holm = quoted(page.read_text())
-    assert intervals or holm, f"{name} quotes nothing this test reads: drop it from CHECKED"
     assert not mismatches(page), f"{name}: quoted, but no CSV it links gives it:\n" + "\n".join(mismatches(page))
 
 
@@ -183,7 +194,7 @@ def summaries(head: list[str]) -> bool:
     return any(name.endswith(("ci95_low", "CI low", "holm_p", "Holm p")) for name in head)
 
 
-@pytest.mark.parametrize("name", CHECKED)
+@pytest.mark.parametrize("name", PAGES)
 def test_a_page_ships_the_per_trial_data_of_its_numbers_or_says_which_it_does_not(name):
     """Every summary a page links recomputes from a per-trial file (test above), and the page shows no
     script's summary table of its own; where not, the page says that some of its per-trial data is not
