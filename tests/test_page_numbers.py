@@ -11,10 +11,12 @@ import functools
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from baldwin.analysis import page_data
 from baldwin.analysis.replication import pooled_table
+from baldwin.analysis.trials import paired
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 NOT_SHIPPED = "per-trial data is not shipped"
@@ -218,3 +220,15 @@ def test_a_changed_number_is_found():
     assert "CI [−0.229, −0.013], Holm p 0.011" in text
     assert mismatches(page, text.replace("CI [−0.229, −0.013]", "CI [−0.229, −0.019]"))
     assert mismatches(page, text.replace("Holm p 0.011", "Holm p 0.017"))
+
+
+def test_the_plain_reproduction_is_the_full_scale_jitter_fixed_cell_of_b():
+    """generalisation.md quotes the cell's interval from optimizers/trials.csv: the same 30 trials, so
+    under the cell's own label they give the study's pooled row exactly."""
+    plain = page_data.read_trials(DOCS / "optimizers" / "trials.csv")["b"]
+    rows = {r[1]: r for r in csv.reader((DOCS / "generalisation" / "seeds" / "b_full_pooled.csv").open()) if r[0] == "jitter-fixed"}
+    for measure, row in rows.items():
+        first, last = (np.concatenate([getattr(plain[s], c)[measure] for s in sorted(plain)]) for c in ("first", "last"))
+        r = paired(first, last, f"jitter-fixed {measure}")
+        assert [repr(v) for v in (r.first, r.last, r.difference, r.ci_low, r.ci_high, r.wilcoxon_p)] == row[4:10]
+    assert set(rows) == {"success", "fitness"}
