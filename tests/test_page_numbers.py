@@ -213,13 +213,16 @@ def test_a_page_ships_the_per_trial_data_of_its_numbers_or_says_which_it_does_no
 
 
 def test_a_changed_number_is_found():
-    """The check is not vacuous: one digit of a quoted interval and of a Holm p changed, each is reported."""
+    """The check is not vacuous: the last digit of a quoted interval's end, or of a Holm p, changed by
+    one, each is reported."""
     page = DOCS / "optimizers.md"
-    text = page.read_text()
+    text = plain(page.read_text())
     assert not mismatches(page, text)
-    assert "CI [−0.229, −0.013], Holm p 0.011" in text
-    assert mismatches(page, text.replace("CI [−0.229, −0.013]", "CI [−0.229, −0.019]"))
-    assert mismatches(page, text.replace("Holm p 0.011", "Holm p 0.017"))
+    intervals, holm = quoted(text)
+    for quote in (intervals[0][2], holm[0][1]):
+        at = max(i for i, c in enumerate(quote) if c.isdigit())
+        changed = quote[:at] + str((int(quote[at]) + 1) % 10) + quote[at + 1:]
+        assert changed != quote and mismatches(page, text.replace(quote, changed, 1)), quote
 
 
 def test_the_plain_reproduction_is_the_full_scale_jitter_fixed_cell_of_b():
