@@ -23,8 +23,8 @@ from baldwin.sim.interpreted import interpreted
 from baldwin.simulate import compiled
 from baldwin.simulate.ahead import Job, compile_ahead
 
-COMPILE_S = 40
-"""About how long one world's env kernels take to compile on one core of the reference machine (s)."""
+COMPILE_S = 60
+"""About how long one world's env kernels take to compile on the 2-core machine (s): 63 s measured at load 5."""
 
 
 class WorldFunctions:
