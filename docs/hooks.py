@@ -44,7 +44,23 @@ def cli_reference() -> str:
 
     group = typer.main.get_command(app)
     with Context(group, info_name="baldwin") as ctx:
-        return "\n".join(_commands(group, ctx, "baldwin"))
+        usage = " ".join(group.collect_usage_pieces(ctx))
+        options = ["### `baldwin`", "", "The options of the program itself, given before any command.", "",
+                   f"```text\nbaldwin {usage}\n```", "", *_parameters(group)]
+        return "\n".join(options + _commands(group, ctx, "baldwin"))
+
+
+def _parameters(command) -> list[str]:
+    """The table of a command's arguments and options (without `--help`)."""
+    rows = ["| argument / option | takes | default | what it is |", "|---|---|---|---|"]
+    for param in command.params:
+        if param.name == "help":
+            continue
+        option = param.param_type_name == "option"
+        flags = ", ".join(f"`{o}`" for o in param.opts + getattr(param, "secondary_opts", [])) if option \
+            else f"`{param.name.upper()}`"
+        rows.append(f"| {flags} | {_cli_takes(param)} | {_cli_default(param)} | {_cell(getattr(param, 'help', '') or '')} |")
+    return rows + [""]
 
 
 def _commands(group, ctx, prefix: str) -> list[str]:
@@ -60,16 +76,7 @@ def _commands(group, ctx, prefix: str) -> list[str]:
             continue
         usage = " ".join(command.collect_usage_pieces(ctx))
         parts += [f"### `{path}`", "", _cell(command.help or ""), "",
-                  f"```text\n{path} {usage}\n```", "",
-                  "| argument / option | takes | default | what it is |", "|---|---|---|---|"]
-        for param in command.params:
-            if param.name == "help":
-                continue
-            option = param.param_type_name == "option"
-            flags = ", ".join(f"`{o}`" for o in param.opts + getattr(param, "secondary_opts", [])) if option \
-                else f"`{param.name.upper()}`"
-            parts.append(f"| {flags} | {_cli_takes(param)} | {_cli_default(param)} | {_cell(getattr(param, 'help', '') or '')} |")
-        parts.append("")
+                  f"```text\n{path} {usage}\n```", "", *_parameters(command)]
     return parts
 
 

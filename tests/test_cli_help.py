@@ -78,3 +78,25 @@ def test_the_scales():
     assert full.campaign(7) == CampaignConfig(trials=10, generations=50, seed=7) and full.ga() == GAConfig(population=100)
     with pytest.raises(BaldwinError, match="--scale must be one of full, quick"):
         scale_of("huge")
+
+
+def test_version_is_the_pyprojects():
+    """`baldwin --version` prints the installed version, which is pyproject's; so is `__version__`."""
+    from pathlib import Path
+
+    import baldwin
+
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+
+    pyproject = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    shown = io.StringIO()
+    with contextlib.redirect_stdout(shown):
+        try:
+            main(["--version"])
+        except SystemExit as stop:
+            assert stop.code in (0, None)
+    assert shown.getvalue() == f"baldwin {pyproject['project']['version']}\n"
+    assert baldwin.__version__ == pyproject["project"]["version"]

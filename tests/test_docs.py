@@ -154,6 +154,7 @@ def test_generated_reference_names_every_command_and_key():
     rows = [line.split(" | ") for line in cli.splitlines() if line.startswith("| `")]
     assert rows and all(len(row) == 4 and row[1].strip() and row[2].strip() for row in rows), "a blank type or default"
     assert "| `--seed` | integer | `0` |" in cli and "one of `threads`, `serial`, `ray`" in cli
+    assert "### `baldwin`\n" in cli and "| `--version` | flag | off |" in cli  # the program's own options
     keys = h.scenario_keys()
     for kind in ("a", "b"):
         data = load_scenario(kind).model_dump(mode="json")

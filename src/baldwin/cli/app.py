@@ -53,6 +53,33 @@ def _verdict(result: dict) -> str:
     return "survived" if result["survived"] else ("weights went non-finite" if result["non_finite"] else "battery ran out")
 
 
+def package_version() -> str:
+    """The installed distribution's version (pyproject's `version`); the package's own `__version__`
+    when it runs from a source tree that was never installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    import baldwin
+
+    try:
+        return version("baldwin-erl")
+    except PackageNotFoundError:
+        return baldwin.__version__
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        print(f"baldwin {package_version()}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    show_version: bool = typer.Option(False, "--version", is_eager=True, callback=_print_version,
+                                      help="Print the package version and exit."),
+):
+    pass
+
+
 def _note(message: str) -> None:
     """A one-line note on stderr, printed literally (a path is not rich markup) and never wrapped."""
     Console(stderr=True, highlight=False, soft_wrap=True).print(message, markup=False)
