@@ -8,6 +8,20 @@ theme:
   features: [navigation.sections, navigation.top, content.code.copy, search.highlight]
 hooks:
   - docs/hooks.py
+not_in_nav: |  # tables shipped beside their pages and linked from them
+  baldwin-effect/*/*.md
+  generalisation/*/*.md
+  optimizers/*.md
+validation:  # every link problem is a warning, so --strict fails on it (anchors are INFO by default)
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    absolute_links: warn
+    unrecognized_links: warn
+    anchors: warn
 plugins:
   - search
   - mkdocstrings:

@@ -6,7 +6,8 @@ both world kinds with its type, default, shipped values, unit and docstring (fro
 records); `<!-- generated: store-schema -->` gets the SQLite schema of a run's store;
 `<!-- generated: gene-blocks -->` gets every gene block with its thesis range, mutation scale and
 domain (from the genome layout); `<!-- generated: arenas -->` gets drawings of both shipped arenas, made by the environments'
-renderer (`baldwin.envs.render`) while the site is built.
+renderer (`baldwin.envs.render`) while the site is built. A broken link anchor fails a strict build, `-q` or
+not (`on_post_build`).
 """
 
 from __future__ import annotations
@@ -375,3 +376,25 @@ def on_page_markdown(markdown: str, **_) -> str:
         if marker in markdown:
             markdown = markdown.replace(marker, make())
     return markdown
+
+
+_BUILT = {}
+
+
+def on_env(env, config, files):
+    _BUILT["files"] = files
+    return env
+
+
+def on_post_build(config):
+    """A broken link anchor fails a strict build also under `-q`: quiet mode drops mkdocs's warnings
+    before strict mode counts them, so then the anchors (`validation: links: anchors: warn`) are
+    checked again and a broken one is logged as an error."""
+    import logging
+
+    level, files = config.validation.links.anchors, _BUILT.pop("files", None)
+    if not config.strict or files is None or level < logging.WARNING or logging.getLogger("mkdocs").isEnabledFor(level):
+        return
+    for file in files.documentation_pages():
+        if file.page is not None:
+            file.page.validate_anchor_links(files=files, log_level=logging.ERROR)

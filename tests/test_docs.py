@@ -186,6 +186,32 @@ def test_site_builds_strictly(tmp_path):
     assert api.count("Parameters:") >= 10 and api.count("Returns:") >= 10 and api.count("Raises:") >= 5
 
 
+def _tiny_site(root: Path, link: str) -> Path:
+    """A two-page site with the project's `validation:` section and hooks, whose index links `link`."""
+    config = (ROOT / "mkdocs.yml").read_text()
+    validation = re.search(r"^validation:.*?(?=^\S)", config, re.S | re.M)[0]
+    (root / "docs").mkdir(parents=True)
+    (root / "docs" / "index.md").write_text(f"# Home\n\n[the other page]({link})\n")
+    (root / "docs" / "other.md").write_text("# Other\n\n## A heading\n")
+    (root / "mkdocs.yml").write_text(f"site_name: tiny\nhooks: [{DOCS / 'hooks.py'}]\n{validation}"
+                                     "nav: [index.md, other.md]\n")
+    return root
+
+
+@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None, reason="the docs extra is not installed")
+def test_a_broken_anchor_fails_the_strict_build(tmp_path):
+    """`validation:` makes a link to a missing heading a warning, so `--strict` fails on it; under
+    `-q` (which drops warnings before strict mode counts them) the hooks log it as an error."""
+    def build(link, *flags):
+        site = _tiny_site(tmp_path / f"{link.replace('#', '_')}{''.join(flags)}", link)
+        return subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", *flags], cwd=site,
+                              capture_output=True, text=True, timeout=300, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+
+    assert build("other.md#a-heading", "-q").returncode == 0
+    for flags in ((), ("-q",)):
+        broken = build("other.md#no-such-heading", *flags)
+        assert broken.returncode != 0 and "'#no-such-heading'" in broken.stderr, (flags, broken.stderr[-2000:])
+
 SCANNED = ["README.md", "CHANGELOG.md", "CITATION.cff", "mkdocs.yml", "docs", "src", "tests", "scripts",
            "examples", "integrations"]
 TEXT_SUFFIXES = {".md", ".py", ".toml", ".yml", ".yaml", ".cff", ".txt", ".sh", ".cpp", ".hpp", ".h", ".cmake", ".js"}
