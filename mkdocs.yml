@@ -22,6 +22,8 @@ validation:  # every link problem is a warning, so --strict fails on it (anchors
     absolute_links: warn
     unrecognized_links: warn
     anchors: warn
+extra_javascript:  # Mermaid, put in the site by docs/hooks.py: Material then fetches it from no CDN
+  - assets/javascripts/mermaid.min.js
 plugins:
   - search
   - mkdocstrings:

@@ -6,7 +6,8 @@ both world kinds with its type, default, shipped values, unit and docstring (fro
 records); `<!-- generated: store-schema -->` gets the SQLite schema of a run's store;
 `<!-- generated: gene-blocks -->` gets every gene block with its thesis range, mutation scale and
 domain (from the genome layout); `<!-- generated: arenas -->` gets drawings of both shipped arenas, made by the environments'
-renderer (`baldwin.envs.render`) while the site is built. A broken link anchor fails a strict build, `-q` or
+renderer (`baldwin.envs.render`) while the site is built. The site carries Mermaid itself (MERMAID), so
+the diagrams render offline. A broken link anchor fails a strict build, `-q` or
 not (`on_post_build`).
 """
 
@@ -361,13 +362,59 @@ def arenas() -> str:
     ])
 
 
+MERMAID = "11.17.2"
+"""The Mermaid release the site carries: the major version Material would fetch from a CDN."""
+MERMAID_SHA256 = "6ad2f42c3fc26bbf9e45cbb6d11898972573ea52b33a5f4ff51952899f950ffd"
+MERMAID_URL = f"https://registry.npmjs.org/mermaid/-/mermaid-{MERMAID}.tgz"
+MERMAID_JS = "assets/javascripts/mermaid.min.js"
+"""Where the site carries it; `extra_javascript` in mkdocs.yml loads it on every page. Material
+fetches Mermaid from a CDN only while no global `mermaid` is defined, so diagrams render offline."""
+
+
+def mermaid_files() -> dict[str, bytes]:
+    """Mermaid's browser bundle and its licence, from the npm registry's tarball of release MERMAID,
+    checked against MERMAID_SHA256 and kept in the user's cache (`~/.cache/baldwin/mermaid/`, or under
+    XDG_CACHE_HOME), so only the first build needs the network."""
+    import hashlib
+    import io
+    import os
+    import tarfile
+    import urllib.request
+
+    from mkdocs.exceptions import PluginError
+
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "baldwin" / "mermaid"
+    tarball = cache / f"mermaid-{MERMAID}.tgz"
+    data = tarball.read_bytes() if tarball.exists() else None
+    if data is None or hashlib.sha256(data).hexdigest() != MERMAID_SHA256:
+        try:
+            with urllib.request.urlopen(MERMAID_URL, timeout=120) as response:
+                data = response.read()
+        except OSError as err:
+            raise PluginError(f"cannot fetch Mermaid {MERMAID} from {MERMAID_URL} ({err}): build once with "
+                              f"network, or put that file at {tarball}") from None
+        if hashlib.sha256(data).hexdigest() != MERMAID_SHA256:
+            raise PluginError(f"{MERMAID_URL} is not the Mermaid {MERMAID} release the docs pin "
+                              f"(sha256 {hashlib.sha256(data).hexdigest()}, expected {MERMAID_SHA256})")
+        cache.mkdir(parents=True, exist_ok=True)
+        partial = tarball.with_suffix(".partial")
+        partial.write_bytes(data)
+        partial.replace(tarball)
+    with tarfile.open(fileobj=io.BytesIO(data)) as archive:
+        return {MERMAID_JS: archive.extractfile("package/dist/mermaid.min.js").read(),
+                MERMAID_JS.replace(".min.js", ".LICENSE.txt"): archive.extractfile("package/LICENSE").read()}
+
+
 def on_files(files, config):
-    """The arena drawings as files of the site, made by the renderer at build time."""
+    """The arena drawings, made by the renderer at build time, and Mermaid, as files of the site."""
     from mkdocs.structure.files import File
 
     folder = ARENA_PAGE.rsplit("/", 1)[0]
     for kind in ("a", "b"):
         files.append(File.generated(config, f"{folder}/arena-{kind}.png", content=arena_png(kind)))
+    if MERMAID_JS in config.extra_javascript:
+        for path, content in mermaid_files().items():
+            files.append(File.generated(config, path, content=content))
     return files
 
 

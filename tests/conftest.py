@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -60,3 +62,24 @@ def pristine(tmp_path_factory):
     from contract import build_sandbox
 
     return build_sandbox(tmp_path_factory.mktemp("pristine") / "sandbox")
+
+
+def find_browser() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        if shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+BROWSER = find_browser()
+needs_browser = pytest.mark.skipif(BROWSER is None and not os.environ.get("BALDWIN_REQUIRE_BROWSER"),
+                                   reason="no Chromium here (CI installs it and sets BALDWIN_REQUIRE_BROWSER)")
+
+
+def chromium(url: str, profile: Path, *extra: str) -> subprocess.CompletedProcess:
+    """Headless Chromium on `url` with a fresh profile `profile`, making no background requests."""
+    assert BROWSER is not None, "BALDWIN_REQUIRE_BROWSER is set but no Chromium is installed"
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0"]
+    return subprocess.run([BROWSER, *flags, *extra, url], capture_output=True, text=True, timeout=120)

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import chromium, needs_browser
+
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 PAGES = sorted(p for p in DOCS.rglob("*.md"))
@@ -169,15 +171,25 @@ def test_generated_reference_names_every_command_and_key():
     assert "CREATE TABLE IF NOT EXISTS individuals" in h.store_schema()
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
-                    reason="the docs extra is not installed (pip install -e '.[docs]')")
-def test_site_builds_strictly(tmp_path):
-    """Without -q: mkdocs's quiet mode also keeps warnings from failing a strict build."""
-    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(tmp_path / "site")],
+needs_docs_extra = pytest.mark.skipif(
+    importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
+    reason="the docs extra is not installed (pip install -e '.[docs]')")
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The site, built once with `mkdocs build --strict` (without -q, though the hooks make a broken
+    anchor fail under -q too)."""
+    site = tmp_path_factory.mktemp("site") / "site"
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(site)],
                           cwd=ROOT, capture_output=True, text=True, timeout=600,
                           env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert done.returncode == 0, done.stderr[-3000:]
-    site = tmp_path / "site"
+    return site
+
+
+@needs_docs_extra
+def test_site_builds_strictly(site):
     assert (site / "reference" / "cli" / "index.html").exists()
     assert '<pre class="mermaid">' in (site / "explanation" / "architecture" / "index.html").read_text()
     for kind in ("a", "b"):  # drawn by the renderer during the build
@@ -185,6 +197,41 @@ def test_site_builds_strictly(tmp_path):
     api = (site / "reference" / "api" / "index.html").read_text()
     assert api.count("Parameters:") >= 10 and api.count("Returns:") >= 10 and api.count("Raises:") >= 5
 
+
+SHADOW_PROBE = """<script>
+const attach = Element.prototype.attachShadow;  // open the diagram's shadow root and copy it out
+Element.prototype.attachShadow = function (init) { return attach.call(this, {...init, mode: "open"}); };
+new MutationObserver(() => document.querySelectorAll("div.mermaid").forEach(div => {
+  if (div.shadowRoot && !div.nextElementSibling?.matches("div.probe"))
+    div.insertAdjacentHTML("afterend", `<div class="probe">${div.shadowRoot.innerHTML}</div>`);
+})).observe(document, {childList: true, subtree: true});
+</script>"""
+"""Material draws a diagram into a closed shadow root, which `--dump-dom` does not show: this script,
+put before Material's bundle in a copy of the page, copies the drawing into the document."""
+
+
+@needs_docs_extra
+@needs_browser
+def test_the_diagram_renders_offline(site, tmp_path):
+    """The architecture page's Mermaid diagram, in headless Chromium that can resolve no host name,
+    is drawn as an SVG flowchart by the Mermaid the site carries; without it (Material would fetch
+    Mermaid from a CDN) the page shows the diagram's source."""
+    page = site / "explanation" / "architecture" / "index.html"
+    html = page.read_text()
+    ours = '<script src="../../assets/javascripts/mermaid.min.js"></script>'
+    bundle = '<script src="../../assets/javascripts/bundle.'
+    assert ours in html and bundle in html and (site / "assets" / "javascripts" / "mermaid.min.js").stat().st_size > 10**6
+
+    def dom(name, text):
+        copy = page.with_name(name)
+        copy.write_text(text.replace(bundle, SHADOW_PROBE + bundle, 1))
+        return chromium(copy.as_uri(), tmp_path / name, "--host-resolver-rules=MAP * ~NOTFOUND",
+                        "--virtual-time-budget=5000", "--dump-dom").stdout
+
+    drawn = dom("offline.html", html)
+    assert re.search(r'<svg[^>]*aria-roledescription="flowchart', drawn) and "flowchart TD" not in drawn
+    source = dom("cdn.html", html.replace(ours, ""))
+    assert "flowchart TD" in source and "aria-roledescription" not in source
 
 def _tiny_site(root: Path, link: str) -> Path:
     """A two-page site with the project's `validation:` section and hooks, whose index links `link`."""
@@ -198,7 +245,7 @@ def _tiny_site(root: Path, link: str) -> Path:
     return root
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None, reason="the docs extra is not installed")
+@needs_docs_extra
 def test_a_broken_anchor_fails_the_strict_build(tmp_path):
     """`validation:` makes a link to a missing heading a warning, so `--strict` fails on it; under
     `-q` (which drops warnings before strict mode counts them) the hooks log it as an error."""

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import json
-import os
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +17,7 @@ from baldwin.evolve.genome import LAYOUTS
 from baldwin.replay.page import write_page
 from baldwin.simulate.trace import Trace, record
 from baldwin.simulate import decision_log, run_population
-from conftest import scenario_with
+from conftest import chromium, needs_browser, scenario_with
 
 
 def baldwin(*args: str) -> subprocess.CompletedProcess:
@@ -89,26 +87,6 @@ def test_cli_trace_replay_and_plot(tmp_path):
     assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = baldwin("replay", str(tmp_path / "missing-dir"))
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
-
-
-def find_browser() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        if shutil.which(name):
-            return shutil.which(name)
-    return None
-
-
-BROWSER = find_browser()
-needs_browser = pytest.mark.skipif(BROWSER is None and not os.environ.get("BALDWIN_REQUIRE_BROWSER"),
-                                   reason="no Chromium here (CI installs it and sets BALDWIN_REQUIRE_BROWSER)")
-
-
-def chromium(url: str, profile: Path, *extra: str) -> subprocess.CompletedProcess:
-    assert BROWSER is not None, "BALDWIN_REQUIRE_BROWSER is set but no Chromium is installed"
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0"]
-    return subprocess.run([BROWSER, *flags, *extra, url], capture_output=True, text=True, timeout=120)
 
 
 def page_status(run: subprocess.CompletedProcess) -> dict:
