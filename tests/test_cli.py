@@ -30,6 +30,7 @@ def test_simulate_json_contract_and_determinism():
 def test_simulate_human_summary():
     run = baldwin("simulate", "a", "--seed", "3", "--genome-seed", "4")
     assert run.returncode == 0 and "Scenario a, seed 3" in run.stdout and "ENV2" in run.stdout
+    assert "The columns count decisions (SEARCH, WAIT, CAPTURE: each in the phase it began; penalties: " in run.stdout
 
 
 def test_genome_file_replays_the_same_lifetime(tmp_path):

@@ -125,6 +125,9 @@ def simulate(
     for i, phase in enumerate(result["phases"]):
         table.add_row(escape(f"{i + 1} {phase}"), *(str(v[i]) for v in columns.values()))
     screen.print(table)
+    screen.print(f"The columns count decisions ({', '.join(result['actions'])}: each in the phase it began; penalties: "
+                 f"CAPTURE decisions charged the capture penalty) and captures ({', '.join(captures)}).",
+                 soft_wrap=True, highlight=False, markup=False)
     if "score" in result:
         screen.print(f"capture score S_total_norm {result['score']:+.3f}")
 
