@@ -80,6 +80,7 @@ nav:
       - Thesis-to-code fidelity map: fidelity.md
       - Assumptions: assumptions.md
       - Guarantees: guarantees.md
+      - Glossary: glossary.md
   - Explanation:
       - The thesis in two pages: explanation/thesis.md
       - "The package's layout": explanation/architecture.md
