@@ -26,7 +26,7 @@ NOT_RUN = re.compile(r"^# not run: \S")
 """The first line of a block that must not run, with the reason."""
 OUTPUT = 'text title="output"'
 """The info string of the block right after a run block that shows what it prints."""
-QUIET = ("text", "toml", "sql", "mermaid", "json")
+QUIET = ("text", "toml", "sql", "mermaid", "json", "bibtex")
 """Languages that never run: file contents, usage lines, outputs."""
 COMMAND_WORDS = ("baldwin ", "pip ", "python ", "python3 ", "mkdocs ", "git ", "ray ", "bash ")
 FENCE = re.compile(r"^```(?P<info>[^\n`]*)\n(?P<body>.*?)^```[ \t]*$", re.S | re.M)
@@ -258,6 +258,38 @@ def test_a_broken_anchor_fails_the_strict_build(tmp_path):
     for flags in ((), ("-q",)):
         broken = build("other.md#no-such-heading", *flags)
         assert broken.returncode != 0 and "'#no-such-heading'" in broken.stderr, (flags, broken.stderr[-2000:])
+
+def bibtex_entries(text: str) -> dict[str, dict[str, str]]:
+    """The BibTeX entries of the page's bibtex blocks: entry type -> field -> value (whitespace folded)."""
+    entries = {}
+    for block in (b["body"] for b in FENCE.finditer(text) if b["info"].strip() == "bibtex"):
+        kind = re.match(r"\s*@(\w+)\{", block)[1]
+        fields = re.findall(r"^\s*(\w+)\s*=\s*\{((?:[^{}]|\{[^{}]*\})*)\}", block, re.S | re.M)
+        entries[kind] = {name: " ".join(value.split()) for name, value in fields}
+    return entries
+
+
+def test_citation_page_is_the_citation_file():
+    """How to cite: the software's BibTeX carries CITATION.cff's title, author, licence and version,
+    which is pyproject's; the thesis's its title and degree, and no invented author or year."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+
+    cff = (ROOT / "CITATION.cff").read_text()
+    top, references = cff.split("\nreferences:", 1)
+    field = lambda name, text, indent="": re.search(rf'^{indent}{name}: "?(.*?)"?$', text, re.M)[1]
+    entries = bibtex_entries((DOCS / "cite.md").read_text())
+    software, thesis = entries["software"], entries["mastersthesis"]
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert software["title"] == field("title", top) and software["license"] == field("license", top)
+    assert software["version"] == field("version", top) == version
+    assert software["author"] == "{" + field("  - name", top) + "}"
+    assert thesis["title"] == field("title", references, "    ") and thesis["title"] in software["note"]
+    assert thesis["type"] == field("thesis-type", references, "    ")
+    assert not {"author", "year", "school"} & thesis.keys()
+
 
 SCANNED = ["README.md", "CHANGELOG.md", "CITATION.cff", "mkdocs.yml", "docs", "src", "tests", "scripts",
            "examples", "integrations"]
