@@ -81,6 +81,7 @@ nav:
       - Assumptions: assumptions.md
       - Guarantees: guarantees.md
       - Glossary: glossary.md
+      - The report, table by table: reference/report.md
       - How to cite: cite.md
   - Explanation:
       - The thesis in two pages: explanation/thesis.md

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import html
 import re
 import shutil
 import sqlite3
@@ -10,6 +11,7 @@ import subprocess
 import sys
 import threading
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -185,6 +187,22 @@ def test_report_has_every_table_and_figure(runs):
     assert all(float(r["difference"]) == float(r["last"]) - float(r["first"]) for r in trial_level)
     assert len(list((runs / "report" / "tables").glob("*.csv"))) == 14 + 13  # A's with Table 4.11 beside it
     assert len(list((runs / "report" / "figures").glob("*.png"))) == 17  # with the baselines figures
+    assert not unexplained(page), "report captions missing from docs/reference/report.md"
+
+
+EXPLAINED = Path(__file__).resolve().parents[1] / "docs" / "reference" / "report.md"
+
+
+def unexplained(page: str) -> list[str]:
+    """The report's section sentences, titles (without "Scenario A: ") and caption sentences that
+    docs/reference/report.md does not show, any number standing for any number."""
+    fold = lambda text: " ".join(html.unescape(text).split())  # noqa: E731
+    explained = fold(EXPLAINED.read_text())
+    shown = [re.sub(r"^Scenario [AB]: ", "", title) for title in re.findall(r"<h3>(.*?)</h3>", page)]
+    for caption in re.findall(r"<p class='what'>(.*?)(?: <a href|</p>)", page) + re.findall(r"<p(?: id='[^']*')?>([^<]*)</p>", page):
+        shown += re.split(r"(?<=\.) (?=[A-Z])", fold(caption))
+    number = lambda text: re.sub(r"\d[\d,]*", r"\\d[\\d,]*", re.escape(fold(text)))  # noqa: E731
+    return [text for text in shown if not re.search(number(text), explained)]
 
 
 def test_export_genome_replays_the_stored_individual(runs, tmp_path):
