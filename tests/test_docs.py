@@ -259,6 +259,22 @@ def test_a_broken_anchor_fails_the_strict_build(tmp_path):
         broken = build("other.md#no-such-heading", *flags)
         assert broken.returncode != 0 and "'#no-such-heading'" in broken.stderr, (flags, broken.stderr[-2000:])
 
+def nav_pages() -> list[str]:
+    """The pages of mkdocs.yml's nav, in its order."""
+    nav = (ROOT / "mkdocs.yml").read_text().split("\nnav:\n", 1)[1]
+    return re.findall(r"^\s*- (?:[^\n]*: )?(\S+\.md)\s*$", nav, re.M)
+
+
+def test_where_to_start_lists_every_page():
+    """The index's "Where to start" links every page of the navigation but itself."""
+    index = (DOCS / "index.md").read_text()
+    section = index.split("## Where to start", 1)[1].split("\n## ", 1)[0]
+    linked = set(re.findall(r"\]\(([^)#]+\.md)", section))
+    pages = nav_pages()
+    assert len(pages) > 20 and pages[0] == "index.md" and "glossary.md" in pages
+    assert not [page for page in pages[1:] if page not in linked], "pages of the nav missing from Where to start"
+
+
 def bibtex_entries(text: str) -> dict[str, dict[str, str]]:
     """The BibTeX entries of the page's bibtex blocks: entry type -> field -> value (whitespace folded)."""
     entries = {}
