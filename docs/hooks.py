@@ -6,9 +6,9 @@ both world kinds with its type, default, shipped values, unit and docstring (fro
 records); `<!-- generated: store-schema -->` gets the SQLite schema of a run's store;
 `<!-- generated: gene-blocks -->` gets every gene block with its thesis range, mutation scale and
 domain (from the genome layout); `<!-- generated: arenas -->` gets drawings of both shipped arenas, made by the environments'
-renderer (`baldwin.envs.render`) while the site is built. The site carries Mermaid itself (MERMAID), so
-the diagrams render offline. A broken link anchor fails a strict build, `-q` or
-not (`on_post_build`).
+renderer (`baldwin.envs.render`) while the site is built. The site carries Mermaid itself
+(MERMAID), so the diagrams render offline; a broken link anchor fails a strict build, `-q` or not
+(`on_post_build`).
 """
 
 from __future__ import annotations
