@@ -8,6 +8,22 @@ theme:
   features: [navigation.sections, navigation.top, content.code.copy, search.highlight]
 hooks:
   - docs/hooks.py
+not_in_nav: |  # tables shipped beside their pages and linked from them
+  baldwin-effect/*/*.md
+  generalisation/*/*.md
+  optimizers/*.md
+validation:  # every link problem is a warning, so --strict fails on it (anchors are INFO by default)
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    absolute_links: warn
+    unrecognized_links: warn
+    anchors: warn
+extra_javascript:  # Mermaid, put in the site by docs/hooks.py: Material then fetches it from no CDN
+  - assets/javascripts/mermaid.min.js
 plugins:
   - search
   - mkdocstrings:
@@ -64,6 +80,9 @@ nav:
       - Thesis-to-code fidelity map: fidelity.md
       - Assumptions: assumptions.md
       - Guarantees: guarantees.md
+      - Glossary: glossary.md
+      - The report, table by table: reference/report.md
+      - How to cite: cite.md
   - Explanation:
       - The thesis in two pages: explanation/thesis.md
       - "The package's layout": explanation/architecture.md

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import chromium, needs_browser
+
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 PAGES = sorted(p for p in DOCS.rglob("*.md"))
@@ -24,7 +26,7 @@ NOT_RUN = re.compile(r"^# not run: \S")
 """The first line of a block that must not run, with the reason."""
 OUTPUT = 'text title="output"'
 """The info string of the block right after a run block that shows what it prints."""
-QUIET = ("text", "toml", "sql", "mermaid", "json")
+QUIET = ("text", "toml", "sql", "mermaid", "json", "bibtex")
 """Languages that never run: file contents, usage lines, outputs."""
 COMMAND_WORDS = ("baldwin ", "pip ", "python ", "python3 ", "mkdocs ", "git ", "ray ", "bash ")
 FENCE = re.compile(r"^```(?P<info>[^\n`]*)\n(?P<body>.*?)^```[ \t]*$", re.S | re.M)
@@ -170,6 +172,7 @@ def test_generated_reference_names_every_command_and_key():
     rows = [line.split(" | ") for line in cli.splitlines() if line.startswith("| `")]
     assert rows and all(len(row) == 4 and row[1].strip() and row[2].strip() for row in rows), "a blank type or default"
     assert "| `--seed` | integer | `0` |" in cli and "one of `threads`, `serial`, `ray`" in cli
+    assert "### `baldwin`\n" in cli and "| `--version` | flag | off |" in cli  # the program's own options
     keys = h.scenario_keys()
     for kind in ("a", "b"):
         data = load_scenario(kind).model_dump(mode="json")
@@ -184,21 +187,140 @@ def test_generated_reference_names_every_command_and_key():
     assert "CREATE TABLE IF NOT EXISTS individuals" in h.store_schema()
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
-                    reason="the docs extra is not installed (pip install -e '.[docs]')")
-def test_site_builds_strictly(tmp_path):
-    """Without -q: mkdocs's quiet mode also keeps warnings from failing a strict build."""
-    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(tmp_path / "site")],
+needs_docs_extra = pytest.mark.skipif(
+    importlib.util.find_spec("mkdocs") is None or importlib.util.find_spec("mkdocstrings") is None,
+    reason="the docs extra is not installed (pip install -e '.[docs]')")
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The site, built once with `mkdocs build --strict` (without -q, though the hooks make a broken
+    anchor fail under -q too)."""
+    site = tmp_path_factory.mktemp("site") / "site"
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(site)],
                           cwd=ROOT, capture_output=True, text=True, timeout=600,
                           env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert done.returncode == 0, done.stderr[-3000:]
-    site = tmp_path / "site"
+    return site
+
+
+@needs_docs_extra
+def test_site_builds_strictly(site):
     assert (site / "reference" / "cli" / "index.html").exists()
     assert '<pre class="mermaid">' in (site / "explanation" / "architecture" / "index.html").read_text()
     for kind in ("a", "b"):  # drawn by the renderer during the build
         assert (site / "explanation" / f"arena-{kind}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     api = (site / "reference" / "api" / "index.html").read_text()
     assert api.count("Parameters:") >= 10 and api.count("Returns:") >= 10 and api.count("Raises:") >= 5
+
+
+SHADOW_PROBE = """<script>
+const attach = Element.prototype.attachShadow;  // open the diagram's shadow root and copy it out
+Element.prototype.attachShadow = function (init) { return attach.call(this, {...init, mode: "open"}); };
+new MutationObserver(() => document.querySelectorAll("div.mermaid").forEach(div => {
+  if (div.shadowRoot && !div.nextElementSibling?.matches("div.probe"))
+    div.insertAdjacentHTML("afterend", `<div class="probe">${div.shadowRoot.innerHTML}</div>`);
+})).observe(document, {childList: true, subtree: true});
+</script>"""
+"""Material draws a diagram into a closed shadow root, which `--dump-dom` does not show: this script,
+put before Material's bundle in a copy of the page, copies the drawing into the document."""
+
+
+@needs_docs_extra
+@needs_browser
+def test_the_diagram_renders_offline(site, tmp_path):
+    """The architecture page's Mermaid diagram, in headless Chromium that can resolve no host name,
+    is drawn as an SVG flowchart by the Mermaid the site carries; without it (Material would fetch
+    Mermaid from a CDN) the page shows the diagram's source."""
+    page = site / "explanation" / "architecture" / "index.html"
+    html = page.read_text()
+    ours = '<script src="../../assets/javascripts/mermaid.min.js"></script>'
+    bundle = '<script src="../../assets/javascripts/bundle.'
+    assert ours in html and bundle in html and (site / "assets" / "javascripts" / "mermaid.min.js").stat().st_size > 10**6
+
+    def dom(name, text):
+        copy = page.with_name(name)
+        copy.write_text(text.replace(bundle, SHADOW_PROBE + bundle, 1))
+        return chromium(copy.as_uri(), tmp_path / name, "--host-resolver-rules=MAP * ~NOTFOUND",
+                        "--virtual-time-budget=5000", "--dump-dom").stdout
+
+    drawn = dom("offline.html", html)
+    assert re.search(r'<svg[^>]*aria-roledescription="flowchart', drawn) and "flowchart TD" not in drawn
+    source = dom("cdn.html", html.replace(ours, ""))
+    assert "flowchart TD" in source and "aria-roledescription" not in source
+
+def _tiny_site(root: Path, link: str) -> Path:
+    """A two-page site with the project's `validation:` section and hooks, whose index links `link`."""
+    config = (ROOT / "mkdocs.yml").read_text()
+    validation = re.search(r"^validation:.*?(?=^\S)", config, re.S | re.M)[0]
+    (root / "docs").mkdir(parents=True)
+    (root / "docs" / "index.md").write_text(f"# Home\n\n[the other page]({link})\n")
+    (root / "docs" / "other.md").write_text("# Other\n\n## A heading\n")
+    (root / "mkdocs.yml").write_text(f"site_name: tiny\nhooks: [{DOCS / 'hooks.py'}]\n{validation}"
+                                     "nav: [index.md, other.md]\n")
+    return root
+
+
+@needs_docs_extra
+def test_a_broken_anchor_fails_the_strict_build(tmp_path):
+    """`validation:` makes a link to a missing heading a warning, so `--strict` fails on it; under
+    `-q` (which drops warnings before strict mode counts them) the hooks log it as an error."""
+    def build(link, *flags):
+        site = _tiny_site(tmp_path / f"{link.replace('#', '_')}{''.join(flags)}", link)
+        return subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", *flags], cwd=site,
+                              capture_output=True, text=True, timeout=300, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+
+    assert build("other.md#a-heading", "-q").returncode == 0
+    for flags in ((), ("-q",)):
+        broken = build("other.md#no-such-heading", *flags)
+        assert broken.returncode != 0 and "'#no-such-heading'" in broken.stderr, (flags, broken.stderr[-2000:])
+
+def nav_pages() -> list[str]:
+    """The pages of mkdocs.yml's nav, in its order."""
+    nav = (ROOT / "mkdocs.yml").read_text().split("\nnav:\n", 1)[1]
+    return re.findall(r"^\s*- (?:[^\n]*: )?(\S+\.md)\s*$", nav, re.M)
+
+
+def test_where_to_start_lists_every_page():
+    """The index's "Where to start" links every page of the navigation but itself."""
+    index = (DOCS / "index.md").read_text()
+    section = index.split("## Where to start", 1)[1].split("\n## ", 1)[0]
+    linked = set(re.findall(r"\]\(([^)#]+\.md)", section))
+    pages = nav_pages()
+    assert len(pages) > 20 and pages[0] == "index.md" and "glossary.md" in pages
+    assert not [page for page in pages[1:] if page not in linked], "pages of the nav missing from Where to start"
+
+
+def bibtex_entries(text: str) -> dict[str, dict[str, str]]:
+    """The BibTeX entries of the page's bibtex blocks: entry type -> field -> value (whitespace folded)."""
+    entries = {}
+    for block in (b["body"] for b in FENCE.finditer(text) if b["info"].strip() == "bibtex"):
+        kind = re.match(r"\s*@(\w+)\{", block)[1]
+        fields = re.findall(r"^\s*(\w+)\s*=\s*\{((?:[^{}]|\{[^{}]*\})*)\}", block, re.S | re.M)
+        entries[kind] = {name: " ".join(value.split()) for name, value in fields}
+    return entries
+
+
+def test_citation_page_is_the_citation_file():
+    """How to cite: the software's BibTeX carries CITATION.cff's title, author, licence and version,
+    which is pyproject's; the thesis's its title and degree, and no invented author or year."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+
+    cff = (ROOT / "CITATION.cff").read_text()
+    top, references = cff.split("\nreferences:", 1)
+    field = lambda name, text, indent="": re.search(rf'^{indent}{name}: "?(.*?)"?$', text, re.M)[1]
+    entries = bibtex_entries((DOCS / "cite.md").read_text())
+    software, thesis = entries["software"], entries["mastersthesis"]
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert software["title"] == field("title", top) and software["license"] == field("license", top)
+    assert software["version"] == field("version", top) == version
+    assert software["author"] == "{" + field("  - name", top) + "}"
+    assert thesis["title"] == field("title", references, "    ") and thesis["title"] in software["note"]
+    assert thesis["type"] == field("thesis-type", references, "    ")
+    assert not {"author", "year", "school"} & thesis.keys()
 
 
 SCANNED = ["README.md", "CHANGELOG.md", "CITATION.cff", "mkdocs.yml", "docs", "src", "tests", "scripts",
