@@ -39,6 +39,8 @@ def env_scenario(scenario: Any, kind: str, config_type: type, phases: Any = None
             if phase_ticks is not None and (isinstance(phase_ticks, bool) or not isinstance(phase_ticks, Integral)
                                             or phase_ticks < 1):
                 raise ValueError(f"phase_ticks must be a positive integer (ticks), got {brief(repr(phase_ticks))}")
+            if phase_ticks is not None:
+                phase_ticks = int(phase_ticks)  # a numpy integer is one too
             phases = list(scenario.time.phases if phases is None else phases)
             if phase_ticks is None:  # the lifetime split into these phases
                 if not phases or scenario.time.lifetime_ticks % len(phases):
