@@ -19,11 +19,12 @@ SHORT = {"a": {"extends": "a", "time": {"lifetime_ticks": 240, "phase_ticks": 60
 N = 4
 
 
-def both(kind, gamma_per_s, later_seeds, seed=7):
+def both(kind, gamma_per_s, later_seeds, seed=7, wrappers=()):
     from baldwin.envs.sb3 import NativeVecEnv, dummy_vec_env
 
     cfg = scenario_from_dict(SHORT[kind])
-    envs = dummy_vec_env(cfg, N, gamma_per_s, later_seeds), NativeVecEnv(cfg, N, gamma_per_s, later_seeds)
+    envs = (dummy_vec_env(cfg, N, gamma_per_s, later_seeds, wrappers),
+            NativeVecEnv(cfg, N, gamma_per_s, later_seeds, wrappers=wrappers))
     for env in envs:
         env.seed(seed)  # as SB3 does when a model is made: env i's first life on seed + i
     return envs
@@ -44,18 +45,27 @@ def assert_same_step(kind, step, dummy, native):
         assert {k: x[k] for k in keys} == {k: y[k] for k in keys}, (kind, step, i)
 
 
-@pytest.mark.parametrize("kind, gamma_per_s, later_seeds", [
-    ("a", None, 1_030_000), ("a", 0.99, 1_030_000), ("b", 0.9, 1_030_000), ("b", None, None), ("a", 0.99, None)])
-def test_native_vec_env_steps_as_the_dummy_vec_env(kind, gamma_per_s, later_seeds):
+@pytest.mark.parametrize("kind, gamma_per_s, later_seeds, wrapped", [
+    ("a", None, 1_030_000, False), ("a", 0.99, 1_030_000, False), ("b", 0.9, 1_030_000, False), ("b", None, None, False),
+    ("a", 0.99, None, False), ("a", None, 1_030_000, True), ("b", None, 1_030_000, True)])
+def test_native_vec_env_steps_as_the_dummy_vec_env(kind, gamma_per_s, later_seeds, wrapped):
+    """`wrapped`: in PhaseObservation, and in B FlattenAction too (the native env in their vector forms)."""
     pytest.importorskip("stable_baselines3")
-    dummy, native = both(kind, gamma_per_s, later_seeds)
+    from baldwin.envs.wrappers import FlattenAction, PhaseObservation
+
+    wrappers = ([PhaseObservation] + ([FlattenAction] if kind == "b" else [])) if wrapped else []
+    dummy, native = both(kind, gamma_per_s, later_seeds, wrappers=wrappers)
+    assert dummy.observation_space == native.observation_space and dummy.action_space == native.action_space
     np.testing.assert_array_equal(dummy.reset(), native.reset())
     rng = np.random.default_rng(5)
     ends = {"truncated": 0, "terminated": 0}
     for step in range(900):
         if step == 450:  # a reset in mid-life takes each env's next seed, as TrainingSeeds does
             np.testing.assert_array_equal(dummy.reset(), native.reset())
-        actions = rng.integers(0, 3, N) if kind == "a" else np.stack([rng.integers(0, 2, N), rng.integers(0, 3, N)], 1)
+        if kind == "a" or FlattenAction in wrappers:
+            actions = rng.integers(0, native.action_space.n, N)
+        else:
+            actions = np.stack([rng.integers(0, 2, N), rng.integers(0, 3, N)], 1)
         dummy_step, native_step = dummy.step(actions), native.step(actions)
         assert_same_step(kind, step, dummy_step, native_step)
         for done, info in zip(native_step[2], native_step[3]):
@@ -101,19 +111,25 @@ def test_native_vec_env_refuses_and_renders():
         native.reset()
 
 
-@pytest.mark.parametrize("kind, gamma_per_s", [("a", 0.99), ("b", None)])
-def test_ppo_trains_the_same_model_on_both(kind, gamma_per_s):
-    """The same seed, the same steps: PPO's rollouts and updates, hence every parameter, are identical."""
+@pytest.mark.parametrize("kind, gamma_per_s, agent", [("a", 0.99, "ppo"), ("b", None, "ppo"), ("b", None, "dqn")])
+def test_an_agent_trains_the_same_model_on_both(kind, gamma_per_s, agent):
+    """The same seed, the same steps: PPO's rollouts and updates, hence every parameter, are identical;
+    so are DQN's on B through FlattenAction and PhaseObservation (envs.agents trains it so)."""
     pytest.importorskip("stable_baselines3")
     import torch
-    from stable_baselines3 import PPO
+    from stable_baselines3 import DQN, PPO
 
     from baldwin.envs.ppo import _duration_classes
+    from baldwin.envs.wrappers import FlattenAction, PhaseObservation
 
     params = []
-    for env in both(kind, gamma_per_s, 1_000_000, seed=0):
-        algorithm = _duration_classes() if gamma_per_s is not None else PPO
-        model = algorithm("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
+    wrappers = [PhaseObservation, FlattenAction] if agent == "dqn" else []
+    for env in both(kind, gamma_per_s, 1_000_000, seed=0, wrappers=wrappers):
+        if agent == "dqn":
+            model = DQN("MlpPolicy", env, learning_starts=64, seed=0, device="cpu")
+        else:
+            algorithm = _duration_classes() if gamma_per_s is not None else PPO
+            model = algorithm("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
         model.learn(total_timesteps=3 * 64 * N)  # 192 decisions an env: past several ends of life
         params.append([p.detach().clone() for p in model.policy.parameters()])
     assert all(torch.equal(a, b) for a, b in zip(*params))

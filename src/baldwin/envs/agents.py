@@ -36,25 +36,22 @@ class Trained:
 def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int = 4, phase_oracle: bool = False,
                 gamma: float = 0.99) -> Trained:
     """Train `algorithm` (ppo, a2c, dqn) for `decisions` env steps summed over the envs."""
-    from baldwin.envs.ppo import TRAIN_SEED_FIRST, check_budget, fit, ppo_settings, require_sb3, training_env
+    from baldwin.envs.ppo import check_budget, fit, ppo_settings, require_sb3, training_env
 
     sb3 = require_sb3()
     if algorithm not in ALGORITHMS:
         raise BaldwinError(f"unknown agent {algorithm!r}: use one of {', '.join(ALGORITHMS)}")
     check_budget(decisions)
     flat = algorithm == "dqn" and bool(world(cfg).target_names)  # DQN takes one Discrete, not two heads
-    if flat or phase_oracle:  # the wrappers change the spaces: single envs, one by one
-        from baldwin.envs.sb3 import dummy_vec_env
-        from baldwin.envs.wrappers import FlattenAction, PhaseObservation
+    from baldwin.envs.wrappers import FlattenAction, PhaseObservation
 
-        wrappers = ([PhaseObservation] if phase_oracle else []) + ([FlattenAction] if flat else [])
-        env = dummy_vec_env(cfg, n_envs, later_seeds=TRAIN_SEED_FIRST + seed * 10_000, wrappers=wrappers)
-    else:
-        env = training_env(cfg, n_envs, seed=seed)
+    # the wrappers in their vector forms: the steps of a DummyVecEnv of wrapped single envs, bit for bit
+    env = training_env(cfg, n_envs, seed=seed, wrappers=([PhaseObservation] if phase_oracle else [])
+                       + ([FlattenAction] if flat else []))
     extra = ppo_settings(decisions, n_envs) if algorithm == "ppo" else {}
     kind = {"ppo": sb3.PPO, "a2c": sb3.A2C, "dqn": sb3.DQN}[algorithm]
     model, wall = fit(kind, env, decisions, gamma=gamma, seed=seed, **extra)
-    shape = tuple(int(n) for n in env.envs[0].unwrapped.action_space.nvec) if flat else None
+    shape = tuple(int(n) for n in env.base.single_action_space.nvec) if flat else None
     return Trained(model, algorithm, int(model.num_timesteps), wall, phase_oracle, shape)
 
 

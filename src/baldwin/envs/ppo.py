@@ -33,13 +33,14 @@ def require_sb3():
     return stable_baselines3
 
 
-def training_env(cfg, n_envs: int = N_ENVS, gamma_per_s: float | None = None, seed: int = 0):
+def training_env(cfg, n_envs: int = N_ENVS, gamma_per_s: float | None = None, seed: int = 0, wrappers=()):
     """An SB3 VecEnv of n_envs worlds on training seeds (envs.sb3.NativeVecEnv: one compiled step for
-    all of them), with DurationDiscount's info["discount"] if `gamma_per_s` is given. It steps as a
-    DummyVecEnv of TrainingSeeds single envs would, bit for bit (tests/test_sb3_vec_env.py)."""
+    all of them), with DurationDiscount's info["discount"] if `gamma_per_s` is given, in `wrappers`
+    (FlattenAction, PhaseObservation). It steps as a DummyVecEnv of TrainingSeeds single envs in
+    those wrappers would, bit for bit (tests/test_sb3_vec_env.py)."""
     from baldwin.envs.sb3 import NativeVecEnv
 
-    return NativeVecEnv(cfg, n_envs, gamma_per_s, later_seeds=TRAIN_SEED_FIRST + seed * 10_000)
+    return NativeVecEnv(cfg, n_envs, gamma_per_s, later_seeds=TRAIN_SEED_FIRST + seed * 10_000, wrappers=wrappers)
 
 
 def _duration_classes():

@@ -8,6 +8,12 @@ is imported in this interpreter, so that a command that never uses Gymnasium doe
 importing it. Gymnasium < 1.0 also reads the `gymnasium.envs` entry-point group of pyproject.toml,
 which calls `register`. The registration needs only strings: the env modules load at the first
 `gym.make`.
+
+Gymnasium's `make_vec` refuses `vector_kwargs` and `wrappers` for every custom vector env
+("vector_entry_point" mode). For baldwin's own ids `register` lets it take them: `make_vec` is
+wrapped so that for these ids `vector_kwargs={"autoreset_mode": ...}` reaches the vector env and
+`wrappers` are applied in their vector forms (envs.wrappers.vector_wrapped); every other call,
+and every other id, goes to Gymnasium's own `make_vec` unchanged.
 """
 
 from __future__ import annotations
@@ -25,6 +31,45 @@ and a limit on decisions would cut lives at different simulated times (a decisio
 0.5 s, to a CAPTURE's 120-tick timeout, 60 s)."""
 
 
+def _ours(env_id) -> bool:
+    name = getattr(env_id, "id", env_id)
+    return isinstance(name, str) and name.split(":")[-1] in ENVS
+
+
+def _vector_kwargs_too(make_vec):
+    """Gymnasium's `make_vec`, taking `vector_kwargs` and `wrappers` for baldwin's ids in the
+    vector entry point's mode."""
+    import functools
+
+    @functools.wraps(make_vec)
+    def make_vec_baldwin(id, num_envs=1, vectorization_mode=None, vector_kwargs=None, wrappers=None, **kwargs):
+        mode = getattr(vectorization_mode, "value", vectorization_mode)
+        if not (_ours(id) and mode in (None, "vector_entry_point") and (vector_kwargs or wrappers)):
+            return make_vec(id, num_envs, vectorization_mode, vector_kwargs, wrappers, **kwargs)
+        from baldwin.envs.wrappers import vector_wrapped
+
+        unknown = sorted(set(vector_kwargs or {}) - {"autoreset_mode"})
+        if unknown:
+            raise ValueError(f"the vector env takes vector_kwargs 'autoreset_mode' only, got {unknown}")
+        env = make_vec(id, num_envs, vectorization_mode, None, None, **(vector_kwargs or {}), **kwargs)
+        return vector_wrapped(env, wrappers)
+
+    make_vec_baldwin.baldwin_wrapped = make_vec
+    return make_vec_baldwin
+
+
+def _wrap_make_vec() -> None:
+    import gymnasium.envs.registration as registration
+
+    if hasattr(registration.make_vec, "baldwin_wrapped"):
+        return
+    original = registration.make_vec
+    registration.make_vec = _vector_kwargs_too(original)
+    gymnasium = sys.modules.get("gymnasium")
+    if getattr(gymnasium, "make_vec", None) is original:  # else `gymnasium` is still importing it from there
+        gymnasium.make_vec = registration.make_vec
+
+
 def register() -> None:
     """Register the ids that are not registered yet (no re-registration warning on a second call)."""
     import inspect
@@ -37,6 +82,8 @@ def register() -> None:
         if env_id not in registry:
             gym_register(id=env_id, entry_point=entry["entry_point"],
                          **({"vector_entry_point": entry["vector_entry_point"]} if vectors else {}))
+    if vectors:
+        _wrap_make_vec()
 
 
 class _AfterImport:
