@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 import baldwin
 from baldwin.config import load_scenario
-from baldwin.envs.wrappers import FlattenAction, PhaseObservation
+from baldwin.envs.wrappers import DurationDiscount, FlattenAction, PhaseObservation, TrainingSeeds
 
 gym.register_envs(baldwin)
 IDS = {"a": "baldwin/ForagingA-v0", "b": "baldwin/ColorsB-v0"}
@@ -75,6 +75,53 @@ def test_a_config_of_the_other_kind_is_named_whole():
 def test_the_envs_and_their_schedules_pass_check_env(kind):
     _checked(gym.make(IDS[kind]).unwrapped)
     _checked(gym.make(IDS[kind], phase_ticks=300).unwrapped)
+
+
+WRAPPERS = {"DurationDiscount": lambda env: DurationDiscount(env, 0.9), "TrainingSeeds": lambda env: TrainingSeeds(env, 10**6, 4),
+            "PhaseObservation": PhaseObservation, "FlattenAction": FlattenAction}
+
+
+@pytest.mark.parametrize("kind, name", [(k, n) for k in IDS for n in WRAPPERS if not (k == "a" and n == "FlattenAction")])
+def test_every_wrapper_passes_gymnasium_s_and_sb3_s_checkers(kind, name):
+    _checked(WRAPPERS[name](gym.make(IDS[kind]).unwrapped))
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3.check_env(WRAPPERS[name](gym.make(IDS[kind]).unwrapped), warn=True)
+
+
+@pytest.mark.parametrize("kind", IDS)
+def test_training_seeds_start_over_at_a_seeded_reset(kind):
+    """reset(seed=s) lives on s, and the next reset() is on `first` again: determined by the seeded reset."""
+    env, fresh = TrainingSeeds(gym.make(IDS[kind]).unwrapped, 1_000_000, 4), gym.make(IDS[kind]).unwrapped
+    lives = [env.reset(seed=5)[0], env.reset()[0], env.reset()[0], env.reset(seed=6)[0], env.reset()[0]]
+    for obs, seed in zip(lives, (5, 1_000_000, 1_000_004, 6, 1_000_000)):
+        np.testing.assert_array_equal(obs, fresh.reset(seed=seed)[0])
+    for bad in ({"first": -1}, {"first": 2.5}, {"first": 0, "stride": 0}, {"first": 0, "stride": True}):
+        with pytest.raises(ValueError, match="first|stride"):
+            TrainingSeeds(gym.make(IDS[kind]).unwrapped, **bad)
+    assert TrainingSeeds(gym.make(IDS[kind]).unwrapped, np.int64(7), np.int32(2)).next_seed == 7
+
+
+def test_flattened_action_refuses_what_the_env_refuses():
+    env = FlattenAction(gym.make(IDS["b"]).unwrapped)
+    env.reset(seed=3)
+    for bad in (2.5, np.float64(1.5), 1.0, "3", True, 6, -1, [1], np.array([2])):
+        with pytest.raises(ValueError, match=r"action must be an integer in \[0, 5\]"):
+            env.step(bad)
+    for good in (np.int64(4), np.int32(0), np.array(5), 3):
+        env.step(good)
+
+
+def test_numpy_integers_are_integers_for_every_kwarg():
+    env = gym.make(IDS["a"], phases=["ENV1", "ENV2"], phase_ticks=np.int32(300))
+    assert env.unwrapped.cfg.time.lifetime_ticks == 600 and type(env.unwrapped.cfg.time.phase_ticks) is int
+    assert gym.make(IDS["b"], phase_ticks=np.int64(100)).unwrapped.cfg.time.lifetime_ticks == 300
+    venv = gym.make_vec(IDS["a"], num_envs=np.int64(2), vectorization_mode="vector_entry_point", phase_ticks=np.int64(50))
+    assert venv.num_envs == 2 and venv.unwrapped.cfg.time.phase_ticks == 50
+    assert DurationDiscount(gym.make(IDS["a"]), np.float32(0.5)).gamma == 0.5
+    with pytest.raises(ValueError, match="gamma"):
+        DurationDiscount(gym.make(IDS["a"]), True)
 
 
 def test_flattened_b_action_is_head_and_colour_row_major():
