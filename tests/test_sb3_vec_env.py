@@ -109,6 +109,14 @@ def test_native_vec_env_refuses_and_renders():
     native.set_options({"x": 1})
     with pytest.raises(ValueError, match="options"):
         native.reset()
+    for bad in (3, -1, [0, 5], 1.5):
+        with pytest.raises(ValueError, match=r"indices \(worlds 0-2\) must be an integer in \[0, 2\]"):
+            native.get_attr("cfg", indices=bad)
+    assert len(native.env_method("render", indices=np.int64(2))) == 1
+    with pytest.raises(ValueError, match="NativeVecEnv takes the wrappers"):
+        NativeVecEnv("a", 2, wrappers=[DurationDiscount])
+    scheduled = NativeVecEnv("b", 2, phases=["TYPE2", "TYPE1"], phase_ticks=np.int64(50))
+    assert (scheduled.cfg.time.phases, scheduled.cfg.time.lifetime_ticks) == (["TYPE2", "TYPE1"], 100)
 
 
 @pytest.mark.parametrize("kind, gamma_per_s, agent", [("a", 0.99, "ppo"), ("b", None, "ppo"), ("b", None, "dqn")])

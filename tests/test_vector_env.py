@@ -1,5 +1,5 @@
 """The vector environments (envs/vector.py, sim/vector.py): N worlds in one compiled step are the N
-single envs with the same seeds, bit for bit."""
+single envs with the same seeds, bit for bit, and Gymnasium's SyncVectorEnv of them across autoresets."""
 
 from __future__ import annotations
 
@@ -75,3 +75,61 @@ def test_vector_env_is_deterministic_and_renders():
         assert len(frames) == 3 and all(f.dtype == np.uint8 and f.shape == frames[0].shape for f in frames)
         assert not np.array_equal(frames[0], frames[1])  # each world its own frame (other arenas, poses)
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def _vector_and_sync(kind, n, mode, wrappers=(), **kwargs):
+    vector_kwargs = {"autoreset_mode": mode}
+    return [gym.make_vec(IDS[kind], num_envs=n, vectorization_mode=way, vector_kwargs=vector_kwargs,
+                         wrappers=list(wrappers), **kwargs) for way in ("vector_entry_point", "sync")]
+
+
+@pytest.mark.parametrize("kind, mode, wrapped", [("a", "NextStep", False), ("b", "NextStep", False), ("a", "SameStep", True),
+                                                 ("b", "SameStep", True), ("b", "NextStep", True)])
+def test_vector_entry_point_is_sync_vector_env_across_autoresets(kind, mode, wrapped):
+    """Each world's later lives come from its own generator, as each single env's do: the same episodes
+    as SyncVectorEnv through many autoresets, in both autoreset modes and in the wrappers' vector forms."""
+    from gymnasium.vector import AutoresetMode
+
+    from baldwin.envs.wrappers import FlattenAction, PhaseObservation
+
+    wrappers = ([PhaseObservation] + ([FlattenAction] if kind == "b" else [])) if wrapped else []
+    mode = AutoresetMode(mode)
+    native, sync = _vector_and_sync(kind, 3, mode, wrappers, phase_ticks=300)
+    assert native.observation_space == sync.observation_space and native.action_space == sync.action_space
+    assert native.metadata["autoreset_mode"] == mode
+    np.testing.assert_array_equal(native.reset(seed=7)[0], sync.reset(seed=7)[0])
+    sync.action_space.seed(0)
+    ended = 0
+    for step in range(600):
+        actions = sync.action_space.sample()
+        (o1, r1, te1, tr1, i1), (o2, r2, te2, tr2, i2) = native.step(actions), sync.step(actions)
+        for x, y in ((o1, o2), (r1, r2), (te1, te2), (tr1, tr2)):
+            np.testing.assert_array_equal(x, y, err_msg=f"step {step}")
+        ended += int((te1 | tr1).sum())
+        if mode == AutoresetMode.SAME_STEP:
+            assert ("final_obs" in i1) == ("final_obs" in i2)
+            if "final_obs" in i2:
+                np.testing.assert_array_equal(i1["_final_obs"], i2["_final_obs"])
+                for i in np.flatnonzero(i2["_final_obs"]):
+                    np.testing.assert_array_equal(i1["final_obs"][i], i2["final_obs"][i])
+                    assert i1["final_info"]["fitness"][i] == i2["final_info"]["fitness"][i]
+    assert ended >= 2  # through autoresets
+
+
+def test_vector_env_calls_the_single_env_world_by_world_and_refuses_what_it_lacks():
+    from baldwin.envs.wrappers import DurationDiscount
+
+    venv = gym.make_vec(IDS["b"], num_envs=2, vectorization_mode="vector_entry_point", render_mode="rgb_array")
+    assert [cfg.scenario for cfg in venv.get_attr("cfg")] == ["b", "b"]
+    venv.reset(seed=1)
+    frames = venv.call("render")
+    assert len(frames) == 2 and not np.array_equal(*frames)  # each world its own arena
+    assert venv.call("render_mode") == ("rgb_array", "rgb_array")
+    with pytest.raises(ValueError, match="own step"):
+        venv.call("step", [0, 0])
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        gym.make_vec(IDS["a"], vectorization_mode="vector_entry_point", vector_kwargs={"autoreset_mode": "Disabled"})
+    with pytest.raises(ValueError, match="autoreset_mode' only"):
+        gym.make_vec(IDS["a"], vectorization_mode="vector_entry_point", vector_kwargs={"copy": False})
+    with pytest.raises(ValueError, match="vectorization_mode='sync'"):
+        gym.make_vec(IDS["a"], vectorization_mode="vector_entry_point", wrappers=[DurationDiscount])
