@@ -169,3 +169,40 @@ def test_baselines_write_their_tests_csv_rows(scenario, tmp_path):
     cohorts = [row.split(",")[2] for row in rows]
     assert "no-evolution" in cohorts and all(cohorts.count(c) == 2 for c in cohorts)  # one row per seed
     assert all(len(row.split(",")) == len(head.split(",")) for row in rows)
+
+
+def test_evaluate_policy_takes_what_a_user_has(tmp_path):
+    """A model object of any of PPO, A2C, DQN, its zip loaded by its own class (an A2C zip is not
+    loaded as PPO), a flat DQN on B unflattened; the scenario as a name, a TOML path or a config;
+    a bad input one clear error."""
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import A2C, DQN, PPO
+
+    from baldwin.config import scenario_from_dict
+    from baldwin.envs.ppo import load_model
+    from baldwin.envs.sb3 import NativeVecEnv
+    from baldwin.envs.wrappers import FlattenAction
+    from baldwin.errors import BaldwinError
+
+    toml = tmp_path / "short.toml"
+    toml.write_text('extends = "b"\n[time]\nlifetime_ticks = 300\nphase_ticks = 100\n')
+    cfg = scenario_from_dict({"extends": "b", "time": {"lifetime_ticks": 300, "phase_ticks": 100}})
+    seeds = [1000, 1001]
+    for kind, wrappers in ((PPO, []), (A2C, []), (DQN, [FlattenAction])):
+        model = kind("MlpPolicy", NativeVecEnv(cfg, 2, wrappers=wrappers), seed=0, device="cpu")
+        model.save(tmp_path / kind.__name__)
+        loaded = load_model(tmp_path / f"{kind.__name__}.zip")
+        assert type(loaded) is kind
+        by_object = evaluate_policy(cfg, model, seeds)
+        for same in (evaluate_policy(str(toml), loaded, seeds), evaluate_policy(toml, str(tmp_path / f"{kind.__name__}.zip"), seeds)):
+            assert (same.fitness == by_object.fitness).all() and (same.counts == by_object.counts).all()
+    assert len(evaluate_policy("b", model, [1000]).fitness) == 1  # a built-in name
+    with pytest.raises(BaldwinError, match="not Scenario A's"):
+        evaluate_policy("a", model, seeds)
+    (tmp_path / "junk.zip").write_text("not a zip")
+    for scenario, policy, bad_seeds, message in (("b", model, [2.5], "seed must be an integer"), ("b", model, [], "at least one"),
+                                                 ("b", 3, seeds, "policy must be a callable"), (3, model, seeds, "scenario must be"),
+                                                 ("b", tmp_path / "junk.zip", seeds, "not a Stable-Baselines3 model file"),
+                                                 ("b", lambda obs: 1.5, seeds, "integer actions")):
+        with pytest.raises(BaldwinError, match=message):
+            evaluate_policy(scenario, policy, bad_seeds)

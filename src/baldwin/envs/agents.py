@@ -14,8 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
 
@@ -57,18 +55,8 @@ def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int 
 
 def agent_policy(trained: Trained, cfg):
     """The batched deterministic policy of a trained agent, as evaluate_policy calls it:
-    (observations (N, d), phases (N,)) -> actions, on one torch thread."""
-    from baldwin.envs.ppo import policy_of
-    from baldwin.envs.wrappers import phase_one_hot
+    (observations (N, d), phases (N,)) -> actions, on one torch thread, the phase appended for an
+    oracle and a flattened action unflattened (envs.policies.model_policy)."""
+    from baldwin.envs.policies import model_policy
 
-    predict = policy_of(trained.model)
-
-    def act(obs, phases):
-        if trained.phase_oracle:
-            obs = np.concatenate([obs, phase_one_hot(cfg, phases)], axis=1)
-        actions = predict(obs)
-        if trained.flat_actions is not None:
-            actions = np.stack(np.unravel_index(np.asarray(actions, dtype=np.int64), trained.flat_actions), axis=1)
-        return actions
-
-    return act
+    return model_policy(trained.model, cfg)

@@ -162,24 +162,41 @@ def policy_of(model):
     return act
 
 
-def check_model(model, cfg) -> None:
-    """Refuse a model trained on another world kind's spaces."""
-    from baldwin.envs.vector import VECTOR_ENVS
+ALGORITHM_NAMES = ("PPO", "A2C", "DQN")
+"""The Stable-Baselines3 algorithms that act in these envs' discrete action spaces."""
 
-    single = VECTOR_ENVS[cfg.scenario].single_env_class(cfg)
-    if model.observation_space.shape != single.observation_space.shape or model.action_space != single.action_space:
-        raise BaldwinError(f"the PPO model's spaces ({model.observation_space.shape}, {model.action_space}) are not "
-                           f"Scenario {cfg.scenario.upper()}'s ({single.observation_space.shape}, {single.action_space})")
+
+def algorithm_of(data: dict) -> str:
+    """Which algorithm saved a model, from the `data` of its zip: DQN's policy is its own class,
+    PPO's and A2C's are both ActorCriticPolicy, and PPO alone saves `clip_range`."""
+    module = str(data.get("policy_class", {}).get("__module__", "")) if isinstance(data.get("policy_class"), dict) else ""
+    if module == "stable_baselines3.dqn.policies":
+        return "DQN"
+    if module == "stable_baselines3.common.policies":
+        return "PPO" if "clip_range" in data else "A2C"
+    raise BaldwinError(f"a model of policy {module or 'unknown'}, not one of {', '.join(ALGORITHM_NAMES)}: load it with "
+                       f"its own class and pass the model object")
 
 
 def load_model(path: Path):
-    require_sb3()
-    from stable_baselines3 import PPO
+    """A Stable-Baselines3 model file (PPO, A2C or DQN), loaded by the class that saved it."""
+    import json
+    import zipfile
 
+    sb3 = require_sb3()
     path = Path(path)
     if not path.is_file():
         raise BaldwinError(f"{path}: no such SB3 model file")
     try:
-        return PPO.load(str(path), device="cpu")
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as err:
+        raise BaldwinError(f"{path}: not a Stable-Baselines3 model file ({type(err).__name__})") from None
+    try:
+        name = algorithm_of(data)
+    except BaldwinError as err:
+        raise BaldwinError(f"{path}: {err}") from None
+    try:
+        return getattr(sb3, name).load(str(path), device="cpu")
     except Exception as err:
-        raise BaldwinError(f"{path}: not a Stable-Baselines3 PPO model ({type(err).__name__})") from None
+        raise BaldwinError(f"{path}: not a loadable Stable-Baselines3 {name} model ({type(err).__name__})") from None
