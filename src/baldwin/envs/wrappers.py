@@ -110,9 +110,7 @@ class PhaseObservation(gym.Wrapper, gym.utils.RecordConstructorArgs):
         gym.utils.RecordConstructorArgs.__init__(self)
         gym.Wrapper.__init__(self, env)
         self._cfg = env.unwrapped.cfg
-        box, n = env.observation_space, len(self._cfg.envs)
-        self.observation_space = spaces.Box(np.concatenate([box.low, np.zeros(n)]), np.concatenate([box.high, np.ones(n)]),
-                                            dtype=box.dtype)
+        self.observation_space = with_phase_space(env.observation_space, self._cfg)
 
     def _with_phase(self, obs, info):
         return np.concatenate([obs, phase_one_hot(self._cfg, [info["phase"]])[0].astype(obs.dtype)])
@@ -135,6 +133,12 @@ def unflatten(actions, shape: tuple[int, ...], one: bool = False) -> np.ndarray:
         raise ValueError(f"action must be an integer in [0, {n - 1}] (FlattenAction's Discrete({n})), "
                          f"got {brief(repr(actions))}")
     return np.stack(np.unravel_index(flat.reshape(-1).astype(np.int64), shape), axis=1).astype(np.int64)
+
+
+def with_phase_space(box: spaces.Box, cfg) -> spaces.Box:
+    """An observation Box with PhaseObservation's one-hot (one 0-1 entry per environment) appended."""
+    n = len(cfg.envs)
+    return spaces.Box(np.concatenate([box.low, np.zeros(n)]), np.concatenate([box.high, np.ones(n)]), dtype=box.dtype)
 
 
 def phase_one_hot(cfg, phases) -> np.ndarray:
@@ -178,14 +182,13 @@ class VectorPhaseObservation(VectorWrapper):
 
     def __init__(self, env):
         super().__init__(env)
-        self._cfg = env.unwrapped.cfg
-        box, n = env.single_observation_space, len(self._cfg.envs)
-        self.single_observation_space = spaces.Box(np.concatenate([box.low, np.zeros(n)]),
-                                                   np.concatenate([box.high, np.ones(n)]), dtype=box.dtype)
+        cfg = env.unwrapped.cfg
+        self.single_observation_space = with_phase_space(env.single_observation_space, cfg)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rows = phase_one_hot(cfg, range(len(cfg.time.phases)))  # row p: phase p's one-hot
 
     def _with_phase(self, obs, phases):
-        return np.concatenate([obs, phase_one_hot(self._cfg, phases).astype(obs.dtype)], axis=1)
+        return np.concatenate([obs, self._rows[np.asarray(phases, dtype=np.int64)].astype(obs.dtype)], axis=1)
 
     def reset(self, *, seed=None, options=None):
         obs, info = self.env.reset(seed=seed, options=options)
