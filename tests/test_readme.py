@@ -23,6 +23,13 @@ def test_ci_runs_the_readme_test_command():
     assert test_commands[0] in ci
 
 
+def test_ci_installs_the_rl_extra_with_the_readme_s_command():
+    readme = (ROOT / "README.md").read_text()
+    rl = [c for c in fenced_commands(readme) if '".[rl]"' in c]
+    assert len(rl) == 1 and "torch==" in rl[0], rl
+    assert any(rl[0] in line for line in (ROOT / ".ci" / "run").read_text().splitlines())
+
+
 def test_readme_main_job_is_a_real_command():
     readme = (ROOT / "README.md").read_text()
     assert "pip install . && baldwin reproduce" in readme

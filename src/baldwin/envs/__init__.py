@@ -7,8 +7,8 @@ from typing import Any
 
 from baldwin.errors import BaldwinError, brief
 
-SB3_MISSING = ('this needs Stable-Baselines3 and PyTorch: pip install "baldwin-erl[rl]" (a CPU-only torch first '
-               'keeps it small: docs/rl.md, "Installing the extra")')
+SB3_MISSING = ('this needs Stable-Baselines3 and PyTorch: pip install "torch==2.13.0+cpu" "stable-baselines3>=2.3" '
+               '(the CPU-only torch; docs/rl.md, "Installing the extra")')
 
 
 def register_envs() -> None:
