@@ -117,9 +117,10 @@ def test_vector_entry_point_is_sync_vector_env_across_autoresets(kind, mode, wra
 
 
 def test_vector_env_calls_the_single_env_world_by_world_and_refuses_what_it_lacks():
-    from baldwin.envs.wrappers import DurationDiscount
+    from baldwin.envs.wrappers import DurationDiscount, PhaseObservation
 
-    venv = gym.make_vec(IDS["b"], num_envs=2, vectorization_mode="vector_entry_point", render_mode="rgb_array")
+    venv = gym.make_vec(IDS["b"], num_envs=2, vectorization_mode="vector_entry_point", render_mode="rgb_array",
+                        wrappers=[PhaseObservation])  # which passes them on
     assert [cfg.scenario for cfg in venv.get_attr("cfg")] == ["b", "b"]
     venv.reset(seed=1)
     frames = venv.call("render")

@@ -155,7 +155,21 @@ def _same_step(env) -> bool:
     return env.metadata.get("autoreset_mode") == gym.vector.AutoresetMode.SAME_STEP
 
 
-class VectorFlattenAction(VectorWrapper):
+class _VectorForm(VectorWrapper):
+    """A vector wrapper that passes `call`, `get_attr` and `set_attr` on to the env it wraps
+    (Gymnasium's VectorWrapper has none of them)."""
+
+    def call(self, name: str, *args, **kwargs):
+        return self.env.call(name, *args, **kwargs)
+
+    def get_attr(self, name: str):
+        return self.env.get_attr(name)
+
+    def set_attr(self, name: str, values):
+        return self.env.set_attr(name, values)
+
+
+class VectorFlattenAction(_VectorForm):
     """FlattenAction for the vector env: actions (N,) in `Discrete(k)` each, unflattened row-major."""
 
     def __init__(self, env):
@@ -175,7 +189,7 @@ class VectorFlattenAction(VectorWrapper):
         return self.env.step(unflatten(flat, self._shape))
 
 
-class VectorPhaseObservation(VectorWrapper):
+class VectorPhaseObservation(_VectorForm):
     """PhaseObservation (an ORACLE) for the vector env: each world's observation with the one-hot of
     its phase's environment appended; in same-step autoreset also each `info["final_obs"]`, with
     the phase its life ended in."""
