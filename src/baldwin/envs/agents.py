@@ -14,8 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
 
@@ -36,42 +34,29 @@ class Trained:
 def train_agent(cfg, algorithm: str, decisions: int, seed: int = 0, n_envs: int = 4, phase_oracle: bool = False,
                 gamma: float = 0.99) -> Trained:
     """Train `algorithm` (ppo, a2c, dqn) for `decisions` env steps summed over the envs."""
-    from baldwin.envs.ppo import TRAIN_SEED_FIRST, check_budget, fit, ppo_settings, require_sb3, training_env
+    from baldwin.envs.ppo import check_budget, fit, ppo_settings, require_sb3, training_env
 
     sb3 = require_sb3()
     if algorithm not in ALGORITHMS:
         raise BaldwinError(f"unknown agent {algorithm!r}: use one of {', '.join(ALGORITHMS)}")
     check_budget(decisions)
     flat = algorithm == "dqn" and bool(world(cfg).target_names)  # DQN takes one Discrete, not two heads
-    if flat or phase_oracle:  # the wrappers change the spaces: single envs, one by one
-        from baldwin.envs.sb3 import dummy_vec_env
-        from baldwin.envs.wrappers import FlattenAction, PhaseObservation
+    from baldwin.envs.wrappers import FlattenAction, PhaseObservation
 
-        wrappers = ([PhaseObservation] if phase_oracle else []) + ([FlattenAction] if flat else [])
-        env = dummy_vec_env(cfg, n_envs, later_seeds=TRAIN_SEED_FIRST + seed * 10_000, wrappers=wrappers)
-    else:
-        env = training_env(cfg, n_envs, seed=seed)
+    # the wrappers in their vector forms: the steps of a DummyVecEnv of wrapped single envs, bit for bit
+    env = training_env(cfg, n_envs, seed=seed, wrappers=([PhaseObservation] if phase_oracle else [])
+                       + ([FlattenAction] if flat else []))
     extra = ppo_settings(decisions, n_envs) if algorithm == "ppo" else {}
     kind = {"ppo": sb3.PPO, "a2c": sb3.A2C, "dqn": sb3.DQN}[algorithm]
     model, wall = fit(kind, env, decisions, gamma=gamma, seed=seed, **extra)
-    shape = tuple(int(n) for n in env.envs[0].unwrapped.action_space.nvec) if flat else None
+    shape = tuple(int(n) for n in env.base.single_action_space.nvec) if flat else None
     return Trained(model, algorithm, int(model.num_timesteps), wall, phase_oracle, shape)
 
 
 def agent_policy(trained: Trained, cfg):
     """The batched deterministic policy of a trained agent, as evaluate_policy calls it:
-    (observations (N, d), phases (N,)) -> actions, on one torch thread."""
-    from baldwin.envs.ppo import policy_of
-    from baldwin.envs.wrappers import phase_one_hot
+    (observations (N, d), phases (N,)) -> actions, on one torch thread, the phase appended for an
+    oracle and a flattened action unflattened (envs.policies.model_policy)."""
+    from baldwin.envs.policies import model_policy
 
-    predict = policy_of(trained.model)
-
-    def act(obs, phases):
-        if trained.phase_oracle:
-            obs = np.concatenate([obs, phase_one_hot(cfg, phases)], axis=1)
-        actions = predict(obs)
-        if trained.flat_actions is not None:
-            actions = np.stack(np.unravel_index(np.asarray(actions, dtype=np.int64), trained.flat_actions), axis=1)
-        return actions
-
-    return act
+    return model_policy(trained.model, cfg)
