@@ -271,6 +271,54 @@ def test_a_generation_at_the_memory_limit_is_accepted_and_one_past_it_refused(st
     assert (seeds is None) == (population * SEED_BYTES <= limit_mb * 2**20), seeds
 
 
+@pytest.fixture(scope="module")
+def system(tmp_path_factory):
+    """A stand-in for the kernel files the memory limit reads (cgroup v2 and /proc)."""
+    root = tmp_path_factory.mktemp("system")
+    (root / "cgroup").mkdir()
+    (root / "proc" / "self").mkdir(parents=True)
+    return root
+
+
+@given(address_space=st.none() | st.integers(2**20, 2**42), mapped_pages=st.integers(0, 2**22),
+       cgroup=st.none() | st.tuples(st.integers(2**20, 2**42), st.integers(0, 2**42)),
+       available_kb=st.none() | st.integers(0, 2**32), configured_mb=st.none() | st.integers(1, 2**22),
+       seeds=st.integers(1, 10**9))
+@example(address_space=2500000 * 1024, mapped_pages=100_000, cgroup=None, available_kb=2**24, configured_mb=None,
+         seeds=95_000_001)  # `ulimit -v 2500000` and 95 million seeds: refused, never listed
+def test_the_memory_limit_is_the_least_this_process_may_really_take(system, address_space, mapped_pages, cgroup,
+                                                                     available_kb, configured_mb, seeds):
+    import resource
+
+    from baldwin.store import limits
+
+    page = os.sysconf("SC_PAGE_SIZE")
+    (system / "proc" / "self" / "statm").write_text(f"{mapped_pages} 0 0 0 0 0 0\n")
+    (system / "proc" / "meminfo").write_text("MemTotal: 1 kB\n" + ("" if available_kb is None else f"MemAvailable: {available_kb} kB\n"))
+    (system / "cgroup" / "memory.max").write_text("max\n" if cgroup is None else f"{cgroup[0]}\n")
+    (system / "cgroup" / "memory.current").write_text(f"{0 if cgroup is None else cgroup[1]}\n")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(limits, "CGROUP", system / "cgroup")
+        patch.setattr(limits, "PROC", system / "proc")
+        hard = resource.getrlimit(resource.RLIMIT_AS)[1]
+        patch.setattr(resource, "getrlimit", lambda which: (resource.RLIM_INFINITY if address_space is None else address_space, hard))
+        if configured_mb is None:
+            patch.delenv("BALDWIN_MEMORY_LIMIT_MB", raising=False)
+        else:
+            patch.setenv("BALDWIN_MEMORY_LIMIT_MB", str(configured_mb))
+        limit = limits.memory_limit_bytes()
+        refusal = verdict(lambda: parse_seeds(f"0-{seeds - 1}")) if seeds * SEED_BYTES > limit else "fits"
+    machine = os.sysconf("SC_PHYS_PAGES") * page
+    stated = configured_mb * 2**20 if configured_mb else min(machine, cgroup[0] if cgroup else machine) // 2
+    usable = [b for b in (None if address_space is None else max(address_space - mapped_pages * page, 0),
+                          None if cgroup is None else max(cgroup[0] - cgroup[1], 0),
+                          None if available_kb is None else available_kb * 1024) if b is not None]
+    assert limit == min([stated, *usable])
+    event("the system's bound" if limit < stated else "the stated limit")
+    if refusal != "fits":  # refused from the range's ends, before one seed is listed
+        assert refusal is not None and f"({seeds:,} seeds)" in refusal and "give fewer seeds" in refusal, refusal
+
+
 # --- lengths: each in range, together refused naming both, or accepted and simulable ----------------
 
 GEOMETRY = {  # what each scenario's lengths are set relative to: the half of the arena's shorter side

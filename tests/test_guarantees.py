@@ -230,3 +230,19 @@ def dump(directory: Path) -> dict:
                 for t in ("meta", "individuals", "generations", "ga_state")}
     finally:
         db.close()
+
+
+@pytest.mark.parametrize("args", [["test", "run", "--seeds", "0-95000000"],
+                                  ["reproduce", "--scale", "quick", "--campaign-seeds", "0-90000000", "--out", "huge"]])
+def test_a_huge_seed_list_is_refused_under_an_address_space_limit(pristine, tmp_path, args):
+    """Under `ulimit -v 2500000` a seed list that fits half the machine but not this process is refused
+    from its range's ends, in one line, before one seed is listed or a file written."""
+    import resource
+
+    shutil.copytree(pristine / "run", tmp_path / "run")
+    before = snapshot(tmp_path)
+    limit = 2_500_000 * 1024
+    done = baldwin(*args, cwd=tmp_path, preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_AS, (limit, limit)))
+    line = one_line_refusal(done)
+    assert "seeds) needs about" in line and "give fewer seeds" in line, line
+    assert snapshot(tmp_path) == before
