@@ -9,19 +9,20 @@ threshold (a target within 1 mm of the sensor range or 0.001 rad of the cone's e
 within 1 mm of the capture radius. And how far apart the two bodies are: the distance between the
 learner's positions in the two simulators (the loop functions sample ARGoS3's every 100 ticks) at
 the last sample before the first differing decision, and at the end of `identical` lifetimes whose
-decisions never differ.
+decisions never differ. A run without `argos compare`'s lifetimes, or with a kept lifetime that is
+not whole, is refused in one line, exit code 2.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from baldwin.argos.lifetime import parsed
+from baldwin.cli.scripts import Parser, directory, read_table, run
+from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.experiments.protocol import elite
 from baldwin.simulate.trace import record
@@ -53,15 +54,30 @@ def causes(cfg, trace, start: int, end: int) -> set[str]:
     return found
 
 
-def argos_poses(run: Path, cohort: str, trial: int, seed: int) -> np.ndarray:
-    """(tick, x, y, yaw) rows of the kept ARGoS3 lifetime (the newest, if several are kept)."""
+def argos_poses(run: Path, cfg, cohort: str, trial: int, seed: int) -> np.ndarray:
+    """(tick, x, y, yaw) rows of the kept ARGoS3 lifetime (the newest, if several are kept), read whole."""
     kept = sorted((run / "argos" / "lifetimes").glob(f"{cohort}-t{trial}-s{seed}-*.json"), key=lambda p: p.stat().st_mtime)
     if not kept:
-        raise SystemExit(f"no kept ARGoS3 lifetime of trial {trial}, seed {seed}: rerun `baldwin argos compare {run}`")
-    poses = np.asarray(json.loads(kept[-1].read_text()).get("poses", []), dtype=float).reshape(-1, 4)
+        raise BaldwinError(f"no kept ARGoS3 lifetime of trial {trial}, seed {seed}: rerun `baldwin argos compare {run}`")
+    try:
+        text = kept[-1].read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        text = ""
+    poses = parsed(cfg, text, str(kept[-1]))["poses"]
     if not len(poses):
-        raise SystemExit(f"{kept[-1]} holds no poses: rerun `baldwin argos compare {run}` with this version")
+        raise BaldwinError(f"{kept[-1]} holds no poses: rerun `baldwin argos compare {run}` with this version")
     return poses
+
+
+def lifetimes(run: Path, cohort: str) -> list[dict]:
+    """The rows of RUN/argos/lifetimes_<cohort>.csv, with their trial, seed and first differing tick read."""
+    path = run / "argos" / f"lifetimes_{cohort}.csv"
+    fix = f"run `baldwin argos compare {run} --cohort {cohort}` first"
+    rows = read_table(path, ("trial", "seed", "first_divergence_tick"), fix)
+    for i, r in enumerate(rows, start=2):
+        if not (r["trial"].isdigit() and r["seed"].isdigit() and (r["first_divergence_tick"] == "" or r["first_divergence_tick"].isdigit())):
+            raise BaldwinError(f"{path} line {i}: trial, seed and first_divergence_tick must be integers: {fix}")
+    return rows
 
 
 def drift(trace, poses: np.ndarray, before: int) -> float:
@@ -74,17 +90,22 @@ def drift(trace, poses: np.ndarray, before: int) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = Parser(prog="scripts/argos_divergence.py", description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
-    parser.add_argument("--cohort", default="last")
+    parser.add_argument("--cohort", default="last", choices=("first", "last"))
     parser.add_argument("--window", type=int, default=2000, help="ticks before the first differing decision")
     parser.add_argument("--identical", type=int, default=30, help="identical lifetimes whose final drift is measured")
     args = parser.parse_args()
-    rows = list(csv.DictReader(open(args.run / "argos" / f"lifetimes_{args.cohort}.csv")))
+    directory(args.run, "a run directory", "the RUN of `baldwin argos compare RUN`")
+    rows = lifetimes(args.run, args.cohort)
     diverged = [r for r in rows if r["first_divergence_tick"]]
     run = load_run(args.run)
     with run.store:
         elites = {t: elite(run, t, args.cohort)[1] for t in range(run.campaign.trials)}
+    stray = next((r["trial"] for r in rows if not 1 <= int(r["trial"]) <= len(elites)), None)
+    if stray is not None:
+        raise BaldwinError(f"{args.run}/argos/lifetimes_{args.cohort}.csv names trial {stray}, which the run has not: "
+                           f"rerun `baldwin argos compare {args.run}`")
     cfg = run.scenario
     tally: dict[str, int] = {}
     apart = []
@@ -94,7 +115,7 @@ def main() -> None:
         found = causes(cfg, trace, max(0, tick - args.window), min(tick, trace.n_ticks)) or {"none of these"}
         for cause in found:
             tally[cause] = tally.get(cause, 0) + 1
-        apart.append(drift(trace, argos_poses(args.run, args.cohort, int(r["trial"]), int(r["seed"])), tick))
+        apart.append(drift(trace, argos_poses(args.run, cfg, args.cohort, int(r["trial"]), int(r["seed"])), tick))
     print(f"{len(diverged)} of {len(rows)} lifetimes diverge; in the {args.window} ticks before the first differing decision:")
     for cause, n in sorted(tally.items(), key=lambda kv: -kv[1]):
         print(f"  {cause}: {n}")
@@ -103,11 +124,11 @@ def main() -> None:
     final = []
     for r in [r for r in rows if not r["first_divergence_tick"]][: args.identical]:
         trace = record(cfg, elites[int(r["trial"]) - 1], int(r["seed"]))
-        final.append(drift(trace, argos_poses(args.run, args.cohort, int(r["trial"]), int(r["seed"])), trace.n_ticks))
+        final.append(drift(trace, argos_poses(args.run, cfg, args.cohort, int(r["trial"]), int(r["seed"])), trace.n_ticks))
     if final:
         print(f"{len(final)} identical lifetimes: the learners' distance at their end: median {np.median(final):.3g} m, "
               f"max {max(final):.3g} m")
 
 
 if __name__ == "__main__":
-    main()
+    run(main)

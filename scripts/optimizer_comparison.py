@@ -10,12 +10,12 @@ comparison.md and .csv (analysis/replication.py: last against first elites, and 
 elites against the GA's of its scenario, Holm per measure over the table), trials.csv (every trial's
 first and last elite on the test seeds, the data behind the table) and best_so_far.csv / .png (the
 best training fitness of each trial up to each generation, its mean over the trials with a 95 %
-normal interval) and robot_ticks.csv (what each run's evolution simulated).
+normal interval) and robot_ticks.csv (what each run's evolution simulated). Inputs are checked as
+scripts/replication_tables.py checks them, and everything is computed before --out is written.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import io
 from pathlib import Path
@@ -24,6 +24,8 @@ import numpy as np
 
 from baldwin.analysis.replication import against_base, pooled_table, seeds_in
 from baldwin.analysis.tables import TRIAL_MEASURES
+from baldwin.cli.scripts import Parser, run
+from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.store import STORE_NAME
 from baldwin.store.files import write_atomically
@@ -49,7 +51,8 @@ def best_so_far(outs: list[Path]) -> tuple[list[list], list[list]]:
     return rows, costs
 
 
-def figure(rows: list[list], path: Path) -> None:
+def figure(rows: list[list]) -> bytes:
+    """The best-so-far figure as PNG bytes."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -73,21 +76,22 @@ def figure(rows: list[list], path: Path) -> None:
         ax.set_ylabel("best training fitness so far")
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=110)
     plt.close(fig)
+    return png.getvalue()
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = Parser(prog="scripts/optimizer_comparison.py", description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+", type=Path)
     parser.add_argument("--base", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
     runs, bases = against_base(args.runs, args.base)
+    if args.out.exists() and not args.out.is_dir():
+        raise BaldwinError(f"--out {args.out} is a file, not a directory: choose another --out")
     table = pooled_table(runs, bases, key="comparison", title="Optimizers against the thesis's GA")
-    args.out.mkdir(parents=True, exist_ok=True)
-    table.write_csv(args.out)
-    write_atomically(args.out / "comparison.md", f"{table.sentence}\n\n{table.to_markdown()}\n")
     trials = io.StringIO()
     writer = csv.writer(trials, lineterminator="\n")
     writer.writerow(["run", "campaign_seed", "trial", "cohort", *TRIAL_MEASURES])
@@ -97,7 +101,7 @@ def main() -> None:
                 values = getattr(found, cohort)
                 for trial in range(len(values[TRIAL_MEASURES[0]])):
                     writer.writerow([name, seed, trial + 1, cohort, *(repr(float(values[m][trial])) for m in TRIAL_MEASURES)])
-    write_atomically(args.out / "trials.csv", trials.getvalue())
+    texts = {"comparison.md": f"{table.sentence}\n\n{table.to_markdown()}\n", "trials.csv": trials.getvalue()}
     rows, costs = best_so_far([args.base, *args.runs])
     for name, head, body in (("best_so_far.csv", ["scenario", "optimizer", "campaign_seed", "trial", "generation",
                                                   "best_fitness"], rows),
@@ -106,10 +110,14 @@ def main() -> None:
         writer = csv.writer(text, lineterminator="\n")
         writer.writerow(head)
         writer.writerows(body)
-        write_atomically(args.out / name, text.getvalue())
-    figure(rows, args.out / "best_so_far.png")
+        texts[name] = text.getvalue()
+    texts["best_so_far.png"] = figure(rows)
+    args.out.mkdir(parents=True, exist_ok=True)  # everything computed: only writing is left
+    table.write_csv(args.out)
+    for name, text in texts.items():
+        write_atomically(args.out / name, text)
     print(f"wrote {args.out}/comparison.md, comparison.csv, trials.csv, best_so_far.csv, robot_ticks.csv, best_so_far.png")
 
 
 if __name__ == "__main__":
-    main()
+    run(main)

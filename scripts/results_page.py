@@ -5,32 +5,56 @@ from a run, never pasted:
     python scripts/results_page.py reproduction > docs/explanation/results.md
 
 Given a reproduction over several campaign seeds (`baldwin reproduce --campaign-seeds 0-2`), the page
-shows the first seed's run and adds the replication over all of them.
+shows the first seed's run and adds the replication over all of them. A directory that is missing,
+empty, not yet reported on or only partly (a table missing, empty or holding a value that is no
+finite number) is refused in one line, exit code 2, and nothing is printed; a p-value the data leave
+undefined (the t-test of samples without variance) reads "undefined".
 """
 
 from __future__ import annotations
 
-import csv
-import sys
 from pathlib import Path
 
+from baldwin.cli.scripts import Parser, directory, finite, read_table, run, write_out
+from baldwin.errors import BaldwinError
+
 NAMES = {"a": "Scenario A (energy survival)", "b": "Scenario B (colour discrimination)"}
+FIX = "run `baldwin reproduce --out DIR`, or `baldwin report RUN`, to completion first"
+COLUMNS = {
+    "thesis_training": ("thesis generation", "statistic", "thesis", "this run", "band low", "band high", "agrees"),
+    "test_comparison": ("measure", "first generation", "first std", "last generation", "last std", "t-test p",
+                        "Mann–Whitney p"),
+    "test_trial_level": ("metric", "first", "last", "difference", "ci95_low", "ci95_high", "paired_wilcoxon_p",
+                         "n_trials"),
+    "behaviour_thesis": ("phase", "environment", "action", "thesis median", "median", "within factor", "tick share"),
+}
+"""The report tables the page reads (TABLES/<scenario>_<name>.csv) and the columns it uses of each."""
+SUMMARY_COLUMNS = ("run", "measure", "campaign seeds", "mean", "std", "min", "max")
 
 
 def rows(path: Path) -> list[dict]:
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+    """The rows of a report table, checked whole (the columns the page uses, rows, finite numbers)."""
+    name = path.stem.split("_", 1)[1] if path.stem != "campaign_seeds" else ""
+    found = read_table(path, COLUMNS.get(name, SUMMARY_COLUMNS), FIX)
+    for row in found:
+        row["_path"] = path
+    return found
 
 
-def number(text: str, digits: int = 3) -> str:
-    return f"{float(text):.{digits}f}"
+def number(row: dict, column: str, digits: int = 3) -> str:
+    return f"{finite(row, column, row['_path']):.{digits}f}"
+
+
+def p_value(row: dict, column: str) -> str:
+    value = finite(row, column, row["_path"], undefined=True)
+    return "undefined" if value != value else f"{value:.3g}"
 
 
 def training(tables: Path, scenario: str) -> list[str]:
     lines = ["| generation | statistic | thesis | this run | agreement band | agrees |", "|---|---|---|---|---|---|"]
     for r in rows(tables / f"{scenario}_thesis_training.csv"):
         band = f"[{r['band low']}, {r['band high']}]" if r["band low"] else "–"
-        lines.append(f"| {r['thesis generation']} | {r['statistic']} | {r['thesis']} | {number(r['this run'], 1 if r['statistic'] == 'success' else 3)} | {band} "
+        lines.append(f"| {r['thesis generation']} | {r['statistic']} | {r['thesis']} | {number(r, 'this run', 1 if r['statistic'] == 'success' else 3)} | {band} "
                      f"| {r['agrees'] or '–'} |")
     return lines
 
@@ -39,9 +63,9 @@ def tests(tables: Path, scenario: str) -> list[str]:
     lines = ["| measure | first-generation elites | last-generation elites | t-test p | Mann–Whitney p |",
              "|---|---|---|---|---|"]
     for r in rows(tables / f"{scenario}_test_comparison.csv"):
-        lines.append(f"| {r['measure']} | {number(r['first generation'])} ± {number(r['first std'])} "
-                     f"| {number(r['last generation'])} ± {number(r['last std'])} | {float(r['t-test p']):.3g} "
-                     f"| {float(r['Mann–Whitney p']):.3g} |")
+        lines.append(f"| {r['measure']} | {number(r, 'first generation')} ± {number(r, 'first std')} "
+                     f"| {number(r, 'last generation')} ± {number(r, 'last std')} | {p_value(r, 't-test p')} "
+                     f"| {p_value(r, 'Mann–Whitney p')} |")
     return lines
 
 
@@ -60,15 +84,14 @@ def trial_level(tables: Path, scenario: str) -> list[str]:
         "With the trial as the unit (each elite's mean over the test seeds; the paired difference over the trials "
         "with its 95 % cluster-bootstrap interval and the paired Wilcoxon p):",
         "measure | first-generation elites | last-generation elites | difference [95 % CI] | Wilcoxon p | trials",
-        lambda r: (f"| {r['metric']} | {number(r['first'])} | {number(r['last'])} | {float(r['difference']):+.3f} "
-                   f"[{float(r['ci95_low']):+.3f}, {float(r['ci95_high']):+.3f}] | {float(r['paired_wilcoxon_p']):.3g} "
+        lambda r: (f"| {r['metric']} | {number(r, 'first')} | {number(r, 'last')} | {_interval_of(r)} "
                    f"| {r['n_trials']} |"))
 
 
 def _behaviour_line(r: dict) -> str:
-    share = f"{100 * float(r['tick share']):.0f} %" if r["tick share"] else "–"
+    share = f"{100 * finite(r, 'tick share', r['_path']):.0f} %" if r["tick share"] else "–"
     return (f"| {r['phase']} | {r['environment']} | {r['action']} | {r['thesis median']} "
-            f"| {number(r['median'], 1)} | {r['within factor']} | {share} |")
+            f"| {number(r, 'median', 1)} | {r['within factor']} | {share} |")
 
 
 def behaviour(tables: Path, scenario: str) -> list[str]:
@@ -87,25 +110,30 @@ def campaign_seeds(root: Path) -> list[int]:
     return sorted(int(p.name.removeprefix("seed-")) for p in root.glob("seed-*") if p.name.removeprefix("seed-").isdigit())
 
 
-def _interval(r: dict, metric: str) -> str:
-    row = next(x for x in r if x["metric"] == metric)
-    return (f"{float(row['difference']):+.3f} [{float(row['ci95_low']):+.3f}, {float(row['ci95_high']):+.3f}] "
-            f"| {float(row['paired_wilcoxon_p']):.3g}")
+def _interval_of(row: dict) -> str:
+    low, high = (finite(row, c, row["_path"]) for c in ("ci95_low", "ci95_high"))
+    return f"{finite(row, 'difference', row['_path']):+.3f} [{low:+.3f}, {high:+.3f}] | {p_value(row, 'paired_wilcoxon_p')}"
 
 
-def replication(root: Path, seeds: list[int]) -> list[str]:
-    """Every campaign seed's trial-level comparison and training agreement, then the spread over them."""
+def _interval(r: list[dict], metric: str) -> str:
+    row = next((x for x in r if x["metric"] == metric), None)
+    if row is None:
+        raise BaldwinError(f"{r[0]['_path']} holds no row of {metric}: {FIX}")
+    return _interval_of(row)
+
+
+def replication(root: Path, seeds: list[int], scenarios: list[str]) -> list[str]:
+    """Every campaign seed's trial-level comparison and training agreement, then the spread over them
+    (each seed's report must hold every scenario's tables the first seed's has)."""
     out = ["## Replication over campaign seeds", "",
            f"The same reproduction at campaign seeds {', '.join(map(str, seeds))} (`baldwin reproduce --campaign-seeds "
            f"{seeds[0]}-{seeds[-1]}`): last against first elites with the trial as the unit, and how many of the "
            "last generation's training rows agree with the thesis's:", "",
            "| scenario | campaign seed | success difference [95 % CI] | Wilcoxon p | fitness difference [95 % CI] "
            "| Wilcoxon p | generation-50 rows that agree |", "|---|---|---|---|---|---|---|"]
-    for scenario in ("a", "b"):
+    for scenario in scenarios:
         for seed in seeds:
             tables = root / f"seed-{seed}" / "report" / "tables"
-            if not (tables / f"{scenario}_test_trial_level.csv").exists():
-                continue
             r = rows(tables / f"{scenario}_test_trial_level.csv")
             late = [x for x in rows(tables / f"{scenario}_thesis_training.csv") if x["thesis generation"] != "1" and x["agrees"] in ("yes", "no")]
             agree = ", ".join(x["statistic"] for x in late if x["agrees"] == "yes") or "none"
@@ -114,15 +142,22 @@ def replication(root: Path, seeds: list[int]) -> list[str]:
     summary = rows(root / "campaign_seeds.csv")
     out += ["", "Over the campaign seeds (mean, sample standard deviation, range):", "",
             "| run | measure | seeds | mean | std | min | max |", "|---|---|---|---|---|---|---|"]
-    out += [f"| {r['run']} | {r['measure']} | {r['campaign seeds']} | {number(r['mean'])} | {number(r['std'])} "
-            f"| {number(r['min'])} | {number(r['max'])} |" for r in summary]
+    out += [f"| {r['run']} | {r['measure']} | {r['campaign seeds']} | {number(r, 'mean')} | "
+            f"{number(r, 'std')} | {number(r, 'min')} | {number(r, 'max')} |"
+            for r in summary]
     return out + [""]
 
 
 def page(root: Path) -> str:
+    root = directory(root, "a reproduction's --out", FIX)
     seeds = campaign_seeds(root)
+    if (root / "campaign_seeds.csv").exists() and not seeds:
+        raise BaldwinError(f"{root} holds campaign_seeds.csv but no seed-N directory: {FIX}")
     replicated, root = root, (root / f"seed-{seeds[0]}" if seeds else root)
     tables = root / "report" / "tables"
+    scenarios = [s for s in ("a", "b") if (tables / f"{s}_thesis_training.csv").exists()]
+    if not scenarios:
+        raise BaldwinError(f"{root} holds no report tables ({tables}/a_thesis_training.csv or b_...): {FIX}")
     out = ["# Results of a full reproduction", "",
            "A full `baldwin reproduce` (10 GA trials x 50 generations x 100 learners per scenario, campaign "
            "seed 0, test seeds 1000-1029) beside the training rows the thesis shares (Tables 4.1 / 4.3) and, for "
@@ -132,9 +167,7 @@ def page(root: Path) -> str:
            "rows are also what `baldwin calibrate` fits the open constants to, so their agreement is "
            "in-sample; the test protocol's seeds are not tuned on. Why some "
            "numbers miss their band is measured in [Assumptions](../assumptions.md) ([fit], [A-regime]).", ""]
-    for scenario in ("a", "b"):
-        if not (tables / f"{scenario}_thesis_training.csv").exists():
-            continue
+    for scenario in scenarios:
         out += [f"## {NAMES[scenario]}", "", "Training, generation 1 and the last generation:", "",
                 *training(tables, scenario), "",
                 "Test protocol (4.2.1): every trial's first- and last-generation elite on the 30 test seeds "
@@ -143,11 +176,16 @@ def page(root: Path) -> str:
                 "trial as the unit):", "", *tests(tables, scenario), "", *trial_level(tables, scenario),
                 *behaviour(tables, scenario)]
     if seeds:
-        out += replication(replicated, seeds)
+        out += replication(replicated, seeds, scenarios)
     return "\n".join(out)
 
 
+def main() -> None:
+    parser = Parser(prog="scripts/results_page.py", description=__doc__.splitlines()[0],
+                    epilog="usage: python scripts/results_page.py REPRODUCTION_DIR > docs/explanation/results.md")
+    parser.add_argument("reproduction", type=Path)
+    write_out(page(parser.parse_args().reproduction))
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit("usage: python scripts/results_page.py REPRODUCTION_DIR > docs/explanation/results.md")
-    sys.stdout.write(page(Path(sys.argv[1])))
+    run(main)

@@ -22,6 +22,7 @@ from baldwin.analysis import tables as table_module
 from baldwin.analysis.generalisation import finished_run
 from baldwin.analysis.tables import TRIAL_MEASURES, Table
 from baldwin.analysis.trials import holm, mann_whitney_p, paired, unpaired_difference
+from baldwin.errors import BaldwinError
 from baldwin.experiments.campaign_seeds import POOLED
 from baldwin.store import STORE_NAME
 
@@ -49,13 +50,19 @@ def trials_of(directory: Path) -> SeedTrials | None:
         run.store.close()
 
 
-def collect(seed_directories: dict[int, Path]) -> dict[str, dict[int, SeedTrials]]:
+def collect(seed_directories: dict[int, Path], strict: str | None = None) -> dict[str, dict[int, SeedTrials]]:
     """Run name (its directory's name inside seed-N) -> campaign seed -> its trials, for the runs that
-    are evolved and tested."""
+    are evolved and tested. With `strict` (what a refusal tells the user to do), a run there that is
+    not evolved and tested, or a seed directory that holds no run, is refused instead of skipped."""
     runs: dict[str, dict[int, SeedTrials]] = {}
     for seed, directory in seed_directories.items():
-        for store in sorted(Path(directory).glob(f"*/{STORE_NAME}")):
+        stores = sorted(Path(directory).glob(f"*/{STORE_NAME}"))
+        if strict and not stores:
+            raise BaldwinError(f"{directory} holds no run: {strict}")
+        for store in stores:
             found = trials_of(store.parent)
+            if found is None and strict:
+                raise BaldwinError(f"{store.parent} is not evolved and tested yet: {strict}")
             if found is not None:
                 runs.setdefault(store.parent.name, {})[seed] = found
     return runs
@@ -63,22 +70,32 @@ def collect(seed_directories: dict[int, Path]) -> dict[str, dict[int, SeedTrials
 
 def seeds_in(out: Path) -> dict[int, Path]:
     """Campaign seed -> its directory, of the --out of a `--campaign-seeds` command (OUT/seed-N)."""
-    found = {int(m.group(1)): d for d in sorted(Path(out).iterdir()) if (m := re.fullmatch(r"seed-([0-9]+)", d.name))}
+    out = Path(out)
+    what = "the --out of a `baldwin reproduce --campaign-seeds` command"
+    if not out.is_dir():
+        raise BaldwinError(f"{out} {'is not a directory' if out.exists() else 'does not exist'}: give {what}")
+    found = {int(m.group(1)): d for d in sorted(out.iterdir()) if (m := re.fullmatch(r"seed-([0-9]+)", d.name)) and d.is_dir()}
     if not found:
-        raise SystemExit(f"{out}: no seed-N directories (the --out of a --campaign-seeds command)")
+        raise BaldwinError(f"{out} holds no seed-N directory: give {what}")
     return found
 
 
 def against_base(outs: list[Path], base_out: Path):
     """The runs of several `--campaign-seeds` outs and of a base out (its runs named by their world
-    kind, `a`, `b`), each run with the base run of its kind: (runs, bases) for `pooled_table`."""
-    base = collect(seeds_in(base_out))
+    kind, `a`, `b`), each run with the base run of its kind: (runs, bases) for `pooled_table`. Every
+    run there must be evolved and tested, and every run's kind must have its base run."""
+    finish = "finish its `baldwin reproduce --campaign-seeds` (a rerun resumes it) before comparing"
+    base = collect(seeds_in(base_out), finish)
     runs = {}
     for out in outs:
-        runs.update(collect(seeds_in(out)))
+        runs.update(collect(seeds_in(out), finish))
+    kind = {name: next(iter(by_seed.values())).scenario for name, by_seed in {**runs, **base}.items()}
+    lacking = [name for name in runs if name not in base and kind[name] not in base]
+    if lacking:
+        raise BaldwinError(f"{base_out} holds no base run {kind[lacking[0]]!r} for {lacking[0]}: give --base the --out "
+                           "of `baldwin reproduce --campaign-seeds ...` over the plain tasks a and b")
     runs.update(base)
-    kind = {name: next(iter(by_seed.values())).scenario for name, by_seed in runs.items()}
-    return runs, {name: (kind[name], base[kind[name]]) for name in runs if name not in base and kind[name] in base}
+    return runs, {name: (kind[name], base[kind[name]]) for name in runs if name not in base}
 
 
 def _pooled(by_seed: dict[int, SeedTrials], cohort: str, measure: str) -> np.ndarray:

@@ -3,7 +3,6 @@ give it the shape of `baldwin simulate --json` (fitness by the same code as the 
 
 from __future__ import annotations
 
-import json
 import subprocess
 import tempfile
 from pathlib import Path
@@ -16,6 +15,7 @@ from baldwin.argos.install import Argos
 from baldwin.config import ScenarioConfig
 from baldwin.errors import BaldwinError
 from baldwin.sim.registry import world
+from baldwin.store import records
 from baldwin.simulate.lifetimes import PopulationResult, count_names, population_result
 
 TIMEOUT_S = 3600
@@ -41,21 +41,32 @@ def raw_lifetime(argos: Argos, cfg: ScenarioConfig, genome: np.ndarray, seed: in
         return parsed(cfg, out.read_text(), "argos3's result")
 
 
+def result_schema(cfg: ScenarioConfig) -> records.Schema:
+    """Every field of a lifetime result as the loop functions write it (and `argos compare` keeps it),
+    with its type and range in `cfg`'s world."""
+    kind, lifetime = world(cfg), cfg.time.lifetime_ticks
+    phases, capacity = len(cfg.time.phases), cfg.battery.capacity_units * (1 + 1e-6)
+    return {
+        "ticks": records.integer(0, lifetime), "died": records.boolean, "non_finite": records.boolean,
+        "battery_sum": records.number(0, capacity * lifetime), "battery": records.number(0, capacity),
+        "counts": records.array((phases, len(count_names(cfg))), integral=True, low=0, high=lifetime),
+        "phase_battery": records.array((phases,), low=0, high=capacity * lifetime),
+        "decisions": records.array((None, 3), integral=True, columns=[
+            (0, lifetime), (0, len(kind.action_names) - 1), (-1, max(len(kind.target_names), 1) - 1)]),
+        "poses": records.array((None, 4), columns=[(0, lifetime), (None, None), (None, None), (None, None)]),
+        "targets_moved_max_m": records.number(0),
+    }
+
+
 def parsed(cfg: ScenarioConfig, text: str, what: str) -> dict[str, Any]:
-    """A lifetime result as the loop functions write it, its arrays as numpy arrays, checked against
-    the scenario (counts' shape, ticks within the lifetime, a finite battery sum)."""
-    try:
-        raw = json.loads(text)
-        raw["counts"] = np.asarray(raw["counts"], dtype=np.int64)
-        raw["decisions"] = np.asarray(raw["decisions"], dtype=np.int64).reshape(-1, 3)
-        ticks, battery_sum = int(raw["ticks"]), float(raw["battery_sum"])
-    except (ValueError, KeyError, TypeError):
-        raise BaldwinError(f"{what} is not a lifetime result") from None
-    shape = (len(cfg.time.phases), len(count_names(cfg)))
-    if raw["counts"].shape != shape:
-        raise BaldwinError(f"{what} has counts of shape {raw['counts'].shape}, expected {shape}")
-    if not (0 <= ticks <= cfg.time.lifetime_ticks and np.isfinite(battery_sum)):
-        raise BaldwinError(f"{what} holds impossible ticks {ticks} or battery sum {battery_sum}")
+    """A lifetime result as the loop functions write it, checked whole against `result_schema` (every
+    field present, of its type, in range; decisions and poses within its ticks), its arrays as numpy
+    arrays."""
+    fix = "not a lifetime result of this scenario (rerun `baldwin argos compare` to run it again)"
+    raw = records.parse(text, result_schema(cfg), what, fix)
+    for name in ("decisions", "poses"):
+        if len(raw[name]) and raw[name][:, 0].max() > raw["ticks"]:
+            raise BaldwinError(f"{what}: {name} hold a tick past the lifetime's {raw['ticks']}: {fix}")
     return raw
 
 

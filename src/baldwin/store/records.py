@@ -1,0 +1,152 @@
+"""One reader for the JSON records baldwin reads back from a file or another process (an ARGoS3
+lifetime result, a kept one, a study's study.json and wall times): a record is a JSON object checked
+whole against its schema, every field's presence, type and range, before any field is used. A record
+that fails is one BaldwinError naming where it came from, the field and what the field must be.
+
+A schema maps each field's name to a check: a function that returns the field's value (as the
+program uses it: a numpy array for an array) or raises ValueError saying what the value must be.
+Fields a schema does not name are ignored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from baldwin.errors import BaldwinError, brief, os_problem
+
+Check = Callable[[Any], Any]
+Schema = dict[str, Check]
+MAX_RECORD_BYTES = 64 * 2**20
+"""No record baldwin writes comes near this (an ARGoS3 lifetime of 10^6 ticks is a few MB)."""
+
+
+def _interval(low, high) -> str:
+    return f"[{'-inf' if low is None else f'{low:,}'}, {'inf' if high is None else f'{high:,}'}]"
+
+
+def _within(value, low, high) -> bool:
+    return (low is None or value >= low) and (high is None or value <= high)
+
+
+def integer(low: int | None = None, high: int | None = None) -> Check:
+    """An integer (never a bool or a float) in [low, high]."""
+    def check(value):
+        if isinstance(value, bool) or not isinstance(value, int) or not _within(value, low, high):
+            raise ValueError(f"must be an integer in {_interval(low, high)}")
+        return value
+    return check
+
+
+def number(low: float | None = None, high: float | None = None) -> Check:
+    """A finite number (not a bool) in [low, high], as a float."""
+    def check(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or not _within(value, low, high):
+            raise ValueError(f"must be a finite number in {_interval(low, high)}")
+        return float(value)
+    return check
+
+
+def boolean(value):
+    if not isinstance(value, bool):
+        raise ValueError("must be true or false")
+    return value
+
+
+def choice(options) -> Check:
+    """One of `options` (strings)."""
+    def check(value):
+        if not isinstance(value, str) or value not in options:
+            raise ValueError(f"must be one of {', '.join(options)}")
+        return value
+    return check
+
+
+def items(each: Check, least: int = 0, most: int = 10_000) -> Check:
+    """A list of `least` to `most` values, each passing `each`, as a tuple."""
+    def check(value):
+        if not isinstance(value, list) or not least <= len(value) <= most:
+            raise ValueError(f"must be a list of {least} to {most:,} values")
+        return tuple(each(v) for v in value)
+    return check
+
+
+def mapping(each: Check) -> Check:
+    """A JSON object of any keys, each value passing `each`, as a dict."""
+    def check(value):
+        if not isinstance(value, dict):
+            raise ValueError("must be a JSON object")
+        return {str(k): each(v) for k, v in value.items()}
+    return check
+
+
+def array(shape: tuple[int | None, ...], integral: bool = False, low: float | None = None,
+          high: float | None = None, columns: list[tuple[float | None, float | None]] | None = None) -> Check:
+    """Nested lists of finite numbers of `shape` (None: any length; an empty list stands for no rows),
+    integers where `integral`, each in [low, high] (or, by last index, in `columns`' ranges); as a
+    numpy array (int64 where integral, else float64)."""
+    what = ("integers" if integral else "finite numbers") + f" of shape ({', '.join('n' if n is None else str(n) for n in shape)})"
+
+    def check(value):
+        if isinstance(value, list) and not value and len(shape) > 1 and shape[0] is None:
+            value = np.zeros((0, *(n or 0 for n in shape[1:])))
+        try:
+            a = np.asarray(value, dtype=np.float64)
+        except (ValueError, TypeError):
+            raise ValueError(f"must be {what}") from None
+        if isinstance(value, (bool, str)) or a.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, a.shape)) \
+                or not np.isfinite(a).all() or (integral and not np.all(a == np.round(a))) or _holds_bools(value):
+            raise ValueError(f"must be {what}")
+        bounds = columns or [(low, high)]
+        for k, (lo, hi) in enumerate(bounds):
+            part = a[..., k] if columns else a
+            if part.size and ((lo is not None and part.min() < lo) or (hi is not None and part.max() > hi)):
+                raise ValueError(f"must be {what}" + (f" whose column {k} lies" if columns else ", each") + f" in {_interval(lo, hi)}")
+        return a.astype(np.int64) if integral else a
+    return check
+
+
+def _holds_bools(value) -> bool:
+    return isinstance(value, bool) or (isinstance(value, list) and any(_holds_bools(v) for v in value))
+
+
+def checked(data: Any, schema: Schema, what: str, fix: str) -> dict[str, Any]:
+    """`data` (a parsed JSON value) checked against `schema`: the checked fields, or a refusal."""
+    if not isinstance(data, dict):
+        raise BaldwinError(f"{what} is not a JSON object: {fix}")
+    record = {}
+    for name, check in schema.items():
+        if name not in data:
+            raise BaldwinError(f"{what} lacks the field {name!r}: {fix}")
+        try:
+            record[name] = check(data[name])
+        except ValueError as err:
+            raise BaldwinError(f"{what}: {name} = {brief(json.dumps(data[name]), 40)} {err}: {fix}") from None
+    return record
+
+
+def parse(text: str | bytes, schema: Schema, what: str, fix: str) -> dict[str, Any]:
+    """A record's JSON text parsed and checked whole (`checked`)."""
+    try:
+        data = json.loads(text)
+    except (ValueError, RecursionError):  # (UnicodeDecodeError and JSONDecodeError are ValueErrors)
+        raise BaldwinError(f"{what} is not JSON: {fix}") from None
+    return checked(data, schema, what, fix)
+
+
+def read(path: Path, schema: Schema, fix: str) -> dict[str, Any]:
+    """The record in the file at `path`, read and checked whole (`parse`)."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as handle:
+            text = handle.read(MAX_RECORD_BYTES + 1)
+    except OSError as err:
+        raise os_problem("read", path, err) from None
+    if len(text) > MAX_RECORD_BYTES:
+        raise BaldwinError(f"{path} is larger than any record baldwin writes: {fix}")
+    return parse(text, schema, str(path), fix)
