@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import sqlite3
 import warnings
@@ -19,16 +20,22 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from baldwin.analysis.tables import two_tests
+from baldwin.argos.lifetime import parsed as argos_parsed
 from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError, ConfigError
 from baldwin.evolve.campaign import MAX_GENERATIONS, MAX_TRIALS, MIN_POPULATION, CampaignConfig, check_request
 from baldwin.evolve.ga import GAConfig
 from baldwin.experiments.calibration import Budget, CalibrationStudy
+from baldwin.experiments.baldwin_effect import STUDY_SCHEMA as BALDWIN_STUDY
 from baldwin.experiments.protocol import SEED_BYTES, parse_seeds
+from baldwin.experiments.study import STUDY_SCHEMA as GENERALISATION_STUDY
 from baldwin.sim.registry import world
 from baldwin.simulate import layout_for, lifetime_bytes, single_lifetime
+from baldwin.store import records
 from conftest import scenario_with
 from contract import TINY_A, TINY_B, check_contract, run_cli, save_arrays, snapshot, trace_arrays
+
+CFG_A = load_scenario("a")
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +67,7 @@ def refused(where, args, expect: str) -> str:
 # --- traces: each field set to a value no lifetime of its scenario can have -----------------------
 
 TRACE_EDITS = ["action", "target", "tick_action", "backwards", "repeated", "negative_tick", "past_the_end",
-               "float_ticks", "battery", "probability", "summary_ticks", "died_with_charge", "cut_short"]
+               "float_ticks", "battery", "probability", "summary_ticks", "died_with_charge", "cut_short", "disc"]
 
 
 def broken_trace(draw, arrays: dict, cfg) -> tuple[dict, str]:
@@ -79,6 +86,14 @@ def broken_trace(draw, arrays: dict, cfg) -> tuple[dict, str]:
         arrays["decision_target"][i] = draw(st.integers(max(n_heads, 0), 2**31 - 1) | st.integers(-(2**31), -1)
                                             .filter(lambda v: n_heads or v != -1))
         return arrays, "action or target index is out of range"
+    if edit == "disc":  # the geometry beside the lifetime: a moving disc with a coordinate or radius no world has
+        frames, discs = draw(st.sampled_from([1, n_ticks + 1])), draw(st.integers(1, 3))
+        scene = np.full((frames, discs, 3), 0.1, dtype=np.float32)
+        column = draw(st.integers(0, 2), label="coordinate (2: the radius)")
+        bad = st.sampled_from([math.nan, math.inf, -math.inf]) | (st.floats(-1e30, 0.0) if column == 2 else st.nothing())
+        scene[draw(st.integers(0, frames - 1)), draw(st.integers(0, discs - 1)), column] = draw(bad)
+        arrays["scene_discs"] = scene
+        return arrays, "scene_discs"
     if edit == "tick_action":
         j = draw(st.integers(0, n_ticks))
         arrays["tick_" + draw(st.sampled_from(["action", "target"]))][j] = draw(st.integers(-128, -2))
@@ -137,10 +152,86 @@ def test_a_trace_with_an_impossible_field_is_refused_naming_it(made, tmp_path_fa
     assert expect in message and "pickle" not in message, message
 
 
+@pytest.mark.parametrize("value, expect", [(-0.05, "has a radius that is not positive"), (0.0, "radius that is not positive"),
+                                           (math.inf, "must be finite floats")])
+def test_a_trace_whose_disc_no_world_has_is_refused(made, tmp_path, value, expect):
+    arrays = trace_arrays(made / "a.npz")
+    scene = np.full((len(arrays["tick_x"]), 2, 3), 0.1, dtype=np.float32)
+    scene[-1, 1, 2 if value <= 0 else 1] = value
+    save_arrays(tmp_path / "bad.npz", {**arrays, "scene_discs": scene})
+    assert expect in refused(tmp_path, ["replay", "bad.npz", "--out", "r.html"], "scene_discs")
+
+
 def test_the_unbroken_traces_load(made, tmp_path):
     for scenario in "ab":
         save_arrays(tmp_path / "t.npz", trace_arrays(made / f"{scenario}.npz"))
         assert run_cli(["replay", "t.npz", "--out", "r.html"], tmp_path).code == 0
+
+
+# --- records: every JSON record read back whole, one field broken ----------------------------------
+
+
+def argos_record(cfg) -> dict:
+    """A lifetime result as ARGoS3's loop functions write it, of a learner that lives 100 ticks."""
+    kind, phases = world(cfg), len(cfg.time.phases)
+    return {"ticks": 100, "died": True, "non_finite": False, "battery_sum": 50.5, "battery": 0.0,
+            "counts": [[1] * kind.n_counts for _ in range(phases)], "phase_battery": [0.5] * phases,
+            "decisions": [[0, 0, 0 if kind.target_names else -1], [40, len(kind.action_names) - 1, -1 + bool(kind.target_names)]],
+            "poses": [[0, 0.1, -0.2, 3.0], [100, 0.3, 0.2, -3.0]], "targets_moved_max_m": 0.0}
+
+
+RECORDS = {  # name -> (a valid record, how it is read: text -> the checked record)
+    "argos a": (argos_record(CFG_A), lambda text: argos_parsed(CFG_A, text, "result.json")),
+    "argos b": (argos_record(load_scenario("b")), lambda text: argos_parsed(load_scenario("b"), text, "result.json")),
+    "generalisation study.json": ({"scenario": "b", "scale": "tiny", "seed": 3},
+                                  lambda text: records.parse(text, GENERALISATION_STUDY, "study.json", "fix")),
+    "baldwin-effect study.json": ({"scenario": "a", "scale": "quick", "arms": ["hybrid", "innate"], "campaign_seeds": [0, 2]},
+                                  lambda text: records.parse(text, BALDWIN_STUDY, "study.json", "fix")),
+}
+WRONG = st.sampled_from([None, True, "3", [], {}, -1, 10**12, 0.5, "NaN", "Infinity", [[1, 2]], [None], ["x"]])
+
+
+@given(name=st.sampled_from(sorted(RECORDS)), data=st.data())
+@example(name="argos a", data=None)  # (None: the record whole, accepted)
+def test_a_record_with_one_field_missing_or_wrong_is_refused_naming_it(name, data):
+    record, read = RECORDS[name]
+    if data is None:
+        assert read(json.dumps(record)).keys() == record.keys()
+        return
+    field = data.draw(st.sampled_from(sorted(record)), label="field")
+    broken = dict(record)
+    if data.draw(st.booleans(), label="missing"):
+        del broken[field]
+        expect = f"lacks the field {field!r}"
+    else:
+        broken[field] = data.draw(WRONG, label="value")
+        expect = f"{field} = "
+    text = json.dumps(broken).replace('"NaN"', "NaN").replace('"Infinity"', "Infinity")  # JSON's non-finite tokens
+    try:
+        got = read(text)
+    except BaldwinError as err:
+        assert "\n" not in str(err) and expect in str(err), err
+        event(f"{name}: refused")
+        return
+    # accepted: only where the value is one the field may hold (no field is null, an object or
+    # non-finite), and read as written, never coerced
+    event(f"{name}: {field} = {broken[field]!r} accepted")
+    assert field in broken and broken[field] not in (None, {}, [None], ["x"]), (field, broken[field])
+    assert not isinstance(broken[field], float) or math.isfinite(broken[field])
+    assert np.array_equal(np.asarray(got[field], dtype=object), np.asarray(broken[field], dtype=object)) \
+        or (isinstance(got[field], np.ndarray) and got[field].size == 0 == len(broken[field])), (got[field], broken[field])
+
+
+@pytest.mark.parametrize("edit, expect", [
+    (lambda r: r.update(ticks=10), "hold a tick past the lifetime's 10"),
+    (lambda r: r.update(decisions=[[0, 7, -1]]), "decisions = [[0, 7, -1]] must be integers"),
+    (lambda r: r.update(counts=[[1]]), "counts = [[1]] must be integers of shape"),
+    (lambda r: r.update(battery_sum=float("nan")), "battery_sum = NaN must be a finite number")])
+def test_an_argos_result_out_of_its_worlds_range_is_refused(edit, expect):
+    record = argos_record(CFG_A)
+    edit(record)
+    with pytest.raises(BaldwinError, match=re.escape(expect)):
+        argos_parsed(CFG_A, json.dumps(record), "result.json")
 
 
 # --- stores: one value edited by another tool, the seal gone ---------------------------------------
@@ -204,8 +295,6 @@ def study(tmp_path_factory):
     """A calibration study's checks of its campaigns (nothing opened: they run before any study is)."""
     return CalibrationStudy("a", tmp_path_factory.mktemp("cal") / "study", Budget(), constraints={})
 
-
-CFG_A = load_scenario("a")
 
 
 def verdict(check) -> str | None:

@@ -211,6 +211,19 @@ def test_a_damaged_trace_is_said_to_be_damaged_never_to_need_pickle(sandbox, dam
         assert "pickle" not in outcome.stderr, outcome.stderr
 
 
+@pytest.mark.parametrize("study, record, expect", [
+    ("generalisation", {"scenario": "a", "scale": {}, "seed": 0}, "study.json: scale = {} must be one of"),
+    ("generalisation", {"scenario": "a", "scale": "tiny"}, "study.json lacks the field 'seed'"),
+    ("baldwin-effect", {"scenario": "a", "scale": "tiny", "arms": "hybrid", "campaign_seeds": [0]},
+     'study.json: arms = "hybrid" must be a list'),
+    ("baldwin-effect", {"scenario": "a", "scale": "tiny", "arms": ["hybrid"], "campaign_seeds": [True]},
+     "campaign_seeds = [true] must be an integer")])
+def test_a_study_json_is_read_whole(sandbox, study, record, expect):
+    (sandbox / "st").mkdir()
+    (sandbox / "st" / "study.json").write_text(json.dumps(record))
+    refused(sandbox, ["study", study, "--scenario", "a", "--scale", "tiny", "--out", "st"], expect)
+
+
 def test_population_0_prints_nothing_but_its_error_even_with_progress(sandbox):
     refused(sandbox, POPULATION_0, "--population")  # (no --quiet: the display would start first)
 

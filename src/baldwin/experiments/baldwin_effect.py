@@ -34,7 +34,8 @@ from baldwin.experiments.campaign_seeds import seed_directory
 from baldwin.experiments.protocol import parse_seeds, run_tests
 from baldwin.experiments.seeds import DEVELOPMENT
 from baldwin.experiments.study import STUDY_FILE, STUDY_SCALES, claim
-from baldwin.simulate import require_lifetimes
+from baldwin.simulate import MAX_SEED, require_lifetimes
+from baldwin.store import records
 from baldwin.store.files import make_directory, write_atomically
 from baldwin.store.lock import RunLock
 
@@ -136,15 +137,19 @@ class BaldwinStudy:
         return cfg
 
 
+STUDY_SCHEMA: records.Schema = {
+    "scenario": records.text(), "scale": records.choice(tuple(STUDY_SCALES)),
+    "arms": records.items(records.choice(ARM_NAMES), least=1), "campaign_seeds": records.items(records.integer(0, MAX_SEED), least=1)}
+"""OUT/study.json of a Baldwin-effect study: every field of `BaldwinStudy`."""
+TIMES = records.mapping(records.mapping(records.number(0)))
+"""OUT/wall_times.json: per arm, the seconds (and robot-ticks) of each of its phases."""
+
+
 def read_study(directory: Path) -> BaldwinStudy | None:
     path = Path(directory) / STUDY_FILE
     if not path.is_file():
         return None
-    try:
-        data = json.loads(path.read_text())
-        return BaldwinStudy(data["scenario"], data["scale"], tuple(data["arms"]), tuple(data["campaign_seeds"]))
-    except (OSError, ValueError, TypeError, KeyError):
-        raise BaldwinError(f"{path} is unreadable: not a study directory written by `baldwin study baldwin-effect`") from None
+    return BaldwinStudy(**records.read(path, STUDY_SCHEMA, "not a study directory written by `baldwin study baldwin-effect`"))
 
 
 def assimilation_path(out: Path, seed: int, arm: str) -> Path:
@@ -179,10 +184,7 @@ def assimilation_tests(run_directory: Path, arm: str, seed: int, seeds: np.ndarr
 
 def wall_times(directory: Path) -> dict:
     path = Path(directory) / WALL_TIMES
-    try:
-        return json.loads(path.read_text()) if path.is_file() else {}
-    except (OSError, ValueError):
-        raise BaldwinError(f"{path} is unreadable (a corrupt study directory?)") from None
+    return records.read(path, TIMES, "a corrupt study directory?") if path.is_file() else {}
 
 
 def _add_times(directory: Path, arm: str, **measured: float) -> None:
@@ -204,6 +206,9 @@ def run_baldwin_study(out: Path, study: BaldwinStudy, backend: Backend, display=
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
+    held = read_study(out)  # read whole, and another study's directory refused, before the lock is taken
+    if held is not None:
+        claim(out, study, held)
     lock = RunLock(make_directory(out), "study baldwin-effect")
     lock.acquire()
     try:

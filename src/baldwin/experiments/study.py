@@ -19,6 +19,8 @@ from baldwin.config import ScenarioConfig, load_scenario, scenario_from_dict
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import CampaignConfig, run_campaign
 from baldwin.experiments.scales import SCALES, Scale
+from baldwin.simulate import MAX_SEED
+from baldwin.store import records
 from baldwin.store.files import make_directory, write_atomically
 from baldwin.store.lock import FILES as LOCK_FILES
 from baldwin.store.lock import RunLock
@@ -135,14 +137,14 @@ def is_study(directory: Path) -> bool:
     return (Path(directory) / STUDY_FILE).is_file()
 
 
+STUDY_SCHEMA: records.Schema = {"scenario": records.choice(tuple(TARGETS)), "scale": records.choice(tuple(STUDY_SCALES)),
+                                "seed": records.integer(0, MAX_SEED)}
+"""DIR/study.json of a generalisation study: every field of `Study`."""
+
+
 def read_study(directory: Path) -> Study:
-    path = Path(directory) / STUDY_FILE
-    try:
-        study = Study(**json.loads(path.read_text()))
-    except (OSError, ValueError, TypeError):
-        raise BaldwinError(f"{path} is unreadable: not a study directory written by `baldwin study generalisation`") from None
-    study.check()
-    return study
+    fix = "not a study directory written by `baldwin study generalisation`"
+    return Study(**records.read(Path(directory) / STUDY_FILE, STUDY_SCHEMA, fix))
 
 
 def claim(directory: Path, study, held) -> None:
@@ -160,10 +162,7 @@ def claim(directory: Path, study, held) -> None:
 def wall_times(directory: Path) -> dict[str, float]:
     """Seconds each cell has taken on this machine, summed over the runs that worked on it."""
     path = Path(directory) / WALL_TIMES
-    try:
-        return {str(k): float(v) for k, v in json.loads(path.read_text()).items()} if path.is_file() else {}
-    except (OSError, ValueError, TypeError, AttributeError):
-        raise BaldwinError(f"{path} is unreadable (a corrupt study directory?)") from None
+    return records.read(path, records.mapping(records.number(0)), "a corrupt study directory?") if path.is_file() else {}
 
 
 def _add_wall_time(directory: Path, cell: Cell, seconds: float) -> None:
@@ -182,6 +181,8 @@ def run_study(out: Path, study: Study, backend, regimes: tuple[str, ...] = REGIM
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise BaldwinError(f"{out} is a file, not a directory: choose another --out")
+    if is_study(out):  # its record read whole, and another study's directory refused, before the lock is taken
+        claim(out, study, read_study(out))
     lock = RunLock(make_directory(out), "study generalisation")
     lock.acquire()
     try:

@@ -205,6 +205,8 @@ def _checked_trace(path: Path, arrays: dict[str, np.ndarray]) -> Trace:
             raise bad(f"array {name} must be finite floats of {ndim} dimensions, the last of {last}")
     if "scene_discs" in scene and len(scene["scene_discs"]) not in (1, frames):
         raise bad("scene_discs holds neither one frame nor one per tick")
+    if "scene_discs" in scene and not np.all(scene["scene_discs"][..., 2] > 0):
+        raise bad("a disc of scene_discs has a radius that is not positive")
     if "scene_targets" in scene and scene["scene_targets"].shape[:2] != (frames, n_targets):
         raise bad(f"scene_targets must hold ({frames}, {n_targets}) positions")
     _check_values(scenario, kind, ticks, decisions, arrays["probs"], summary, bad)

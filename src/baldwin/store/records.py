@@ -43,12 +43,12 @@ def integer(low: int | None = None, high: int | None = None) -> Check:
 
 
 def number(low: float | None = None, high: float | None = None) -> Check:
-    """A finite number (not a bool) in [low, high], as a float."""
+    """A finite number (not a bool) in [low, high], as given (an int stays an int)."""
     def check(value):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
                 or not _within(value, low, high):
             raise ValueError(f"must be a finite number in {_interval(low, high)}")
-        return float(value)
+        return value
     return check
 
 
@@ -67,11 +67,21 @@ def choice(options) -> Check:
     return check
 
 
-def items(each: Check, least: int = 0, most: int = 10_000) -> Check:
-    """A list of `least` to `most` values, each passing `each`, as a tuple."""
+def text(most: int = 4096) -> Check:
+    """A string of 1 to `most` characters."""
     def check(value):
-        if not isinstance(value, list) or not least <= len(value) <= most:
-            raise ValueError(f"must be a list of {least} to {most:,} values")
+        if not isinstance(value, str) or not 1 <= len(value) <= most:
+            raise ValueError(f"must be a string of 1 to {most:,} characters")
+        return value
+    return check
+
+
+def items(each: Check, least: int = 0) -> Check:
+    """A list of at least `least` values, each passing `each`, as a tuple (a record's size is bounded
+    by MAX_RECORD_BYTES)."""
+    def check(value):
+        if not isinstance(value, list) or len(value) < least:
+            raise ValueError(f"must be a list of at least {least} values")
         return tuple(each(v) for v in value)
     return check
 
@@ -81,7 +91,13 @@ def mapping(each: Check) -> Check:
     def check(value):
         if not isinstance(value, dict):
             raise ValueError("must be a JSON object")
-        return {str(k): each(v) for k, v in value.items()}
+        checked = {}
+        for key, v in value.items():
+            try:
+                checked[key] = each(v)
+            except ValueError as err:
+                raise ValueError(f"holds {brief(json.dumps(key), 40)}: {brief(json.dumps(v), 40)}, which {err}") from None
+        return checked
     return check
 
 
@@ -115,8 +131,14 @@ def _holds_bools(value) -> bool:
     return isinstance(value, bool) or (isinstance(value, list) and any(_holds_bools(v) for v in value))
 
 
-def checked(data: Any, schema: Schema, what: str, fix: str) -> dict[str, Any]:
-    """`data` (a parsed JSON value) checked against `schema`: the checked fields, or a refusal."""
+def checked(data: Any, schema: Schema | Check, what: str, fix: str) -> Any:
+    """`data` (a parsed JSON value) checked against `schema`: a Schema's checked fields (`data` must
+    be an object holding each), or what a Check of the whole value returns; otherwise a refusal."""
+    if callable(schema):
+        try:
+            return schema(data)
+        except ValueError as err:
+            raise BaldwinError(f"{what} {err}: {fix}") from None
     if not isinstance(data, dict):
         raise BaldwinError(f"{what} is not a JSON object: {fix}")
     record = {}
@@ -130,7 +152,7 @@ def checked(data: Any, schema: Schema, what: str, fix: str) -> dict[str, Any]:
     return record
 
 
-def parse(text: str | bytes, schema: Schema, what: str, fix: str) -> dict[str, Any]:
+def parse(text: str | bytes, schema: Schema | Check, what: str, fix: str) -> Any:
     """A record's JSON text parsed and checked whole (`checked`)."""
     try:
         data = json.loads(text)
@@ -139,14 +161,16 @@ def parse(text: str | bytes, schema: Schema, what: str, fix: str) -> dict[str, A
     return checked(data, schema, what, fix)
 
 
-def read(path: Path, schema: Schema, fix: str) -> dict[str, Any]:
+def read(path: Path, schema: Schema | Check, fix: str) -> Any:
     """The record in the file at `path`, read and checked whole (`parse`)."""
     path = Path(path)
     try:
         with open(path, "rb") as handle:
-            text = handle.read(MAX_RECORD_BYTES + 1)
+            raw = handle.read(MAX_RECORD_BYTES + 1)
+    except FileNotFoundError:
+        raise BaldwinError(f"{path} does not exist: {fix}") from None
     except OSError as err:
         raise os_problem("read", path, err) from None
-    if len(text) > MAX_RECORD_BYTES:
+    if len(raw) > MAX_RECORD_BYTES:
         raise BaldwinError(f"{path} is larger than any record baldwin writes: {fix}")
-    return parse(text, schema, str(path), fix)
+    return parse(raw, schema, str(path), fix)
