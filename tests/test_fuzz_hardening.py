@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from baldwin.analysis.tables import two_tests
+from baldwin.argos.compare import OUTCOME_SCHEMA as ARGOS_OUTCOME
 from baldwin.argos.lifetime import parsed as argos_parsed
 from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError, ConfigError
@@ -185,6 +186,9 @@ RECORDS = {  # name -> (a valid record, how it is read: text -> the checked reco
     "argos b": (argos_record(load_scenario("b")), lambda text: argos_parsed(load_scenario("b"), text, "result.json")),
     "generalisation study.json": ({"scenario": "b", "scale": "tiny", "seed": 3},
                                   lambda text: records.parse(text, GENERALISATION_STUDY, "study.json", "fix")),
+    "argos compare_last.json": ({"seeds": [1000, 1001], "occlusions": False, "fitness_mannwhitney_p": 0.5,
+                                 "fitness_wilcoxon_p": 1.0, "identical_lifetimes": 2},
+                                lambda text: records.parse(text, ARGOS_OUTCOME, "compare_last.json", "fix")),
     "baldwin-effect study.json": ({"scenario": "a", "scale": "quick", "arms": ["hybrid", "innate"], "campaign_seeds": [0, 2]},
                                   lambda text: records.parse(text, BALDWIN_STUDY, "study.json", "fix")),
 }

@@ -11,7 +11,6 @@ import base64
 import csv
 import html
 import io
-import json
 import math
 from datetime import datetime, timezone
 from pathlib import Path
@@ -24,7 +23,7 @@ from baldwin.analysis.replays import Page, Replays, run_pages
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.store.files import make_directory, read_bounded, write_atomically
-from baldwin.store import STORE_NAME
+from baldwin.store import STORE_NAME, records
 from baldwin.experiments.protocol import require_tested
 from baldwin.experiments.study import is_study
 
@@ -81,6 +80,7 @@ COMPARISON_BYTES = 1 << 20
 def argos_tables(directory: Path, scenario: str, tables: Path) -> list[table_module.Table]:
     """The run's comparisons with ARGoS3 (`baldwin argos compare` writes RUN/argos/compare_<cohort>.*),
     each written to `tables` too; none where the run has not been compared."""
+    from baldwin.argos.compare import OUTCOME_SCHEMA
     from baldwin.experiments.protocol import COHORTS
 
     found = []
@@ -88,19 +88,21 @@ def argos_tables(directory: Path, scenario: str, tables: Path) -> list[table_mod
         summary, table = directory / "argos" / f"compare_{cohort}.json", directory / "argos" / f"compare_{cohort}.csv"
         if not (summary.is_file() and table.is_file()):
             continue
+        rerun = f"rerun `baldwin argos compare {directory}`"
+        outcome = records.parse(read_bounded(summary, COMPARISON_BYTES, "an ARGoS3 comparison"), OUTCOME_SCHEMA,
+                                str(summary), rerun)
         try:
-            outcome = json.loads(read_bounded(summary, COMPARISON_BYTES, "an ARGoS3 comparison").decode())
             rows = [[r[0], *(float(v) for v in r[1:])] for r in list(csv.reader(io.StringIO(read_bounded(table, COMPARISON_BYTES, "an ARGoS3 comparison").decode())))[1:]]
-            p_mwu, p_w, n = float(outcome["fitness_mannwhitney_p"]), float(outcome["fitness_wilcoxon_p"]), len(outcome["seeds"])
-        except (ValueError, KeyError, TypeError, IndexError, UnicodeDecodeError):
-            raise BaldwinError(f"{summary.parent}: an unreadable ARGoS3 comparison; rerun `baldwin argos compare {directory}`") from None
-        if not all(math.isfinite(v) for row in rows for v in row[1:]) or not (0 <= p_mwu <= 1 and 0 <= p_w <= 1):
-            raise BaldwinError(f"{table}: a value that is not a finite number; rerun `baldwin argos compare {directory}`")
+        except (ValueError, IndexError, UnicodeDecodeError, csv.Error):
+            raise BaldwinError(f"{table}: an unreadable ARGoS3 comparison; {rerun}") from None
+        if not all(len(row) == 4 and all(math.isfinite(v) for v in row[1:]) for row in rows):
+            raise BaldwinError(f"{table}: a row that is not a metric and three finite numbers; {rerun}")
+        p_mwu, p_w, n = outcome["fitness_mannwhitney_p"], outcome["fitness_wilcoxon_p"], len(outcome["seeds"])
         found.append(table_module.Table(
             f"{scenario}_argos_{cohort}", f"Scenario {scenario.upper()} in ARGoS3: the {cohort} elites",
             f"Every {cohort} elite on {n} seeds in this project's kernels and in ARGoS3, the thesis's simulator "
-            f"(range-and-bearing occlusions {'on' if outcome.get('occlusions') else 'off'}; docs/argos.md); fitness "
-            f"Mann-Whitney p = {p_mwu:.3g}, paired Wilcoxon p = {p_w:.3g}; {outcome.get('identical_lifetimes')} "
+            f"(range-and-bearing occlusions {'on' if outcome['occlusions'] else 'off'}; docs/argos.md); fitness "
+            f"Mann-Whitney p = {p_mwu:.3g}, paired Wilcoxon p = {p_w:.3g}; {outcome['identical_lifetimes']} "
             "lifetimes take identical decisions in both.",
             ["metric", "baldwin", "ARGoS3", "ARGoS3 - baldwin"], rows))
         found[-1].write_csv(tables)

@@ -25,12 +25,18 @@ from baldwin.argos.lifetime import as_population, parsed, raw_lifetime
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.experiments.protocol import elite
-from baldwin.simulate import decision_log, run_population
+from baldwin.simulate import MAX_SEED, decision_log, run_population
 from baldwin.simulate.lifetimes import PopulationResult
 from baldwin.sim.registry import world
+from baldwin.store import records
 from baldwin.store.files import write_atomically
 
 SIMULATORS = ("baldwin", "argos")
+OUTCOME_SCHEMA: records.Schema = {
+    "seeds": records.items(records.integer(0, MAX_SEED), least=1), "occlusions": records.boolean,
+    "fitness_mannwhitney_p": records.number(0, 1), "fitness_wilcoxon_p": records.number(0, 1),
+    "identical_lifetimes": records.integer(0)}
+"""The fields of RUN/argos/compare_<cohort>.json that `baldwin report` reads back (analysis/report.py)."""
 
 
 def first_divergence(ours: np.ndarray, theirs: np.ndarray) -> int | None:
