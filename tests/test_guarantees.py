@@ -246,3 +246,14 @@ def test_a_huge_seed_list_is_refused_under_an_address_space_limit(pristine, tmp_
     line = one_line_refusal(done)
     assert "seeds) needs about" in line and "give fewer seeds" in line, line
     assert snapshot(tmp_path) == before
+
+
+def test_every_test_docs_guarantees_names_exists():
+    """docs/guarantees.md names the tests that hold each guarantee (`file.py::test_name`): each exists."""
+    import re
+
+    root = Path(__file__).resolve().parent
+    named = re.findall(r"`(test_[a-z0-9_]+\.py)::(test_[a-z0-9_]+)`", (root.parent / "docs" / "guarantees.md").read_text())
+    assert len(named) >= 10
+    for file, name in named:
+        assert re.search(rf"^def {name}\(", (root / file).read_text(), re.M), f"{file}::{name} does not exist"
