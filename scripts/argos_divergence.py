@@ -21,11 +21,12 @@ from pathlib import Path
 import numpy as np
 
 from baldwin.argos.lifetime import parsed
-from baldwin.cli.scripts import Parser, directory, read_table, run
+from baldwin.cli.scripts import Parser, directory, run
 from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.experiments.protocol import elite
 from baldwin.simulate.trace import record
+from baldwin.store.records import integer_text, read_table
 
 TOLERANCE_M, TOLERANCE_RAD = 1e-3, 1e-3
 
@@ -70,14 +71,12 @@ def argos_poses(run: Path, cfg, cohort: str, trial: int, seed: int) -> np.ndarra
 
 
 def lifetimes(run: Path, cohort: str) -> list[dict]:
-    """The rows of RUN/argos/lifetimes_<cohort>.csv, with their trial, seed and first differing tick read."""
-    path = run / "argos" / f"lifetimes_{cohort}.csv"
+    """The rows of RUN/argos/lifetimes_<cohort>.csv, checked whole (trial, seed and the first differing
+    tick as integers; None where the decisions never differ)."""
     fix = f"run `baldwin argos compare {run} --cohort {cohort}` first"
-    rows = read_table(path, ("trial", "seed", "first_divergence_tick"), fix)
-    for i, r in enumerate(rows, start=2):
-        if not (r["trial"].isdigit() and r["seed"].isdigit() and (r["first_divergence_tick"] == "" or r["first_divergence_tick"].isdigit())):
-            raise BaldwinError(f"{path} line {i}: trial, seed and first_divergence_tick must be integers: {fix}")
-    return rows
+    tick = integer_text(0)
+    return read_table(run / "argos" / f"lifetimes_{cohort}.csv", {
+        "trial": integer_text(1), "seed": integer_text(0), "first_divergence_tick": lambda text: None if text == "" else tick(text)}, fix)
 
 
 def drift(trace, poses: np.ndarray, before: int) -> float:
@@ -98,11 +97,11 @@ def main() -> None:
     args = parser.parse_args()
     directory(args.run, "a run directory", "the RUN of `baldwin argos compare RUN`")
     rows = lifetimes(args.run, args.cohort)
-    diverged = [r for r in rows if r["first_divergence_tick"]]
+    diverged = [r for r in rows if r["first_divergence_tick"] is not None]
     run = load_run(args.run)
     with run.store:
         elites = {t: elite(run, t, args.cohort)[1] for t in range(run.campaign.trials)}
-    stray = next((r["trial"] for r in rows if not 1 <= int(r["trial"]) <= len(elites)), None)
+    stray = next((r["trial"] for r in rows if r["trial"] > len(elites)), None)
     if stray is not None:
         raise BaldwinError(f"{args.run}/argos/lifetimes_{args.cohort}.csv names trial {stray}, which the run has not: "
                            f"rerun `baldwin argos compare {args.run}`")
@@ -110,21 +109,21 @@ def main() -> None:
     tally: dict[str, int] = {}
     apart = []
     for r in diverged:
-        tick = int(r["first_divergence_tick"])
-        trace = record(cfg, elites[int(r["trial"]) - 1], int(r["seed"]))
+        tick = r["first_divergence_tick"]
+        trace = record(cfg, elites[r["trial"] - 1], r["seed"])
         found = causes(cfg, trace, max(0, tick - args.window), min(tick, trace.n_ticks)) or {"none of these"}
         for cause in found:
             tally[cause] = tally.get(cause, 0) + 1
-        apart.append(drift(trace, argos_poses(args.run, cfg, args.cohort, int(r["trial"]), int(r["seed"])), tick))
+        apart.append(drift(trace, argos_poses(args.run, cfg, args.cohort, r["trial"], r["seed"]), tick))
     print(f"{len(diverged)} of {len(rows)} lifetimes diverge; in the {args.window} ticks before the first differing decision:")
     for cause, n in sorted(tally.items(), key=lambda kv: -kv[1]):
         print(f"  {cause}: {n}")
     if apart:
         print(f"  the learners' distance at the last pose before it: median {np.median(apart):.3g} m, max {max(apart):.3g} m")
     final = []
-    for r in [r for r in rows if not r["first_divergence_tick"]][: args.identical]:
-        trace = record(cfg, elites[int(r["trial"]) - 1], int(r["seed"]))
-        final.append(drift(trace, argos_poses(args.run, cfg, args.cohort, int(r["trial"]), int(r["seed"])), trace.n_ticks))
+    for r in [r for r in rows if r["first_divergence_tick"] is None][: args.identical]:
+        trace = record(cfg, elites[r["trial"] - 1], r["seed"])
+        final.append(drift(trace, argos_poses(args.run, cfg, args.cohort, r["trial"], r["seed"]), trace.n_ticks))
     if final:
         print(f"{len(final)} identical lifetimes: the learners' distance at their end: median {np.median(final):.3g} m, "
               f"max {max(final):.3g} m")

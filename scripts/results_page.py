@@ -15,38 +15,40 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from baldwin.cli.scripts import Parser, directory, finite, read_table, run, write_out
+from baldwin.cli.scripts import Parser, directory, run, write_out
 from baldwin.errors import BaldwinError
+from baldwin.store.records import integer_text, number_text, read_table
 
 NAMES = {"a": "Scenario A (energy survival)", "b": "Scenario B (colour discrimination)"}
 FIX = "run `baldwin reproduce --out DIR`, or `baldwin report RUN`, to completion first"
-COLUMNS = {
-    "thesis_training": ("thesis generation", "statistic", "thesis", "this run", "band low", "band high", "agrees"),
-    "test_comparison": ("measure", "first generation", "first std", "last generation", "last std", "t-test p",
-                        "Mann–Whitney p"),
-    "test_trial_level": ("metric", "first", "last", "difference", "ci95_low", "ci95_high", "paired_wilcoxon_p",
-                         "n_trials"),
-    "behaviour_thesis": ("phase", "environment", "action", "thesis median", "median", "within factor", "tick share"),
+VALUE, P, SHARE = number_text(), number_text(0, 1, undefined=True), number_text(0, 1, blank=True)
+SCHEMAS = {
+    "thesis_training": {"thesis generation": integer_text(1), "statistic": None, "thesis": None, "this run": VALUE,
+                        "band low": None, "band high": None, "agrees": None},
+    "test_comparison": {"measure": None, "first generation": VALUE, "first std": number_text(0),
+                        "last generation": VALUE, "last std": number_text(0), "t-test p": P, "Mann–Whitney p": P},
+    "test_trial_level": {"metric": None, "first": VALUE, "last": VALUE, "difference": VALUE, "ci95_low": VALUE,
+                         "ci95_high": VALUE, "paired_wilcoxon_p": P, "n_trials": integer_text(1)},
+    "behaviour_thesis": {"phase": None, "environment": None, "action": None, "thesis median": None, "median": VALUE,
+                         "within factor": None, "tick share": SHARE},
+    "campaign_seeds": {"run": None, "measure": None, "campaign seeds": None, "mean": VALUE, "std": number_text(0),
+                       "min": VALUE, "max": VALUE},
 }
-"""The report tables the page reads (TABLES/<scenario>_<name>.csv) and the columns it uses of each."""
-SUMMARY_COLUMNS = ("run", "measure", "campaign seeds", "mean", "std", "min", "max")
+"""The tables the page reads (TABLES/<scenario>_<name>.csv, OUT/campaign_seeds.csv): the columns it
+uses of each, and the check of each number among them."""
 
 
 def rows(path: Path) -> list[dict]:
-    """The rows of a report table, checked whole (the columns the page uses, rows, finite numbers)."""
-    name = path.stem.split("_", 1)[1] if path.stem != "campaign_seeds" else ""
-    found = read_table(path, COLUMNS.get(name, SUMMARY_COLUMNS), FIX)
-    for row in found:
-        row["_path"] = path
-    return found
+    """The rows of a report table, checked whole (store/records.py: read_table)."""
+    name = path.stem if path.stem == "campaign_seeds" else path.stem.split("_", 1)[1]
+    return read_table(path, SCHEMAS[name], FIX)
 
 
-def number(row: dict, column: str, digits: int = 3) -> str:
-    return f"{finite(row, column, row['_path']):.{digits}f}"
+def number(value: float, digits: int = 3) -> str:
+    return f"{value:.{digits}f}"
 
 
-def p_value(row: dict, column: str) -> str:
-    value = finite(row, column, row["_path"], undefined=True)
+def p_value(value: float) -> str:
     return "undefined" if value != value else f"{value:.3g}"
 
 
@@ -54,7 +56,7 @@ def training(tables: Path, scenario: str) -> list[str]:
     lines = ["| generation | statistic | thesis | this run | agreement band | agrees |", "|---|---|---|---|---|---|"]
     for r in rows(tables / f"{scenario}_thesis_training.csv"):
         band = f"[{r['band low']}, {r['band high']}]" if r["band low"] else "–"
-        lines.append(f"| {r['thesis generation']} | {r['statistic']} | {r['thesis']} | {number(r, 'this run', 1 if r['statistic'] == 'success' else 3)} | {band} "
+        lines.append(f"| {r['thesis generation']} | {r['statistic']} | {r['thesis']} | {number(r['this run'], 1 if r['statistic'] == 'success' else 3)} | {band} "
                      f"| {r['agrees'] or '–'} |")
     return lines
 
@@ -63,9 +65,9 @@ def tests(tables: Path, scenario: str) -> list[str]:
     lines = ["| measure | first-generation elites | last-generation elites | t-test p | Mann–Whitney p |",
              "|---|---|---|---|---|"]
     for r in rows(tables / f"{scenario}_test_comparison.csv"):
-        lines.append(f"| {r['measure']} | {number(r, 'first generation')} ± {number(r, 'first std')} "
-                     f"| {number(r, 'last generation')} ± {number(r, 'last std')} | {p_value(r, 't-test p')} "
-                     f"| {p_value(r, 'Mann–Whitney p')} |")
+        lines.append(f"| {r['measure']} | {number(r['first generation'])} ± {number(r['first std'])} "
+                     f"| {number(r['last generation'])} ± {number(r['last std'])} | {p_value(r['t-test p'])} "
+                     f"| {p_value(r['Mann–Whitney p'])} |")
     return lines
 
 
@@ -84,14 +86,14 @@ def trial_level(tables: Path, scenario: str) -> list[str]:
         "With the trial as the unit (each elite's mean over the test seeds; the paired difference over the trials "
         "with its 95 % cluster-bootstrap interval and the paired Wilcoxon p):",
         "measure | first-generation elites | last-generation elites | difference [95 % CI] | Wilcoxon p | trials",
-        lambda r: (f"| {r['metric']} | {number(r, 'first')} | {number(r, 'last')} | {_interval_of(r)} "
+        lambda r: (f"| {r['metric']} | {number(r['first'])} | {number(r['last'])} | {_interval_of(r)} "
                    f"| {r['n_trials']} |"))
 
 
 def _behaviour_line(r: dict) -> str:
-    share = f"{100 * finite(r, 'tick share', r['_path']):.0f} %" if r["tick share"] else "–"
+    share = "–" if r["tick share"] is None else f"{100 * r['tick share']:.0f} %"
     return (f"| {r['phase']} | {r['environment']} | {r['action']} | {r['thesis median']} "
-            f"| {number(r, 'median', 1)} | {r['within factor']} | {share} |")
+            f"| {number(r['median'], 1)} | {r['within factor']} | {share} |")
 
 
 def behaviour(tables: Path, scenario: str) -> list[str]:
@@ -111,14 +113,13 @@ def campaign_seeds(root: Path) -> list[int]:
 
 
 def _interval_of(row: dict) -> str:
-    low, high = (finite(row, c, row["_path"]) for c in ("ci95_low", "ci95_high"))
-    return f"{finite(row, 'difference', row['_path']):+.3f} [{low:+.3f}, {high:+.3f}] | {p_value(row, 'paired_wilcoxon_p')}"
+    return f"{row['difference']:+.3f} [{row['ci95_low']:+.3f}, {row['ci95_high']:+.3f}] | {p_value(row['paired_wilcoxon_p'])}"
 
 
-def _interval(r: list[dict], metric: str) -> str:
+def _interval(r: list[dict], metric: str, path: Path) -> str:
     row = next((x for x in r if x["metric"] == metric), None)
     if row is None:
-        raise BaldwinError(f"{r[0]['_path']} holds no row of {metric}: {FIX}")
+        raise BaldwinError(f"{path} holds no row of {metric}: {FIX}")
     return _interval_of(row)
 
 
@@ -134,16 +135,17 @@ def replication(root: Path, seeds: list[int], scenarios: list[str]) -> list[str]
     for scenario in scenarios:
         for seed in seeds:
             tables = root / f"seed-{seed}" / "report" / "tables"
-            r = rows(tables / f"{scenario}_test_trial_level.csv")
-            late = [x for x in rows(tables / f"{scenario}_thesis_training.csv") if x["thesis generation"] != "1" and x["agrees"] in ("yes", "no")]
+            path = tables / f"{scenario}_test_trial_level.csv"
+            r = rows(path)
+            late = [x for x in rows(tables / f"{scenario}_thesis_training.csv") if x["thesis generation"] != 1 and x["agrees"] in ("yes", "no")]
             agree = ", ".join(x["statistic"] for x in late if x["agrees"] == "yes") or "none"
-            out.append(f"| {scenario.upper()} | {seed} | {_interval(r, 'success')} | {_interval(r, 'fitness')} "
+            out.append(f"| {scenario.upper()} | {seed} | {_interval(r, 'success', path)} | {_interval(r, 'fitness', path)} "
                        f"| {sum(x['agrees'] == 'yes' for x in late)} of {len(late)} ({agree}) |")
     summary = rows(root / "campaign_seeds.csv")
     out += ["", "Over the campaign seeds (mean, sample standard deviation, range):", "",
             "| run | measure | seeds | mean | std | min | max |", "|---|---|---|---|---|---|---|"]
-    out += [f"| {r['run']} | {r['measure']} | {r['campaign seeds']} | {number(r, 'mean')} | "
-            f"{number(r, 'std')} | {number(r, 'min')} | {number(r, 'max')} |"
+    out += [f"| {r['run']} | {r['measure']} | {r['campaign seeds']} | {number(r['mean'])} | "
+            f"{number(r['std'])} | {number(r['min'])} | {number(r['max'])} |"
             for r in summary]
     return out + [""]
 

@@ -19,6 +19,8 @@ from hypothesis import assume, event, example, given
 from hypothesis import strategies as st
 from scipy import stats
 
+from baldwin.analysis.baldwin_effect import ASSIMILATION_SCHEMA
+from baldwin.analysis.calibration import POLICY_COLUMNS
 from baldwin.analysis.tables import two_tests
 from baldwin.argos.compare import OUTCOME_SCHEMA as ARGOS_OUTCOME
 from baldwin.argos.lifetime import parsed as argos_parsed
@@ -27,6 +29,7 @@ from baldwin.errors import BaldwinError, ConfigError
 from baldwin.evolve.campaign import MAX_GENERATIONS, MAX_TRIALS, MIN_POPULATION, CampaignConfig, check_request
 from baldwin.evolve.ga import GAConfig
 from baldwin.experiments.calibration import Budget, CalibrationStudy
+from baldwin.experiments.baldwin_effect import RATES
 from baldwin.experiments.baldwin_effect import STUDY_SCHEMA as BALDWIN_STUDY
 from baldwin.experiments.protocol import SEED_BYTES, parse_seeds
 from baldwin.experiments.study import STUDY_SCHEMA as GENERALISATION_STUDY
@@ -224,6 +227,32 @@ def test_a_record_with_one_field_missing_or_wrong_is_refused_naming_it(name, dat
     assert not isinstance(broken[field], float) or math.isfinite(broken[field])
     assert np.array_equal(np.asarray(got[field], dtype=object), np.asarray(broken[field], dtype=object)) \
         or (isinstance(got[field], np.ndarray) and got[field].size == 0 == len(broken[field])), (got[field], broken[field])
+
+
+TABLES = {  # name -> (schema, a valid row): the CSV tables baldwin reads back
+    "policies.csv": (POLICY_COLUMNS, {"cohort": "ppo-20000", "survived": "1", "fitness": "1.25", "mean_energy": "0.5"}),
+    "assimilation": (ASSIMILATION_SCHEMA, {"arm": "hybrid", "campaign_seed": "0", "trial": "1", "generation": "2", "learning": "on",
+                                           "success": "0.5", "fitness": "1.5", "mean_energy": "0.25",
+                                           **{rate: "0.01" for rate in RATES}}),
+}
+
+
+@given(name=st.sampled_from(sorted(TABLES)), data=st.data())
+def test_a_table_with_one_cell_wrong_is_refused_naming_its_line_and_column(name, data, tmp_path_factory):
+    schema, row = TABLES[name]
+    column = data.draw(st.sampled_from(sorted(c for c in schema if schema[c] is not None)), label="column")
+    text = data.draw(st.sampled_from(["", "x", "nan", "inf", "-inf", "1e400", "-1", "2", "0.5", "True", " 1"]), label="cell")
+    path = tmp_path_factory.mktemp("table") / "t.csv"
+    path.write_text(",".join(row) + "\n" + ",".join(row.values()) + "\n" + ",".join({**row, column: text}.values()) + "\n")
+    try:
+        found = records.read_table(path, schema, "fix")
+    except BaldwinError as err:
+        assert f"line 3: {column} = " in str(err) and "\n" not in str(err), err
+        event("refused")
+        return
+    value = found[1][column]  # accepted: a finite number of the column's kind
+    event("accepted")
+    assert isinstance(value, (int, float)) and math.isfinite(value) and text not in ("", "x", "nan", "inf", "True"), (column, text)
 
 
 @pytest.mark.parametrize("edit, expect", [

@@ -80,7 +80,7 @@ def dirs(pristine, tmp_path_factory):
 @pytest.mark.parametrize("given, expect", [
     ("missing", "does not exist"), ("afile", "is not a directory"), ("empty", "holds no report tables"),
     ("untested", "holds no report tables"), ("partial", "a_test_comparison.csv is missing"),
-    ("no_rows", "holds no rows"), ("nan_mean", "first generation = 'nan' is not a finite number"),
+    ("no_rows", "holds no rows"), ("nan_mean", "line 3: first generation = 'nan' must be a finite number"),
     ("short_row", "line 2 does not hold one value per column"), ("no_column", "lacks the column 'band low'"),
     ("seeds_gone", "holds campaign_seeds.csv but no seed-N directory")])
 def test_results_page_refuses_what_is_no_whole_report(dirs, capsys, given, expect):

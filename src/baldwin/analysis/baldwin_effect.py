@@ -37,10 +37,11 @@ from baldwin.analysis.trials import (bootstrap_key, interval, mann_whitney_p, pa
                                      resampled_means, unpaired_difference)
 from baldwin.errors import BaldwinError  # noqa: E402
 from baldwin.evolve.campaign import load_run  # noqa: E402
-from baldwin.experiments.baldwin_effect import (ARMS, ASSIMILATION_COLUMNS, BASE_ARM, RATES, BaldwinStudy,  # noqa: E402
-                                                assimilation_path)
+from baldwin.experiments.baldwin_effect import (ARMS, ASSIMILATION_COLUMNS, BASE_ARM, LEARNING_MODES, RATES,  # noqa: E402
+                                                BaldwinStudy, assimilation_path)
 from baldwin.experiments.campaign_seeds import seed_directory  # noqa: E402
 from baldwin.experiments.protocol import COHORTS  # noqa: E402
+from baldwin.store import records  # noqa: E402
 from baldwin.store.files import write_atomically  # noqa: E402
 
 MEASURES = {"success": "survived", "fitness": "fitness", "mean_energy": "mean_energy"}
@@ -109,14 +110,20 @@ def assimilation_rows(study: BaldwinStudy, out: Path) -> list[dict]:
     rows = []
     for seed in study.campaign_seeds:
         for arm in study.arms:
-            path = assimilation_path(out, seed, arm)
-            with path.open(newline="") as stream:
-                reader = csv.DictReader(stream)
-                if reader.fieldnames != ASSIMILATION_COLUMNS:
-                    raise BaldwinError(f"{path}: not the assimilation tests' columns (a file edited by hand?): "
-                                       "delete it and rerun the study")
-                rows += list(reader)
+            path, fix = assimilation_path(out, seed, arm), "delete it and rerun the study"
+            found = records.read_table(path, ASSIMILATION_SCHEMA, f"not the study's assimilation tests (a file edited by hand?): {fix}")
+            if list(found[0]) != ASSIMILATION_COLUMNS:
+                raise BaldwinError(f"{path}: not the assimilation tests' columns (a file edited by hand?): {fix}")
+            rows += found
     return rows
+
+
+ASSIMILATION_SCHEMA = {
+    "arm": None, "campaign_seed": records.integer_text(0), "trial": records.integer_text(1),
+    "generation": records.integer_text(1), "learning": records.choice(LEARNING_MODES), "success": records.number_text(0, 1),
+    "fitness": records.number_text(), "mean_energy": records.number_text(0, 1 + 1e-9),
+    **{rate: records.number_text() for rate in RATES}}
+"""Every column of an assimilation-tests CSV (experiments/baldwin_effect.py: ASSIMILATION_COLUMNS), with its range."""
 
 
 def _per_trial(rows: list[dict], arm: str, generation: int, mode: str, measure: str) -> np.ndarray:

@@ -10,13 +10,12 @@ from types import SimpleNamespace
 import numpy as np
 
 from baldwin.config import thesis
-import csv
 from pathlib import Path
 
 from baldwin.analysis.tables import RunData, Table, two_tests
 from baldwin.experiments.zones import beta_zone_shares, has_zone_counts
 from baldwin.experiments.baselines import baseline_results, summary
-from baldwin.errors import BaldwinError
+from baldwin.store import records
 
 ZONE_COHORTS = ("gen1-random", "last-elites")
 NO_ZONES = ("This run's store predates the β-zone counters (BETA_* columns), so where its decisions fall among the "
@@ -81,14 +80,16 @@ def learned_policies(d: RunData) -> dict[str, SimpleNamespace]:
     if not path.is_file():
         return {}
     rows: dict[str, list] = {}
-    try:
-        with path.open(newline="") as stream:
-            for row in csv.DictReader(stream):
-                rows.setdefault(row["cohort"], []).append(row)
-    except (OSError, KeyError, csv.Error) as err:
-        raise BaldwinError(f"{path}: not a tests.csv of policies ({type(err).__name__})") from None
+    fix = "not a tests.csv of policies (write it with `baldwin baselines --tests-csv`)"
+    for row in records.read_table(path, POLICY_COLUMNS, fix):
+        rows.setdefault(row["cohort"], []).append(row)
     return {name: SimpleNamespace(**{key: np.array([float(r[key]) for r in found]) for key in ("survived", "fitness", "mean_energy")})
             for name, found in rows.items() if name.startswith("ppo")}
+
+
+POLICY_COLUMNS = {"cohort": None, "survived": records.integer_text(0, 1), "fitness": records.number_text(),
+                  "mean_energy": records.number_text(0, 1 + 1e-9)}
+"""The columns of RUN/policies.csv the report reads, with their ranges (those of a stored lifetime)."""
 
 
 def baseline_cohorts(d: RunData) -> tuple[dict, dict]:

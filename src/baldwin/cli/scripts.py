@@ -1,17 +1,14 @@
 """What the documented scripts (scripts/*.py) share with the `baldwin` command: a refusal is one line
-on stderr, exit code 2, no traceback and nothing written; and the CSV tables they read are checked
-whole (every column they use present, at least one row, every row complete) before anything is
-derived from them.
+on stderr, exit code 2, no traceback and nothing written. What they read goes through the one
+record reader (store/records.py) the commands use.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-import math
 import sys
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable
 
 from baldwin.errors import BaldwinError, os_problem
 
@@ -46,44 +43,6 @@ def directory(path: Path, what: str, fix: str) -> Path:
     if not path.is_dir():
         raise BaldwinError(f"{path} is not a directory: give {what}; {fix}")
     return path
-
-
-def read_table(path: Path, columns: Iterable[str], fix: str) -> list[dict[str, str]]:
-    """The rows of the CSV table at `path`, checked whole: the file there, holding `columns` and at
-    least one row, every row as long as its header; otherwise a refusal that ends with `fix`."""
-    path = Path(path)
-    if not path.is_file():
-        raise BaldwinError(f"{path} is missing: {fix}")
-    try:
-        with open(path, newline="", encoding="utf-8") as handle:
-            reader = csv.DictReader(handle)
-            rows = list(reader)
-            header = reader.fieldnames or []
-    except UnicodeDecodeError:
-        raise BaldwinError(f"{path} is not a CSV table (not UTF-8 text): {fix}") from None
-    except csv.Error as err:
-        raise BaldwinError(f"{path} is not a CSV table ({err}): {fix}") from None
-    lacking = [c for c in columns if c not in header]
-    if lacking:
-        raise BaldwinError(f"{path} lacks the column {lacking[0]!r}: {fix}")
-    if not rows:
-        raise BaldwinError(f"{path} holds no rows: {fix}")
-    for i, row in enumerate(rows, start=2):
-        if None in row or None in row.values():
-            raise BaldwinError(f"{path} line {i} does not hold one value per column: {fix}")
-    return rows
-
-
-def finite(row: dict[str, str], column: str, path: Path, undefined: bool = False) -> float:
-    """The number in `row[column]`, finite; NaN too where `undefined` allows it (a p-value the data
-    leave undefined); otherwise a refusal naming the file, column and value."""
-    try:
-        value = float(row[column])
-    except ValueError:
-        value = None
-    if value is None or math.isinf(value) or (math.isnan(value) and not undefined):
-        raise BaldwinError(f"{path}: {column} = {row[column]!r} is not a finite number; regenerate the table")
-    return value
 
 
 def write_out(text: str) -> None:

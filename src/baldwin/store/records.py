@@ -1,17 +1,22 @@
-"""One reader for the JSON records baldwin reads back from a file or another process (an ARGoS3
-lifetime result, a kept one, a study's study.json and wall times): a record is a JSON object checked
-whole against its schema, every field's presence, type and range, before any field is used. A record
-that fails is one BaldwinError naming where it came from, the field and what the field must be.
+"""One reader for the records baldwin reads back from a file or another process: JSON records (an
+ARGoS3 lifetime result, a kept one, the comparison's summary, a study's study.json and wall times)
+and CSV tables (a report's tables, RUN/policies.csv, a study's assimilation tests). A record is
+checked whole against its schema, every field's presence, type and range, before any field is used;
+a table, every column its schema names, at least one row, every row complete and each checked cell.
+A record that fails is one BaldwinError naming where it came from, the field and what it must be.
 
-A schema maps each field's name to a check: a function that returns the field's value (as the
-program uses it: a numpy array for an array) or raises ValueError saying what the value must be.
-Fields a schema does not name are ignored.
+A schema maps each field's (or column's) name to a check: a function that returns the value as the
+program uses it (a numpy array for an array, a number for a CSV cell's text) or raises ValueError
+saying what the value must be. Fields a schema does not name are ignored; a table's column whose
+check is None is kept as its text.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any, Callable
 
@@ -174,3 +179,72 @@ def read(path: Path, schema: Schema | Check, fix: str) -> Any:
     if len(raw) > MAX_RECORD_BYTES:
         raise BaldwinError(f"{path} is larger than any record baldwin writes: {fix}")
     return parse(raw, schema, str(path), fix)
+
+
+# --- CSV tables: each cell's text through its column's check ------------------------------------------
+
+
+def integer_text(low: int | None = None, high: int | None = None) -> Check:
+    """A CSV cell holding an integer in [low, high]."""
+    inner = integer(low, high)
+
+    def check(text: str):
+        if not re.fullmatch(r"-?[0-9]{1,30}", text):
+            raise ValueError(f"must be an integer in {_interval(low, high)}")
+        return inner(int(text))
+    return check
+
+
+def number_text(low: float | None = None, high: float | None = None, undefined: bool = False, blank: bool = False) -> Check:
+    """A CSV cell holding a finite number in [low, high], as a float; also NaN where `undefined` allows
+    it (a p-value the data leave undefined), and None for an empty cell where `blank` does."""
+    inner = number(low, high)
+
+    def check(text: str):
+        if blank and text == "":
+            return None
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        if undefined and value is not None and math.isnan(value):
+            return value
+        if value is None:
+            raise ValueError(f"must be a finite number in {_interval(low, high)}")
+        return float(inner(value))
+    return check
+
+
+def read_table(path: Path, schema: dict[str, Check | None], fix: str) -> list[dict[str, Any]]:
+    """The rows of the CSV table at `path`, checked whole: the file there, holding every column of
+    `schema` and at least one row, every row as long as its header, every checked cell passing its
+    column's check; otherwise a refusal that ends with `fix`."""
+    path = Path(path)
+    if not path.is_file():
+        raise BaldwinError(f"{path} is missing: {fix}")
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            reader = csv.DictReader(handle)
+            rows = list(reader)
+            header = reader.fieldnames or []
+    except UnicodeDecodeError:
+        raise BaldwinError(f"{path} is not a CSV table (not UTF-8 text): {fix}") from None
+    except csv.Error as err:
+        raise BaldwinError(f"{path} is not a CSV table ({err}): {fix}") from None
+    except OSError as err:
+        raise os_problem("read", path, err) from None
+    lacking = [c for c in schema if c not in header]
+    if lacking:
+        raise BaldwinError(f"{path} lacks the column {lacking[0]!r}: {fix}")
+    if not rows:
+        raise BaldwinError(f"{path} holds no rows: {fix}")
+    for line, row in enumerate(rows, start=2):
+        if None in row or None in row.values():
+            raise BaldwinError(f"{path} line {line} does not hold one value per column: {fix}")
+        for column, check in schema.items():
+            if check is not None:
+                try:
+                    row[column] = check(row[column])
+                except ValueError as err:
+                    raise BaldwinError(f"{path} line {line}: {column} = {brief(repr(row[column]), 40)} {err}: {fix}") from None
+    return rows
