@@ -139,3 +139,15 @@ def test_compare_writes_its_tables_resumes_and_the_report_shows_them(argos, tmp_
     baldwin("report", str(run))
     assert (run / "report" / "tables" / "b_argos_last.csv").is_file()
     assert "in ARGoS3: the last elites" in (run / "report" / "index.html").read_text()
+
+
+def test_an_argos3_killed_mid_lifetime_is_one_line_saying_so(monkeypatch, tmp_path):
+    """A lifetime's argos3 killed (by the OS for memory, or by hand): the command ends saying what died."""
+    from types import SimpleNamespace
+
+    from baldwin.argos import lifetime
+
+    argos = SimpleNamespace(executable=tmp_path / "argos3", library=tmp_path / "lib", environment=lambda: {})
+    monkeypatch.setattr(lifetime.subprocess, "run", lambda command, **kw: subprocess.CompletedProcess(command, -9, "", ""))
+    with pytest.raises(BaldwinError, match=r"^argos3 was killed by signal 9 on seed 3; rerun the command"):
+        lifetime.raw_lifetime(argos, load_scenario("a"), random_genome("a"), 3, occlusions=False)

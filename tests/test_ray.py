@@ -87,6 +87,24 @@ def test_a_lost_worker_is_retried_and_the_result_is_identical(backend):
     assert np.array_equal(got.fitness, expected.fitness) and np.array_equal(got.counts, expected.counts)
 
 
+def test_a_task_lost_past_its_retries_is_one_line():
+    """When every retry's worker dies too, the generation ends in one line saying so (no traceback)."""
+    from types import SimpleNamespace
+
+    from baldwin.backends.ray_backend import RayBackend
+    from baldwin.errors import BaldwinError
+
+    def lost(refs):
+        raise ray.exceptions.WorkerCrashedError()
+
+    backend = RayBackend.__new__(RayBackend)  # no cluster: Ray's own retries are tested above
+    backend.ray = SimpleNamespace(get=lost, exceptions=ray.exceptions)
+    backend._remote = SimpleNamespace(remote=lambda fn, chunk: chunk)
+    with pytest.raises(BaldwinError, match=r"^Ray lost a task: its worker or node died \(WorkerCrashedError.*rerun the command") as err:
+        backend.map(len, [[1], [2]])
+    assert "\n" not in str(err.value)
+
+
 def dump(directory: Path) -> dict:
     db = sqlite3.connect(directory / STORE_NAME)
     tables = {t: db.execute(f"SELECT * FROM {t} ORDER BY 1, 2").fetchall() for t in ("individuals", "generations", "ga_state")}

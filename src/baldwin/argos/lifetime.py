@@ -34,6 +34,9 @@ def raw_lifetime(argos: Argos, cfg: ScenarioConfig, genome: np.ndarray, seed: in
                                   env=argos.environment(), timeout=TIMEOUT_S, cwd=tmp)
         except subprocess.TimeoutExpired:
             raise BaldwinError(f"argos3 did not finish one lifetime in {TIMEOUT_S} s (seed {seed})") from None
+        if done.returncode < 0:  # killed (by the OS for memory, or by hand): said as such, not as its empty output
+            raise BaldwinError(f"argos3 was killed by signal {-done.returncode} on seed {seed}; rerun the command "
+                               "(the lifetimes already kept are not run again)")
         if done.returncode != 0 or not out.is_file():
             lines = [line for line in (done.stderr + done.stdout).splitlines() if line.strip()]
             fatal = [line.replace("[FATAL]", "").strip() for line in lines if "[FATAL]" in line]

@@ -24,6 +24,8 @@ TASKS_PER_CPU = 2
 """Enough tasks to even out uneven lifetimes without making them tiny."""
 TASK_RETRIES = 5
 """Ray reruns a task whose worker died this many times before failing the generation."""
+LOST = ("WorkerCrashedError", "NodeDiedError", "ObjectLostError", "LocalRayletDiedError", "RaySystemError")
+"""Ray's errors for work lost with a process or node (not an error the task itself raised)."""
 
 
 def _import_ray():
@@ -57,7 +59,7 @@ class RayBackend:
         self._remote = ray.remote(num_cpus=1, max_retries=TASK_RETRIES, retry_exceptions=False)(_run_task)
         if warm_up is not None:  # the caller's warm-up (loading the compiled kernels, say) on every
             warm = ray.remote(num_cpus=1)(warm_up)  # worker before the first generation, which then waits for none
-            ray.get([warm.remote() for _ in range(self.cpus)])
+            self._get([warm.remote() for _ in range(self.cpus)], "the workers' warm-up")
 
     @property
     def cpus(self) -> int:
@@ -69,7 +71,19 @@ class RayBackend:
 
     def map(self, fn: Callable, chunks: Sequence) -> list:
         refs = [self._remote.remote(fn, chunk) for chunk in chunks]
-        return self.ray.get(refs)
+        return self._get(refs, "a task")
+
+    def _get(self, refs: list, what: str) -> list:
+        """The tasks' results; a worker or node that died more often than Ray retries is one line
+        (nothing of the unfinished generation is stored, so rerunning the command resumes before it)."""
+        lost = tuple(getattr(self.ray.exceptions, name) for name in LOST if hasattr(self.ray.exceptions, name))
+        try:
+            return self.ray.get(refs)
+        except lost as err:
+            reason = (str(err).strip().splitlines() or [""])[0][:200]
+            raise BaldwinError(f"Ray lost {what}: its worker or node died ({type(err).__name__}"
+                               f"{': ' + reason if reason else ''}), {TASK_RETRIES} retries included; rerun the command "
+                               "to resume from the last stored generation") from None
 
     def close(self) -> None:
         if self.owns_cluster and self.ray.is_initialized():
