@@ -222,6 +222,8 @@ def read_table(path: Path, schema: dict[str, Check | None], fix: str) -> list[di
     path = Path(path)
     if not path.is_file():
         raise BaldwinError(f"{path} is missing: {fix}")
+    if path.stat().st_size > MAX_RECORD_BYTES:
+        raise BaldwinError(f"{path} is larger than any table baldwin writes: {fix}")
     try:
         with open(path, newline="", encoding="utf-8") as handle:
             reader = csv.DictReader(handle)
