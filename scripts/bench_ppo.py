@@ -14,11 +14,11 @@ same steps, so PPO trains the same model both ways and only the time differs.
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
 
+from baldwin.cli.scripts import Parser, run
 from baldwin.experiments.bench import machine
 
 
@@ -76,7 +76,7 @@ def ppo_rates(way: str, cfg, n_envs: int, steps: int) -> tuple[float, float, flo
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = Parser(prog="scripts/bench_ppo.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--envs", type=int, default=8, help="worlds per VecEnv (default 8)")
     parser.add_argument("--ppo-steps", type=int, default=4096, help="PPO decisions over all envs (default 4,096)")
     parser.add_argument("--raw-steps", type=int, default=2000, help="VecEnv steps of the raw measurement (default 2,000)")
@@ -118,4 +118,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main)

@@ -13,7 +13,6 @@ reproduce again with the cache that run filled. Prints the machine
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import subprocess
@@ -22,6 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from baldwin.cli.scripts import Parser, run
 from baldwin.experiments.bench import machine
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,7 +53,7 @@ def cold_and_warm(label: str, command: list[str], work: Path, output: Path | Non
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = Parser(prog="scripts/readme_times.py", description=__doc__.splitlines()[0])
     parser.add_argument("--line-one", action="store_true", help="also README line 1 from a fresh clone")
     args = parser.parse_args()
     print(f"machine: {machine()}", flush=True)
@@ -81,4 +81,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main)

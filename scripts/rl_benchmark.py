@@ -13,21 +13,25 @@ Needs the [rl] extra; prints the machine and the wall time of every row.
 
 from __future__ import annotations
 
-import argparse
+import re
 import time
 from pathlib import Path
 
 import numpy as np
 
 from baldwin.analysis import tables as table_module
+from baldwin.analysis.generalisation import finished_run
 from baldwin.analysis.tables import markdown_table
+from baldwin.cli.scripts import Parser, run
 from baldwin.config import load_scenario
 from baldwin.envs.agents import ALGORITHMS, agent_policy, train_agent
 from baldwin.envs.policies import evaluate_policy
+from baldwin.errors import BaldwinError
 from baldwin.evolve.campaign import load_run
 from baldwin.experiments.baselines import NO_EVOLUTION, baseline_results
 from baldwin.experiments.bench import machine
 from baldwin.experiments.protocol import TEST_SEEDS, parse_seeds
+from baldwin.store.files import write_atomically
 from baldwin.simulate import run_population
 
 SCRIPTED = {"a": ("search-capture", "phase-oracle"), "b": ("capture-rewarded",)}
@@ -92,24 +96,46 @@ def rows_of(scenario: str, run_dir: Path, budgets: list[int], seeds: list[int]) 
     return rows
 
 
+def parse_budgets(text: str) -> list[int]:
+    """`--budgets 20000,100000`: training decisions, each a positive integer of at most 10^9."""
+    parts = text.split(",")
+    if not all(re.fullmatch(r"[0-9]{1,10}", p) and 1 <= int(p) <= 10**9 for p in parts):
+        raise BaldwinError(f"--budgets {text[:40]!r}: give training decisions, comma-separated integers in [1, 10^9]")
+    return [int(p) for p in parts]
+
+
+def check_run(scenario: str, run_dir: Path) -> None:
+    """Refuse a --run-X that is not an evolved and tested run of Scenario X."""
+    found = finished_run(run_dir)
+    if found is None:
+        raise BaldwinError(f"--run-{scenario} {run_dir} is not an evolved and tested run: give a reproduction's run "
+                           "directory (`baldwin reproduce`, or `baldwin evolve` then `baldwin test`)")
+    kind = found.scenario.scenario
+    found.store.close()
+    if kind != scenario:
+        raise BaldwinError(f"--run-{scenario} {run_dir} is a run of Scenario {kind.upper()}, not {scenario.upper()}")
+
+
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = Parser(prog="scripts/rl_benchmark.py", description=__doc__.splitlines()[0])
     parser.add_argument("--run-a", type=Path, required=True, help="a run directory of Scenario A (evolved and tested)")
     parser.add_argument("--run-b", type=Path, required=True, help="a run directory of Scenario B")
     parser.add_argument("--budgets", default="20000,100000", help="training decisions, comma-separated")
     parser.add_argument("--seeds", default=TEST_SEEDS)
     parser.add_argument("--out", type=Path, default=Path("rl_benchmark.md"))
     args = parser.parse_args()
-    budgets, seeds = [int(b) for b in args.budgets.split(",")], parse_seeds(args.seeds)
+    budgets, seeds = parse_budgets(args.budgets), parse_seeds(args.seeds)
+    for scenario, run_dir in (("a", args.run_a), ("b", args.run_b)):  # before minutes of training, not after
+        check_run(scenario, run_dir)
     text = [f"Machine: {machine()}; test seeds {args.seeds}; budgets {args.budgets} decisions.\n"]
     behaviour_head = {"a": "WAIT share of acting ticks", "b": "rewarded / other captures per life, per phase"}
     for scenario, run_dir in (("a", args.run_a), ("b", args.run_b)):
         rows = rows_of(scenario, run_dir, budgets, seeds)
         text.append(f"Scenario {scenario.upper()}:\n\n" + markdown_table(
             ["agent", "training decisions", "wall s", "survival", "fitness", behaviour_head[scenario]], rows) + "\n")
-    args.out.write_text("\n".join(text))
+    write_atomically(args.out, "\n".join(text))
     print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":
-    main()
+    run(main)

@@ -106,6 +106,17 @@ def test_the_comparison_scripts_refuse_what_is_not_whole_and_write_nothing(dirs,
     assert snapshot(dirs) == before
 
 
+@pytest.mark.parametrize("args, expect", [
+    (["--run-a", "untested", "--run-b", "runs/seed-0/x"], "--run-a untested is not an evolved and tested run"),
+    (["--run-a", "runs/seed-0/x", "--run-b", "runs/seed-0/x"], "--run-b runs/seed-0/x is a run of Scenario A, not B"),
+    (["--run-a", "runs/seed-0/x", "--run-b", "runs/seed-0/x", "--budgets", "100,"], "--budgets '100,': give training decisions")])
+def test_rl_benchmark_refuses_its_runs_before_any_training(dirs, capsys, args, expect):
+    before = snapshot(dirs)
+    code, out, err = outcome("rl_benchmark", [*args, "--out", "rl.md"], dirs, capsys)
+    assert code == 2 and out == "" and len(err.splitlines()) == 1 and expect in err, err
+    assert snapshot(dirs) == before
+
+
 def test_replication_tables_pools_whole_runs(dirs, capsys, tmp_path):
     code, out, err = outcome("replication_tables", ["runs", "--base", "base", "--out", str(tmp_path / "t.md")], dirs, capsys)
     assert code == 0, err
