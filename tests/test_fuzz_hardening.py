@@ -267,6 +267,29 @@ def test_an_argos_result_out_of_its_worlds_range_is_refused(edit, expect):
         argos_parsed(CFG_A, json.dumps(record), "result.json")
 
 
+@pytest.mark.parametrize("edit, expect", [
+    (None, None), (lambda csv, js: (csv.replace("0.95", "nan"), js), "line 2: baldwin = 'nan' must be a finite number"),
+    (lambda csv, js: (csv.replace(",0.01\n", "\n"), js), "line 2 does not hold one value per column"),
+    (lambda csv, js: (csv, js.replace('"occlusions": false, ', "")), "lacks the field 'occlusions'")])
+def test_the_report_reads_an_argos_comparison_whole(tmp_path, edit, expect):
+    from baldwin.analysis.report import argos_tables
+
+    table = "metric,baldwin,argos,difference\nsurvival,0.95,0.96,0.01\n"
+    summary = json.dumps({"seeds": [1000], "occlusions": False, "fitness_mannwhitney_p": 0.5, "fitness_wilcoxon_p": 1.0,
+                          "identical_lifetimes": 1})
+    if edit is not None:
+        table, summary = edit(table, summary)
+    (tmp_path / "argos").mkdir()
+    (tmp_path / "argos" / "compare_last.csv").write_text(table)
+    (tmp_path / "argos" / "compare_last.json").write_text(summary)
+    if expect is None:
+        found = argos_tables(tmp_path, "a", tmp_path)
+        assert [t.rows for t in found] == [[["survival", 0.95, 0.96, 0.01]]] and "occlusions off" in found[0].sentence
+    else:
+        with pytest.raises(BaldwinError, match=re.escape(expect)):
+            argos_tables(tmp_path, "a", tmp_path)
+
+
 # --- stores: one value edited by another tool, the seal gone ---------------------------------------
 
 SCALARS = {  # column -> values outside what a lifetime can have (SQLite keeps no NaN in a REAL: as text)

@@ -8,10 +8,7 @@ embedded (PNG, base64) and beside it in `figures/`, and every table as HTML and 
 from __future__ import annotations
 
 import base64
-import csv
 import html
-import io
-import math
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -80,7 +77,7 @@ COMPARISON_BYTES = 1 << 20
 def argos_tables(directory: Path, scenario: str, tables: Path) -> list[table_module.Table]:
     """The run's comparisons with ARGoS3 (`baldwin argos compare` writes RUN/argos/compare_<cohort>.*),
     each written to `tables` too; none where the run has not been compared."""
-    from baldwin.argos.compare import OUTCOME_SCHEMA
+    from baldwin.argos.compare import OUTCOME_SCHEMA, SIMULATORS
     from baldwin.experiments.protocol import COHORTS
 
     found = []
@@ -91,12 +88,9 @@ def argos_tables(directory: Path, scenario: str, tables: Path) -> list[table_mod
         rerun = f"rerun `baldwin argos compare {directory}`"
         outcome = records.parse(read_bounded(summary, COMPARISON_BYTES, "an ARGoS3 comparison"), OUTCOME_SCHEMA,
                                 str(summary), rerun)
-        try:
-            rows = [[r[0], *(float(v) for v in r[1:])] for r in list(csv.reader(io.StringIO(read_bounded(table, COMPARISON_BYTES, "an ARGoS3 comparison").decode())))[1:]]
-        except (ValueError, IndexError, UnicodeDecodeError, csv.Error):
-            raise BaldwinError(f"{table}: an unreadable ARGoS3 comparison; {rerun}") from None
-        if not all(len(row) == 4 and all(math.isfinite(v) for v in row[1:]) for row in rows):
-            raise BaldwinError(f"{table}: a row that is not a metric and three finite numbers; {rerun}")
+        columns = ["metric", *SIMULATORS, "difference"]
+        rows = [[r[c] for c in columns] for r in records.read_table(
+            table, {c: None if c == "metric" else records.number_text() for c in columns}, rerun)]
         p_mwu, p_w, n = outcome["fitness_mannwhitney_p"], outcome["fitness_wilcoxon_p"], len(outcome["seeds"])
         found.append(table_module.Table(
             f"{scenario}_argos_{cohort}", f"Scenario {scenario.upper()} in ARGoS3: the {cohort} elites",
