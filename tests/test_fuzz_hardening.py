@@ -1,5 +1,6 @@
 """Fuzzing each class of value check with inputs built to break it: traces whose fields no lifetime can
-have, stores whose values were edited (their seal gone), requests at and past their budgets, lengths
+have, records and tables with one field broken, stores whose values were edited (their seal gone),
+requests at and past their budgets and the memory this process may take, lengths
 that are each in range but may not fit together, and statistics of samples without variance. Every
 case is either refused in one line that names what is wrong, or accepted and works."""
 
@@ -172,7 +173,7 @@ def test_the_unbroken_traces_load(made, tmp_path):
         assert run_cli(["replay", "t.npz", "--out", "r.html"], tmp_path).code == 0
 
 
-# --- records: every JSON record read back whole, one field broken ----------------------------------
+# --- records: every JSON record and CSV table read back whole, one field or cell broken -------------
 
 
 def argos_record(cfg) -> dict:
