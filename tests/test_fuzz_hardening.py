@@ -1,5 +1,6 @@
 """Fuzzing each class of value check with inputs built to break it: traces whose fields no lifetime can
-have, stores whose values were edited (their seal gone), requests at and past their budgets, lengths
+have, records and tables with one field broken, stores whose values were edited (their seal gone),
+requests at and past their budgets and the memory this process may take, lengths
 that are each in range but may not fit together, and statistics of samples without variance. Every
 case is either refused in one line that names what is wrong, or accepted and works."""
 
@@ -8,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import sqlite3
 import warnings
@@ -18,17 +20,27 @@ from hypothesis import assume, event, example, given
 from hypothesis import strategies as st
 from scipy import stats
 
+from baldwin.analysis.baldwin_effect import ASSIMILATION_SCHEMA
+from baldwin.analysis.calibration import POLICY_COLUMNS
 from baldwin.analysis.tables import two_tests
+from baldwin.argos.compare import OUTCOME_SCHEMA as ARGOS_OUTCOME
+from baldwin.argos.lifetime import parsed as argos_parsed
 from baldwin.config import load_scenario
 from baldwin.errors import BaldwinError, ConfigError
 from baldwin.evolve.campaign import MAX_GENERATIONS, MAX_TRIALS, MIN_POPULATION, CampaignConfig, check_request
 from baldwin.evolve.ga import GAConfig
 from baldwin.experiments.calibration import Budget, CalibrationStudy
+from baldwin.experiments.baldwin_effect import RATES
+from baldwin.experiments.baldwin_effect import STUDY_SCHEMA as BALDWIN_STUDY
 from baldwin.experiments.protocol import SEED_BYTES, parse_seeds
+from baldwin.experiments.study import STUDY_SCHEMA as GENERALISATION_STUDY
 from baldwin.sim.registry import world
 from baldwin.simulate import layout_for, lifetime_bytes, single_lifetime
+from baldwin.store import records
 from conftest import scenario_with
 from contract import TINY_A, TINY_B, check_contract, run_cli, save_arrays, snapshot, trace_arrays
+
+CFG_A = load_scenario("a")
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +72,7 @@ def refused(where, args, expect: str) -> str:
 # --- traces: each field set to a value no lifetime of its scenario can have -----------------------
 
 TRACE_EDITS = ["action", "target", "tick_action", "backwards", "repeated", "negative_tick", "past_the_end",
-               "float_ticks", "battery", "probability", "summary_ticks", "died_with_charge", "cut_short"]
+               "float_ticks", "battery", "probability", "summary_ticks", "died_with_charge", "cut_short", "disc"]
 
 
 def broken_trace(draw, arrays: dict, cfg) -> tuple[dict, str]:
@@ -79,6 +91,14 @@ def broken_trace(draw, arrays: dict, cfg) -> tuple[dict, str]:
         arrays["decision_target"][i] = draw(st.integers(max(n_heads, 0), 2**31 - 1) | st.integers(-(2**31), -1)
                                             .filter(lambda v: n_heads or v != -1))
         return arrays, "action or target index is out of range"
+    if edit == "disc":  # the geometry beside the lifetime: a moving disc with a coordinate or radius no world has
+        frames, discs = draw(st.sampled_from([1, n_ticks + 1])), draw(st.integers(1, 3))
+        scene = np.full((frames, discs, 3), 0.1, dtype=np.float32)
+        column = draw(st.integers(0, 2), label="coordinate (2: the radius)")
+        bad = st.sampled_from([math.nan, math.inf, -math.inf]) | (st.floats(-1e30, 0.0) if column == 2 else st.nothing())
+        scene[draw(st.integers(0, frames - 1)), draw(st.integers(0, discs - 1)), column] = draw(bad)
+        arrays["scene_discs"] = scene
+        return arrays, "scene_discs"
     if edit == "tick_action":
         j = draw(st.integers(0, n_ticks))
         arrays["tick_" + draw(st.sampled_from(["action", "target"]))][j] = draw(st.integers(-128, -2))
@@ -137,10 +157,138 @@ def test_a_trace_with_an_impossible_field_is_refused_naming_it(made, tmp_path_fa
     assert expect in message and "pickle" not in message, message
 
 
+@pytest.mark.parametrize("value, expect", [(-0.05, "has a radius that is not positive"), (0.0, "radius that is not positive"),
+                                           (math.inf, "must be finite floats")])
+def test_a_trace_whose_disc_no_world_has_is_refused(made, tmp_path, value, expect):
+    arrays = trace_arrays(made / "a.npz")
+    scene = np.full((len(arrays["tick_x"]), 2, 3), 0.1, dtype=np.float32)
+    scene[-1, 1, 2 if value <= 0 else 1] = value
+    save_arrays(tmp_path / "bad.npz", {**arrays, "scene_discs": scene})
+    assert expect in refused(tmp_path, ["replay", "bad.npz", "--out", "r.html"], "scene_discs")
+
+
 def test_the_unbroken_traces_load(made, tmp_path):
     for scenario in "ab":
         save_arrays(tmp_path / "t.npz", trace_arrays(made / f"{scenario}.npz"))
         assert run_cli(["replay", "t.npz", "--out", "r.html"], tmp_path).code == 0
+
+
+# --- records: every JSON record and CSV table read back whole, one field or cell broken -------------
+
+
+def argos_record(cfg) -> dict:
+    """A lifetime result as ARGoS3's loop functions write it, of a learner that lives 100 ticks."""
+    kind, phases = world(cfg), len(cfg.time.phases)
+    return {"ticks": 100, "died": True, "non_finite": False, "battery_sum": 50.5, "battery": 0.0,
+            "counts": [[1] * kind.n_counts for _ in range(phases)], "phase_battery": [0.5] * phases,
+            "decisions": [[0, 0, 0 if kind.target_names else -1], [40, len(kind.action_names) - 1, -1 + bool(kind.target_names)]],
+            "poses": [[0, 0.1, -0.2, 3.0], [100, 0.3, 0.2, -3.0]], "targets_moved_max_m": 0.0}
+
+
+RECORDS = {  # name -> (a valid record, how it is read: text -> the checked record)
+    "argos a": (argos_record(CFG_A), lambda text: argos_parsed(CFG_A, text, "result.json")),
+    "argos b": (argos_record(load_scenario("b")), lambda text: argos_parsed(load_scenario("b"), text, "result.json")),
+    "generalisation study.json": ({"scenario": "b", "scale": "tiny", "seed": 3},
+                                  lambda text: records.parse(text, GENERALISATION_STUDY, "study.json", "fix")),
+    "argos compare_last.json": ({"seeds": [1000, 1001], "occlusions": False, "fitness_mannwhitney_p": 0.5,
+                                 "fitness_wilcoxon_p": 1.0, "identical_lifetimes": 2},
+                                lambda text: records.parse(text, ARGOS_OUTCOME, "compare_last.json", "fix")),
+    "baldwin-effect study.json": ({"scenario": "a", "scale": "quick", "arms": ["hybrid", "innate"], "campaign_seeds": [0, 2]},
+                                  lambda text: records.parse(text, BALDWIN_STUDY, "study.json", "fix")),
+}
+WRONG = st.sampled_from([None, True, "3", [], {}, -1, 10**12, 0.5, "NaN", "Infinity", [[1, 2]], [None], ["x"]])
+
+
+@given(name=st.sampled_from(sorted(RECORDS)), data=st.data())
+@example(name="argos a", data=None)  # (None: the record whole, accepted)
+def test_a_record_with_one_field_missing_or_wrong_is_refused_naming_it(name, data):
+    record, read = RECORDS[name]
+    if data is None:
+        assert read(json.dumps(record)).keys() == record.keys()
+        return
+    field = data.draw(st.sampled_from(sorted(record)), label="field")
+    broken = dict(record)
+    if data.draw(st.booleans(), label="missing"):
+        del broken[field]
+        expect = f"lacks the field {field!r}"
+    else:
+        broken[field] = data.draw(WRONG, label="value")
+        expect = f"{field} = "
+    text = json.dumps(broken).replace('"NaN"', "NaN").replace('"Infinity"', "Infinity")  # JSON's non-finite tokens
+    try:
+        got = read(text)
+    except BaldwinError as err:
+        assert "\n" not in str(err) and expect in str(err), err
+        event(f"{name}: refused")
+        return
+    # accepted: only where the value is one the field may hold (no field is null, an object or
+    # non-finite), and read as written, never coerced
+    event(f"{name}: {field} = {broken[field]!r} accepted")
+    assert field in broken and broken[field] not in (None, {}, [None], ["x"]), (field, broken[field])
+    assert not isinstance(broken[field], float) or math.isfinite(broken[field])
+    assert np.array_equal(np.asarray(got[field], dtype=object), np.asarray(broken[field], dtype=object)) \
+        or (isinstance(got[field], np.ndarray) and got[field].size == 0 == len(broken[field])), (got[field], broken[field])
+
+
+TABLES = {  # name -> (schema, a valid row): the CSV tables baldwin reads back
+    "policies.csv": (POLICY_COLUMNS, {"cohort": "ppo-20000", "survived": "1", "fitness": "1.25", "mean_energy": "0.5"}),
+    "assimilation": (ASSIMILATION_SCHEMA, {"arm": "hybrid", "campaign_seed": "0", "trial": "1", "generation": "2", "learning": "on",
+                                           "success": "0.5", "fitness": "1.5", "mean_energy": "0.25",
+                                           **{rate: "0.01" for rate in RATES}}),
+}
+
+
+@given(name=st.sampled_from(sorted(TABLES)), data=st.data())
+def test_a_table_with_one_cell_wrong_is_refused_naming_its_line_and_column(name, data, tmp_path_factory):
+    schema, row = TABLES[name]
+    column = data.draw(st.sampled_from(sorted(c for c in schema if schema[c] is not None)), label="column")
+    text = data.draw(st.sampled_from(["", "x", "nan", "inf", "-inf", "1e400", "-1", "2", "0.5", "True", " 1"]), label="cell")
+    path = tmp_path_factory.mktemp("table") / "t.csv"
+    path.write_text(",".join(row) + "\n" + ",".join(row.values()) + "\n" + ",".join({**row, column: text}.values()) + "\n")
+    try:
+        found = records.read_table(path, schema, "fix")
+    except BaldwinError as err:
+        assert f"line 3: {column} = " in str(err) and "\n" not in str(err), err
+        event("refused")
+        return
+    value = found[1][column]  # accepted: a finite number of the column's kind
+    event("accepted")
+    assert isinstance(value, (int, float)) and math.isfinite(value) and text not in ("", "x", "nan", "inf", "True"), (column, text)
+
+
+@pytest.mark.parametrize("edit, expect", [
+    (lambda r: r.update(ticks=10), "hold a tick past the lifetime's 10"),
+    (lambda r: r.update(decisions=[[0, 7, -1]]), "decisions = [[0, 7, -1]] must be integers"),
+    (lambda r: r.update(counts=[[1]]), "counts = [[1]] must be integers of shape"),
+    (lambda r: r.update(battery_sum=float("nan")), "battery_sum = NaN must be a finite number")])
+def test_an_argos_result_out_of_its_worlds_range_is_refused(edit, expect):
+    record = argos_record(CFG_A)
+    edit(record)
+    with pytest.raises(BaldwinError, match=re.escape(expect)):
+        argos_parsed(CFG_A, json.dumps(record), "result.json")
+
+
+@pytest.mark.parametrize("edit, expect", [
+    (None, None), (lambda csv, js: (csv.replace("0.95", "nan"), js), "line 2: baldwin = 'nan' must be a finite number"),
+    (lambda csv, js: (csv.replace(",0.01\n", "\n"), js), "line 2 does not hold one value per column"),
+    (lambda csv, js: (csv, js.replace('"occlusions": false, ', "")), "lacks the field 'occlusions'")])
+def test_the_report_reads_an_argos_comparison_whole(tmp_path, edit, expect):
+    from baldwin.analysis.report import argos_tables
+
+    table = "metric,baldwin,argos,difference\nsurvival,0.95,0.96,0.01\n"
+    summary = json.dumps({"seeds": [1000], "occlusions": False, "fitness_mannwhitney_p": 0.5, "fitness_wilcoxon_p": 1.0,
+                          "identical_lifetimes": 1})
+    if edit is not None:
+        table, summary = edit(table, summary)
+    (tmp_path / "argos").mkdir()
+    (tmp_path / "argos" / "compare_last.csv").write_text(table)
+    (tmp_path / "argos" / "compare_last.json").write_text(summary)
+    if expect is None:
+        found = argos_tables(tmp_path, "a", tmp_path)
+        assert [t.rows for t in found] == [[["survival", 0.95, 0.96, 0.01]]] and "occlusions off" in found[0].sentence
+    else:
+        with pytest.raises(BaldwinError, match=re.escape(expect)):
+            argos_tables(tmp_path, "a", tmp_path)
 
 
 # --- stores: one value edited by another tool, the seal gone ---------------------------------------
@@ -205,8 +353,6 @@ def study(tmp_path_factory):
     return CalibrationStudy("a", tmp_path_factory.mktemp("cal") / "study", Budget(), constraints={})
 
 
-CFG_A = load_scenario("a")
-
 
 def verdict(check) -> str | None:
     """None where `check()` accepts, else its one-line refusal."""
@@ -269,6 +415,54 @@ def test_a_generation_at_the_memory_limit_is_accepted_and_one_past_it_refused(st
     if message is not None:
         assert f"--population {population:,}" in message and f"limit of {limit_mb:,}.0 MB" in message, message
     assert (seeds is None) == (population * SEED_BYTES <= limit_mb * 2**20), seeds
+
+
+@pytest.fixture(scope="module")
+def system(tmp_path_factory):
+    """A stand-in for the kernel files the memory limit reads (cgroup v2 and /proc)."""
+    root = tmp_path_factory.mktemp("system")
+    (root / "cgroup").mkdir()
+    (root / "proc" / "self").mkdir(parents=True)
+    return root
+
+
+@given(address_space=st.none() | st.integers(2**20, 2**42), mapped_pages=st.integers(0, 2**22),
+       cgroup=st.none() | st.tuples(st.integers(2**20, 2**42), st.integers(0, 2**42)),
+       available_kb=st.none() | st.integers(0, 2**32), configured_mb=st.none() | st.integers(1, 2**22),
+       seeds=st.integers(1, 10**9))
+@example(address_space=2500000 * 1024, mapped_pages=100_000, cgroup=None, available_kb=2**24, configured_mb=None,
+         seeds=95_000_001)  # `ulimit -v 2500000` and 95 million seeds: refused, never listed
+def test_the_memory_limit_is_the_least_this_process_may_really_take(system, address_space, mapped_pages, cgroup,
+                                                                     available_kb, configured_mb, seeds):
+    import resource
+
+    from baldwin.store import limits
+
+    page = os.sysconf("SC_PAGE_SIZE")
+    (system / "proc" / "self" / "statm").write_text(f"{mapped_pages} 0 0 0 0 0 0\n")
+    (system / "proc" / "meminfo").write_text("MemTotal: 1 kB\n" + ("" if available_kb is None else f"MemAvailable: {available_kb} kB\n"))
+    (system / "cgroup" / "memory.max").write_text("max\n" if cgroup is None else f"{cgroup[0]}\n")
+    (system / "cgroup" / "memory.current").write_text(f"{0 if cgroup is None else cgroup[1]}\n")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(limits, "CGROUP", system / "cgroup")
+        patch.setattr(limits, "PROC", system / "proc")
+        hard = resource.getrlimit(resource.RLIMIT_AS)[1]
+        patch.setattr(resource, "getrlimit", lambda which: (resource.RLIM_INFINITY if address_space is None else address_space, hard))
+        if configured_mb is None:
+            patch.delenv("BALDWIN_MEMORY_LIMIT_MB", raising=False)
+        else:
+            patch.setenv("BALDWIN_MEMORY_LIMIT_MB", str(configured_mb))
+        limit = limits.memory_limit_bytes()
+        refusal = verdict(lambda: parse_seeds(f"0-{seeds - 1}")) if seeds * SEED_BYTES > limit else "fits"
+    machine = os.sysconf("SC_PHYS_PAGES") * page
+    stated = configured_mb * 2**20 if configured_mb else min(machine, cgroup[0] if cgroup else machine) // 2
+    usable = [b for b in (None if address_space is None else max(address_space - mapped_pages * page, 0),
+                          None if cgroup is None else max(cgroup[0] - cgroup[1], 0),
+                          None if available_kb is None else available_kb * 1024) if b is not None]
+    assert limit == min([stated, *usable])
+    event("the system's bound" if limit < stated else "the stated limit")
+    if refusal != "fits":  # refused from the range's ends, before one seed is listed
+        assert refusal is not None and f"({seeds:,} seeds)" in refusal and "give fewer seeds" in refusal, refusal
 
 
 # --- lengths: each in range, together refused naming both, or accepted and simulable ----------------

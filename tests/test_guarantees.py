@@ -230,3 +230,30 @@ def dump(directory: Path) -> dict:
                 for t in ("meta", "individuals", "generations", "ga_state")}
     finally:
         db.close()
+
+
+@pytest.mark.parametrize("args", [["test", "run", "--seeds", "0-95000000"],
+                                  ["reproduce", "--scale", "quick", "--campaign-seeds", "0-90000000", "--out", "huge"]])
+def test_a_huge_seed_list_is_refused_under_an_address_space_limit(pristine, tmp_path, args):
+    """Under `ulimit -v 2500000` a seed list that fits half the machine but not this process is refused
+    from its range's ends, in one line, before one seed is listed or a file written."""
+    import resource
+
+    shutil.copytree(pristine / "run", tmp_path / "run")
+    before = snapshot(tmp_path)
+    limit = 2_500_000 * 1024
+    done = baldwin(*args, cwd=tmp_path, preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_AS, (limit, limit)))
+    line = one_line_refusal(done)
+    assert "seeds) needs about" in line and "give fewer seeds" in line, line
+    assert snapshot(tmp_path) == before
+
+
+def test_every_test_docs_guarantees_names_exists():
+    """docs/guarantees.md names the tests that hold each guarantee (`file.py::test_name`): each exists."""
+    import re
+
+    root = Path(__file__).resolve().parent
+    named = re.findall(r"`(test_[a-z0-9_]+\.py)::(test_[a-z0-9_]+)`", (root.parent / "docs" / "guarantees.md").read_text())
+    assert len(named) >= 10
+    for file, name in named:
+        assert re.search(rf"^def {name}\(", (root / file).read_text(), re.M), f"{file}::{name} does not exist"

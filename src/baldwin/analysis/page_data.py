@@ -54,6 +54,11 @@ def read_trials(path: Path) -> dict[str, dict[int, SeedTrials]]:
 
 
 def write_trials(path: Path, runs: dict[str, dict[int, SeedTrials]]) -> Path:
+    """`trials_text(runs)` written to `path`."""
+    return write_atomically(Path(path), trials_text(runs))
+
+
+def trials_text(runs: dict[str, dict[int, SeedTrials]]) -> str:
     """Every run's first and last elites' per-trial values, one row per run, campaign seed, trial and
     cohort (trials counted from 1): the file `read_trials` reads."""
     buffer = io.StringIO()
@@ -65,7 +70,7 @@ def write_trials(path: Path, runs: dict[str, dict[int, SeedTrials]]) -> Path:
                 values = getattr(found, cohort)
                 for trial in range(len(values[TRIAL_MEASURES[0]])):
                     writer.writerow([name, seed, trial + 1, cohort, *(repr(float(values[m][trial])) for m in TRIAL_MEASURES)])
-    return write_atomically(Path(path), buffer.getvalue())
+    return buffer.getvalue()
 
 
 def seed_level(trials: dict[str, dict[int, SeedTrials]]) -> dict[tuple[str, int], dict[str, Paired]]:
