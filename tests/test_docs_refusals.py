@@ -71,6 +71,11 @@ HELD = {  # (doc, words of its sentence) -> the test that refuses what it says
         "test_campaign_seeds.py::test_an_out_holding_other_results_is_refused",
     ("reference/scenario-keys.md", "a wrong value is refused in one line naming the key"):
         "test_refusals.py::test_scenario_values_are_checked",
+    ("rl.md", "It refuses what the env refuses"): "test_env_options.py::test_flattened_action_refuses_what_the_env_refuses",
+    ("rl.md", "another wrapper is refused with a pointer to `vectorization_mode=\"sync\"`"):
+        "test_vector_env.py::test_vector_env_calls_the_single_env_world_by_world_and_refuses_what_it_lacks",
+    ("rl.md", "Gymnasium's `make_vec` refuses `vector_kwargs` and `wrappers` for every custom vector env"):
+        "test_vector_env.py::test_gymnasiums_own_make_vec_refuses_what_baldwin_lets_it_take_for_its_ids",
     ("rl.md", "a config of the other world kind is refused with a `ValueError`"):
         "test_env_options.py::test_a_config_of_the_other_kind_is_named_whole",
     ("scenarios.md", "A bad file is refused with one line naming the field"): "test_refusals.py::test_scenario_values_are_checked",

@@ -134,3 +134,13 @@ def test_vector_env_calls_the_single_env_world_by_world_and_refuses_what_it_lack
         gym.make_vec(IDS["a"], vectorization_mode="vector_entry_point", vector_kwargs={"copy": False})
     with pytest.raises(ValueError, match="vectorization_mode='sync'"):
         gym.make_vec(IDS["a"], vectorization_mode="vector_entry_point", wrappers=[DurationDiscount])
+
+
+def test_gymnasiums_own_make_vec_refuses_what_baldwin_lets_it_take_for_its_ids():
+    from baldwin.envs.wrappers import PhaseObservation
+
+    original = gym.make_vec.baldwin_wrapped  # Gymnasium's, which `import baldwin` wraps for its two ids
+    with pytest.raises(gym.error.Error, match="vector_kwargs"):
+        original(IDS["a"], 2, "vector_entry_point", {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP})
+    with pytest.raises(gym.error.Error, match="wrappers"):
+        original(IDS["a"], 2, "vector_entry_point", None, [PhaseObservation])
