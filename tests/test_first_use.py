@@ -6,11 +6,11 @@ nothing in the caller's process (a helper does), and where no helper can compile
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import subprocess
 import sys
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -78,9 +78,9 @@ def episode(env, seed, steps, switch_at=None, functions=None):
     for t in range(steps):
         if t == switch_at:
             functions._use(interpreted=False)
-        obs, reward, terminated, truncated, _ = (env.step(env.action_space.sample()))
+        obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
         out.append((np.asarray(obs).tobytes(), np.asarray(reward).tobytes(), np.asarray(terminated).tobytes()))
-        if np.all(terminated | truncated) if np.ndim(terminated) else terminated or truncated:
+        if np.all(np.logical_or(terminated, truncated)):  # every world's life over (one for a single env)
             break
     return out
 
@@ -126,7 +126,7 @@ def test_a_cold_first_use_compiles_nothing_in_the_callers_process(env_id, tmp_pa
 def test_the_env_switches_once_the_helper_reports_its_kernels(monkeypatch, restore_functions):
     functions = first_use.WORLD_B
     ForagingAEnv(), ColorsBEnv()  # cached (or compiled) here
-    reports, sender = __import__("multiprocessing").Pipe(duplex=False)
+    reports, sender = multiprocessing.Pipe(duplex=False)
     names = {compiled.kernel_name(k) for k in functions._kernels.values()}
     monkeypatch.setattr(compiled, "_helpers", [compiled.Helper(reports, set(names))])
     monkeypatch.setattr(functions, "_ready", False)
